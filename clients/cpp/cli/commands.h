@@ -1,0 +1,28 @@
+// The `conelab` CLI's commands, grouped by topic; main() dispatches on "GROUP COMMAND".
+#pragma once
+
+#include <vector>
+
+#include "clients/cpp/cli/args.h"
+#include "core/kinematics/stewart_geometry.h"
+#include "core/motion/motion.h"
+
+namespace conelab::cli {
+
+std::vector<CommandSpec> MotionCommands();
+std::vector<CommandSpec> KinematicsCommands();
+
+// Options every command takes.
+OptionSpec GeometryOption();
+OptionSpec JsonOption();
+
+// The motion options (--motion, --cone-angle, --freq, --deflection-deg, --freq-x, --freq-y,
+// --axis, --amplitude). With `with_amplitude` false the cone angle / swing amplitude is not
+// asked for (the envelope computes it).
+std::vector<OptionSpec> MotionOptions(bool with_amplitude);
+MotionSpec ParseMotion(const ParsedArgs& args, bool with_amplitude);
+
+// --geometry FILE, or the built-in default geometry.
+StewartGeometry LoadGeometry(const ParsedArgs& args);
+
+}  // namespace conelab::cli

@@ -1,0 +1,143 @@
+#include <cmath>
+
+#include "clients/cpp/cli/commands.h"
+#include "core/kinematics/envelope.h"
+#include "core/kinematics/stewart_kinematics.h"
+#include "core/math/rotation.h"
+#include "core/math/units.h"
+
+namespace conelab::cli {
+namespace {
+
+JsonValue Points(const std::array<Eigen::Vector3d, kLegCount>& points) {
+  JsonValue::Array out;
+  for (const Eigen::Vector3d& p : points) out.push_back(NumberArray(p.data(), 3));
+  return JsonValue(std::move(out));
+}
+
+JsonValue LegsJson(const LegVector& legs) { return NumberArray(legs.data(), kLegCount); }
+
+JsonValue Geometry(const ParsedArgs& args) {
+  const StewartGeometry g = LoadGeometry(args);
+  JsonValue out;
+  out.Set("base_joints_m", Points(g.p_BA_B));
+  out.Set("platform_joints_m", Points(g.p_PB_P));
+  out.Set("home_height_m", g.home_height_m);
+  out.Set("leg_min_m", g.leg_min_m);
+  out.Set("leg_max_m", g.leg_max_m);
+  out.Set("leg_speed_max_m_s", g.leg_speed_max_m_s);
+  out.Set("leg_acceleration_max_m_s2", g.leg_acceleration_max_m_s2);
+  out.Set("home_legs_m", LegsJson(InverseKinematics(g, g.HomePose())));
+  return out;
+}
+
+JsonValue Ik(const ParsedArgs& args) {
+  const StewartGeometry g = LoadGeometry(args);
+  const std::vector<double> v = args.NumberList(
+      "pose", 6, Range{-1e3, 1e3, false, false, ""}, "X,Y,Z in m and ROLL,PITCH,YAW in deg");
+  if (!(std::fabs(v[4]) < 90.0)) {
+    throw UsageError("--pose: PITCH must be in (-90, 90) deg, got " + FormatNumber(v[4]));
+  }
+  for (const int k : {3, 5}) {
+    if (!(std::fabs(v[static_cast<size_t>(k)]) <= 180.0)) {
+      throw UsageError(std::string("--pose: ") + (k == 3 ? "ROLL" : "YAW") +
+                       " must be in [-180, 180] deg, got " + FormatNumber(v[static_cast<size_t>(k)]));
+    }
+  }
+  Pose pose;
+  pose.p_BP_B = {v[0], v[1], v[2]};
+  pose.q_BP = QuaternionFromEulerZyx({DegToRad(v[3]), DegToRad(v[4]), DegToRad(v[5])});
+  const Status reachable = CheckWorkspace(g, pose);
+  if (!reachable.ok()) throw UsageError("--pose is outside the workspace: " + reachable.message());
+  JsonValue out;
+  out.Set("legs_m", LegsJson(InverseKinematics(g, pose)));
+  return out;
+}
+
+JsonValue Fk(const ParsedArgs& args) {
+  const StewartGeometry g = LoadGeometry(args);
+  const std::vector<double> v =
+      args.NumberList("legs", kLegCount, Range{0.0, 1e3, true, false, "m"}, "L1,...,L6 in m");
+  LegVector legs;
+  for (int i = 0; i < kLegCount; ++i) {
+    legs[i] = v[static_cast<size_t>(i)];
+    if (legs[i] < g.leg_min_m || legs[i] > g.leg_max_m) {
+      throw UsageError("--legs: L" + std::to_string(i + 1) + " = " + FormatNumber(legs[i]) +
+                       " m is outside the stroke [" + FormatNumber(g.leg_min_m) + ", " +
+                       FormatNumber(g.leg_max_m) + "] m");
+    }
+  }
+  const FkResult fk = ForwardKinematics(g, legs, g.HomePose());
+  if (!fk.ok()) throw UsageError("--legs: " + FkFailureStatus(fk).message());
+  if (!(fk.pose.p_BP_B.z() > 0.0)) {
+    throw UsageError("--legs: no pose above the base satisfies these leg lengths");
+  }
+  const EulerZyx e = EulerZyxFromQuaternion(fk.pose.q_BP);
+  const double pose[6] = {fk.pose.p_BP_B.x(), fk.pose.p_BP_B.y(), fk.pose.p_BP_B.z(),
+                          RadToDeg(e.roll_rad), RadToDeg(e.pitch_rad), RadToDeg(e.yaw_rad)};
+  JsonValue out;
+  out.Set("pose", NumberArray(pose, 6));
+  out.Set("iterations", fk.iterations);
+  out.Set("residual_m", fk.residual_m);
+  return out;
+}
+
+JsonValue Envelope(const ParsedArgs& args) {
+  const StewartGeometry g = LoadGeometry(args);
+  const MotionSpec spec = ParseMotion(args, /*with_amplitude=*/false);
+  Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
+  if (args.Has("pivot")) {
+    const std::vector<double> p =
+        args.NumberList("pivot", 3, Range{-10.0, 10.0, false, false, "m"}, "X,Y,Z in m");
+    pivot = {p[0], p[1], p[2]};
+  }
+  const Status valid = ValidateMotion(spec);
+  if (!valid.ok()) throw UsageError(valid.message());
+  const EnvelopeResult r = CapabilityEnvelope(g, spec, pivot);
+  JsonValue out;
+  out.Set("max_cone_angle_deg", RadToDeg(r.max_amplitude_rad));
+  out.Set("limiting", std::string(EnvelopeLimitName(r.limiting)));
+  out.Set("stroke_max_deg", RadToDeg(r.stroke_max_rad));
+  out.Set("leg_speed_max_deg", RadToDeg(r.leg_speed_max_rad));
+  out.Set("leg_acceleration_max_deg", RadToDeg(r.leg_acceleration_max_rad));
+  return out;
+}
+
+}  // namespace
+
+std::vector<CommandSpec> KinematicsCommands() {
+  std::vector<CommandSpec> commands;
+  commands.push_back({"kinematics geometry",
+                      "the platform geometry: joints [m], home height and leg limits",
+                      {GeometryOption(), JsonOption()},
+                      Geometry});
+  commands.push_back(
+      {"kinematics ik",
+       "inverse kinematics: the six leg lengths [m] of a pose",
+       {{"pose", "X,Y,Z,ROLL,PITCH,YAW",
+         "platform pose: position of its centre in the base frame [m] and ZYX angles [deg] "
+         "(home: 0,0,HOME_HEIGHT,0,0,0)"},
+        GeometryOption(),
+        JsonOption()},
+       Ik});
+  commands.push_back(
+      {"kinematics fk",
+       "forward kinematics: the pose of six leg lengths (Newton-Raphson from home)",
+       {{"legs", "L1,L2,L3,L4,L5,L6", "leg lengths [m], each within the stroke"},
+        GeometryOption(),
+        JsonOption()},
+       Fk});
+  std::vector<OptionSpec> envelope_options = MotionOptions(false);
+  envelope_options.push_back(
+      {"pivot", "X,Y,Z", "the cone's apex in the platform frame [m] (default 0,0,0: the centre "
+                         "of the top plate)"});
+  envelope_options.push_back(GeometryOption());
+  envelope_options.push_back(JsonOption());
+  commands.push_back({"kinematics envelope",
+                      "the largest cone angle (or swing amplitude) [deg] the platform can run at a "
+                      "frequency, and the limit that binds",
+                      envelope_options, Envelope});
+  return commands;
+}
+
+}  // namespace conelab::cli

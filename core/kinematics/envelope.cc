@@ -1,0 +1,125 @@
+#include "core/kinematics/envelope.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/kinematics/stewart_kinematics.h"
+#include "core/motion/pivot.h"
+
+namespace conelab {
+namespace {
+
+// Sample times covering the motion's steady state.
+struct SampleGrid {
+  double step_s;
+  int count;
+};
+
+SampleGrid GridFor(const MotionSpec& spec, int samples_per_period) {
+  const double fast = FastestFrequency(spec), slow = SlowestFrequency(spec);
+  const double step = 1.0 / (fast * samples_per_period);
+  // One period of a single-frequency motion; for two frequencies, four periods of the slower
+  // component (the pattern's worst case recurs within a few beats), capped in count.
+  const double window = (fast == slow) ? 1.0 / fast : 4.0 / slow;
+  const int count = std::clamp(static_cast<int>(std::ceil(window / step)), samples_per_period,
+                               64 * samples_per_period);
+  return {step, count};
+}
+
+enum LimitIndex { kStrokeIndex = 0, kSpeedIndex = 1, kAccelerationIndex = 2 };
+
+}  // namespace
+
+std::string_view EnvelopeLimitName(EnvelopeLimit limit) {
+  switch (limit) {
+    case EnvelopeLimit::kStroke: return "stroke";
+    case EnvelopeLimit::kLegSpeed: return "leg_speed";
+    case EnvelopeLimit::kLegAcceleration: return "leg_acceleration";
+    case EnvelopeLimit::kMotionRange: return "motion_range";
+  }
+  return "unknown";
+}
+
+LimitCheck CheckSteadyStateLimits(const StewartGeometry& g, const MotionSpec& spec,
+                                  const Eigen::Vector3d& p_PC_P, int samples_per_period) {
+  const MotionSpec platform = PlatformMotion(spec);
+  const SampleGrid grid = GridFor(platform, samples_per_period);
+  const Eigen::Vector3d p_home = g.HomePose().p_BP_B;
+  LimitCheck out;
+  out.min_leg_m = std::numeric_limits<double>::infinity();
+  out.max_leg_m = -std::numeric_limits<double>::infinity();
+  for (int k = 0; k < grid.count; ++k) {
+    const double t = k * grid.step_s;
+    const PoseSample pose = PoseAboutPivot(EvaluateMotion(platform, t), p_home, p_PC_P);
+    const LegMotion legs = LegMotionOf(g, pose);
+    out.min_leg_m = std::min(out.min_leg_m, legs.length_m.minCoeff());
+    out.max_leg_m = std::max(out.max_leg_m, legs.length_m.maxCoeff());
+    out.max_speed_m_s = std::max(out.max_speed_m_s, legs.speed_m_s.cwiseAbs().maxCoeff());
+    out.max_acceleration_m_s2 =
+        std::max(out.max_acceleration_m_s2, legs.acceleration_m_s2.cwiseAbs().maxCoeff());
+  }
+  out.stroke_ok = out.min_leg_m >= g.leg_min_m && out.max_leg_m <= g.leg_max_m;
+  out.speed_ok = out.max_speed_m_s <= g.leg_speed_max_m_s;
+  out.acceleration_ok = out.max_acceleration_m_s2 <= g.leg_acceleration_max_m_s2;
+  return out;
+}
+
+EnvelopeResult CapabilityEnvelope(const StewartGeometry& g, const MotionSpec& spec,
+                                  const Eigen::Vector3d& p_PC_P, const EnvelopeOptions& options) {
+  auto verdicts = [&](double amplitude_rad) {
+    const LimitCheck c = CheckSteadyStateLimits(g, WithAmplitude(spec, amplitude_rad), p_PC_P,
+                                                options.samples_per_period);
+    return std::array<bool, 3>{c.stroke_ok, c.speed_ok, c.acceleration_ok};
+  };
+
+  // Coarse scan: for each limit, the last passing and first failing amplitude.
+  std::array<double, 3> pass{0.0, 0.0, 0.0};
+  std::array<double, 3> fail{-1.0, -1.0, -1.0};
+  int open = 3;
+  for (double a = options.scan_step_rad; open > 0; a += options.scan_step_rad) {
+    const double amplitude = std::min(a, kMaxConeAngle_rad);
+    const auto ok = verdicts(amplitude);
+    for (size_t i = 0; i < 3; ++i) {
+      if (fail[i] >= 0.0) continue;
+      if (ok[i]) {
+        pass[i] = amplitude;
+      } else {
+        fail[i] = amplitude;
+        --open;
+      }
+    }
+    if (amplitude >= kMaxConeAngle_rad) break;
+  }
+
+  // Bisection inside each bracket.
+  std::array<double, 3> best{};
+  for (size_t i = 0; i < 3; ++i) {
+    if (fail[i] < 0.0) {
+      best[i] = kMaxConeAngle_rad;
+      continue;
+    }
+    double lo = pass[i], hi = fail[i];
+    while (hi - lo > options.resolution_rad) {
+      const double mid = 0.5 * (lo + hi);
+      (verdicts(mid)[i] ? lo : hi) = mid;
+    }
+    best[i] = lo;
+  }
+
+  EnvelopeResult result;
+  result.stroke_max_rad = best[kStrokeIndex];
+  result.leg_speed_max_rad = best[kSpeedIndex];
+  result.leg_acceleration_max_rad = best[kAccelerationIndex];
+  const auto min_it = std::min_element(best.begin(), best.end());
+  result.max_amplitude_rad = *min_it;
+  if (fail[static_cast<size_t>(min_it - best.begin())] < 0.0) {
+    result.limiting = EnvelopeLimit::kMotionRange;
+  } else {
+    constexpr EnvelopeLimit kByIndex[] = {EnvelopeLimit::kStroke, EnvelopeLimit::kLegSpeed,
+                                          EnvelopeLimit::kLegAcceleration};
+    result.limiting = kByIndex[min_it - best.begin()];
+  }
+  return result;
+}
+
+}  // namespace conelab

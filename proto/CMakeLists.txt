@@ -1,0 +1,37 @@
+# Wire contracts, one source of truth each:
+#   conelab/v1/*.proto -> conelab::proto   (protobuf messages + gRPC stubs, one library)
+#   dds/*.idl          -> conelab::dds_types (Cyclone DDS C types from idlc, one library)
+# and conelab::convert, the one place where wire messages become core types (units converted,
+# every field validated with its path and range).
+
+set(CONELAB_PROTO_FILES
+  ${CMAKE_CURRENT_SOURCE_DIR}/conelab/v1/geometry.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/conelab/v1/rig_service.proto
+)
+set(CONELAB_PROTO_FILES ${CONELAB_PROTO_FILES} PARENT_SCOPE)
+
+add_library(conelab_proto STATIC ${CONELAB_PROTO_FILES})
+add_library(conelab::proto ALIAS conelab_proto)
+set(_gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
+file(MAKE_DIRECTORY ${_gen})
+protobuf_generate(TARGET conelab_proto LANGUAGE cpp
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${_gen})
+protobuf_generate(TARGET conelab_proto LANGUAGE grpc
+  GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
+  PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${_gen})
+# SYSTEM: generated headers are not ours to warn about.
+target_include_directories(conelab_proto SYSTEM PUBLIC ${_gen})
+target_link_libraries(conelab_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+
+# DDS types: idlc emits C99; compile it once here rather than into every consumer.
+idlc_generate(TARGET conelab_dds_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/dds/conelab_stream.idl)
+add_library(conelab_dds_types STATIC ${CMAKE_CURRENT_BINARY_DIR}/conelab_stream.c)
+add_library(conelab::dds_types ALIAS conelab_dds_types)
+add_dependencies(conelab_dds_types conelab_dds_idl)
+target_include_directories(conelab_dds_types SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(conelab_dds_types PUBLIC CycloneDDS::ddsc)
+
+add_library(conelab_convert STATIC convert/geometry_convert.cc convert/json_message.cc)
+add_library(conelab::convert ALIAS conelab_convert)
+target_link_libraries(conelab_convert PUBLIC conelab::core conelab::proto PRIVATE conelab::warnings)

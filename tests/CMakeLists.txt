@@ -1,0 +1,42 @@
+# Every test of conelab, registered with CTest.
+#   unit/        gtest, one target per module, mirroring the module folders
+#   cli/         the `conelab` command line as a user runs it (JSON contract, bad input)
+#   integration/ real libraries end to end (DDS on loopback, SQLite files, gRPC on 127.0.0.1)
+include(GoogleTest)
+
+set(CONELAB_CYCLONE_LOOPBACK ${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml)
+
+function(conelab_unit_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main conelab::warnings)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30
+    PROPERTIES ENVIRONMENT "CYCLONEDDS_URI=file://${CONELAB_CYCLONE_LOOPBACK}")
+endfunction()
+
+conelab_unit_test(core_math_test unit/core/math/rotation_test.cc unit/core/math/jet_test.cc)
+target_link_libraries(core_math_test PRIVATE conelab::core)
+
+conelab_unit_test(core_motion_test unit/core/motion/motion_test.cc unit/core/motion/pivot_test.cc)
+target_link_libraries(core_motion_test PRIVATE conelab::core)
+
+conelab_unit_test(core_kinematics_test
+  unit/core/kinematics/stewart_kinematics_test.cc
+  unit/core/kinematics/envelope_test.cc)
+target_link_libraries(core_kinematics_test PRIVATE conelab::core)
+
+conelab_unit_test(convert_test unit/proto/geometry_convert_test.cc)
+target_link_libraries(convert_test PRIVATE conelab::convert)
+target_compile_definitions(convert_test PRIVATE
+  CONELAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+conelab_unit_test(toolchain_test integration/toolchain_test.cc)
+target_link_libraries(toolchain_test PRIVATE conelab::proto conelab::dds_types SQLite::SQLite3)
+
+# The CLI as a user runs it: a Python unittest suite driving the real binary.
+find_program(CONELAB_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+add_test(NAME cli_test
+  COMMAND ${CONELAB_PYTHON3} -m unittest -v test_cli
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+set_tests_properties(cli_test PROPERTIES
+  ENVIRONMENT "CONELAB_BIN=$<TARGET_FILE:conelab>;CONELAB_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 300)

@@ -1,0 +1,256 @@
+"""The `conelab` command line as a user runs it: the JSON contract of every command and the
+handling of bad input (exit status 2, one line on stderr naming the option, nothing on stdout).
+
+Truths are computed here independently of the C++ code: the paper's quaternion formulas, ZYX
+Euler angles from a rotation matrix, Pythagoras for leg lengths, IK -> FK round trips.
+Run by CTest with CONELAB_BIN pointing at the binary.
+"""
+import json
+import math
+import os
+import subprocess
+import tempfile
+import unittest
+
+BIN = os.environ.get("CONELAB_BIN", "conelab")
+SOURCE = os.environ.get("CONELAB_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+
+
+def run(*args):
+    proc = subprocess.run([BIN, *args], capture_output=True, text=True, timeout=60)
+    return proc.returncode, proc.stdout, proc.stderr
+
+
+def run_json(*args):
+    code, out, err = run(*args, "--json")
+    assert code == 0, f"{args}: exit {code}: {err}"
+    lines = out.splitlines()
+    assert len(lines) == 1, f"expected one JSON line, got {out!r}"
+    return json.loads(lines[0])
+
+
+def quat_mul(a, b):
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return [aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw]
+
+
+def rpy_from_quat(q):
+    w, x, y, z = q
+    r31 = 2 * (x * z - w * y)
+    r32 = 2 * (y * z + w * x)
+    r33 = 1 - 2 * (x * x + y * y)
+    r21 = 2 * (x * y + w * z)
+    r11 = 1 - 2 * (y * y + z * z)
+    return (math.degrees(math.atan2(r32, r33)), math.degrees(-math.asin(max(-1, min(1, r31)))),
+            math.degrees(math.atan2(r21, r11)))
+
+
+def quat_from_rpy(roll_deg, pitch_deg, yaw_deg):
+    def axis(angle_deg, i):
+        h = math.radians(angle_deg) / 2
+        q = [math.cos(h), 0.0, 0.0, 0.0]
+        q[1 + i] = math.sin(h)
+        return q
+    return quat_mul(quat_mul(axis(yaw_deg, 2), axis(pitch_deg, 1)), axis(roll_deg, 0))
+
+
+class MotionSampleTest(unittest.TestCase):
+    def assert_quat(self, got, expected, tol=1e-12):
+        sign = 1 if sum(g * e for g, e in zip(got, expected)) >= 0 else -1
+        for g, e in zip(got, expected):
+            self.assertAlmostEqual(g, sign * e, delta=tol)
+
+    def test_classical_is_the_paper_quaternion(self):
+        a, f, t = 10.0, 1.0, 0.3
+        out = run_json("motion", "sample", "--motion", "classical", "--cone-angle", str(a),
+                       "--freq", str(f), "--t", str(t))
+        self.assertTrue({"q", "roll_deg", "pitch_deg", "yaw_deg"} <= out.keys())
+        h, wt = math.radians(a) / 2, 2 * math.pi * f * t
+        q = [math.cos(h), math.sin(h) * math.cos(wt), math.sin(h) * math.sin(wt), 0.0]
+        self.assert_quat(out["q"], q)
+        for got, exp in zip((out["roll_deg"], out["pitch_deg"], out["yaw_deg"]), rpy_from_quat(q)):
+            self.assertAlmostEqual(got, exp, delta=1e-10)
+        self.assertAlmostEqual(out["tilt_deg"], a, delta=1e-10)
+
+    def test_attitude_composes_the_deflection_on_the_right(self):
+        a, f, t, d = 10.0, 2.0, 0.11, (1.0, 0.0, 0.0)
+        out = run_json("motion", "sample", "--motion", "attitude", "--cone-angle", str(a),
+                       "--freq", str(f), "--t", str(t), "--deflection-deg", "1,0,0")
+        h, wt = math.radians(a) / 2, 2 * math.pi * f * t
+        cone = [math.cos(h), math.sin(h) * math.cos(wt), math.sin(h) * math.sin(wt), 0.0]
+        self.assert_quat(out["q"], quat_mul(cone, quat_from_rpy(*d)))
+
+    def test_dual_frequency_is_the_paper_quaternion(self):
+        a, fx, fy, t = 8.0, 2.0, 0.5, 0.7
+        out = run_json("motion", "sample", "--motion", "dual", "--cone-angle", str(a),
+                       "--freq-x", str(fx), "--freq-y", str(fy), "--t", str(t))
+        s = math.sin(math.radians(a) / 2)
+        x, y = s * math.cos(2 * math.pi * fx * t), s * math.sin(2 * math.pi * fy * t)
+        self.assert_quat(out["q"], [math.sqrt(1 - x * x - y * y), x, y, 0.0])
+
+    def test_turntable_swing_is_a_sine(self):
+        for axis, key in (("roll", "roll_deg"), ("pitch", "pitch_deg")):
+            out = run_json("motion", "sample", "--motion", "turntable", "--axis", axis,
+                           "--amplitude", "5", "--freq", "0.8", "--t", "0.2")
+            self.assertAlmostEqual(out[key], 5 * math.sin(2 * math.pi * 0.8 * 0.2), delta=1e-12)
+
+    def test_same_input_same_bits(self):
+        args = ("motion", "sample", "--motion", "dual", "--cone-angle", "7", "--freq-x", "1.1",
+                "--freq-y", "0.3", "--t", "123.456", "--json")
+        self.assertEqual(run(*args), run(*args))
+
+
+class KinematicsTest(unittest.TestCase):
+    def test_geometry_shape(self):
+        g = run_json("kinematics", "geometry")
+        self.assertEqual(len(g["base_joints_m"]), 6)
+        self.assertEqual(len(g["platform_joints_m"]), 6)
+        for joint in g["base_joints_m"] + g["platform_joints_m"]:
+            self.assertEqual(len(joint), 3)
+        self.assertLess(g["leg_min_m"], g["leg_max_m"])
+        self.assertGreater(g["home_height_m"], 0)
+
+    def test_ik_at_home_is_pythagoras(self):
+        g = run_json("kinematics", "geometry")
+        h = g["home_height_m"]
+        legs = run_json("kinematics", "ik", "--pose", f"0,0,{h},0,0,0")["legs_m"]
+        self.assertEqual(len(legs), 6)
+        for a, b, length in zip(g["base_joints_m"], g["platform_joints_m"], legs):
+            expected = math.sqrt((b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2 + h * h)
+            self.assertAlmostEqual(length, expected, delta=1e-14)
+
+    def test_ik_then_fk_round_trips(self):
+        pose = [0.01, -0.02, 0.62, 5.0, -3.0, 2.0]
+        legs = run_json("kinematics", "ik", "--pose", ",".join(map(repr, pose)))["legs_m"]
+        fk = run_json("kinematics", "fk", "--legs", ",".join(map(repr, legs)))
+        self.assertTrue({"pose", "iterations", "residual_m"} <= fk.keys())
+        for got, exp, tol in zip(fk["pose"], pose, [1e-9] * 3 + [1e-7] * 3):
+            self.assertAlmostEqual(got, exp, delta=tol)
+        self.assertLessEqual(fk["residual_m"], 1e-9)
+        self.assertGreater(fk["iterations"], 0)
+
+    def test_envelope_shape_and_monotonic(self):
+        previous = 1e9
+        for f in ("0.1", "1", "2", "4"):
+            e = run_json("kinematics", "envelope", "--motion", "classical", "--freq", f)
+            self.assertIn(e["limiting"], ("stroke", "leg_speed", "leg_acceleration"))
+            self.assertLessEqual(e["max_cone_angle_deg"], previous)
+            previous = e["max_cone_angle_deg"]
+        low = run_json("kinematics", "envelope", "--motion", "classical", "--freq", "0.1")
+        self.assertGreaterEqual(low["max_cone_angle_deg"], 10.0)
+
+    def test_geometry_file_is_honoured(self):
+        default_file = os.path.join(SOURCE, "deploy", "geometry-default.json")
+        self.assertEqual(run_json("kinematics", "geometry", "--geometry", default_file),
+                         run_json("kinematics", "geometry"))
+        with open(default_file) as f:
+            geometry = json.load(f)
+        geometry["home_height_m"] = 0.65
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            json.dump(geometry, f)
+        try:
+            g = run_json("kinematics", "geometry", "--geometry", f.name)
+            self.assertEqual(g["home_height_m"], 0.65)
+            legs = run_json("kinematics", "ik", "--pose", "0,0,0.65,0,0,0", "--geometry", f.name)
+            self.assertEqual(len(legs["legs_m"]), 6)
+        finally:
+            os.unlink(f.name)
+
+
+class BadInputTest(unittest.TestCase):
+    def assert_usage_error(self, args, *needles):
+        code, out, err = run(*args)
+        self.assertEqual(code, 2, f"{args}: {err}")
+        self.assertEqual(out, "", "nothing on stdout after bad input")
+        lines = err.strip().splitlines()
+        self.assertEqual(len(lines), 1, err)
+        for needle in needles:
+            self.assertIn(needle, lines[0])
+        code_json, out_json, _ = run(*args, "--json")
+        self.assertEqual((code_json, out_json), (2, ""))
+
+    def test_frequencies(self):
+        base = ["motion", "sample", "--motion", "classical", "--cone-angle", "10", "--t", "0"]
+        for bad in ("nan", "inf", "-1", "0", "abc", "1e400"):
+            self.assert_usage_error(base + ["--freq", bad], "--freq", "(0, 100] Hz")
+        self.assert_usage_error(["kinematics", "envelope", "--motion", "classical", "--freq",
+                                 "-2"], "--freq")
+
+    def test_unknown_motion_and_missing_option(self):
+        self.assert_usage_error(["motion", "sample", "--motion", "spiral", "--t", "0"],
+                                "--motion", "classical|attitude|dual|turntable")
+        self.assert_usage_error(["motion", "sample", "--motion", "classical", "--cone-angle", "3",
+                                 "--t", "0"], "--freq", "required")
+        self.assert_usage_error(["motion", "sample", "--motion", "classical", "--freq", "1",
+                                 "--t", "0", "--cone-angle", "60"], "--cone-angle", "[0, 45] deg")
+        self.assert_usage_error(["motion", "sample", "--motion", "classical", "--freq", "1",
+                                 "--t", "0", "--cone-angle", "5", "--freq-x", "2"], "--freq-x")
+        self.assert_usage_error(["motion", "sample", "--motion", "attitude", "--freq", "1",
+                                 "--t", "0", "--cone-angle", "5", "--deflection-deg", "1,0"],
+                                "--deflection-deg", "3")
+        self.assert_usage_error(["motion", "sample", "--bogus", "1"], "--bogus")
+        self.assert_usage_error(["motion", "wobble"], "motion wobble")
+
+    def test_pose_outside_workspace(self):
+        self.assert_usage_error(["kinematics", "ik", "--pose", "0,0,0.95,0,0,0"], "--pose",
+                                "leg 1", "stroke")
+        self.assert_usage_error(["kinematics", "ik", "--pose", "0,0,0.6,0,0"], "--pose", "6")
+
+    def test_legs_no_pose_satisfies(self):
+        self.assert_usage_error(["kinematics", "fk", "--legs", "0.6,0.6,0.6,0.6,0.6,2"],
+                                "--legs", "L6", "stroke")
+        # Inside a wide stroke [0.1, 2] m, yet contradictory: with legs 1-5 at 0.1 m every
+        # platform joint but the sixth is within 0.1 m of the base, so by the triangle inequality
+        # |b6 - a6| <= |b6 - b5| + L5 + |a5 - a6| <= 0.6 + 0.1 + 1.0 = 1.7 m < L6 = 2 m.
+        with open(os.path.join(SOURCE, "deploy", "geometry-default.json")) as f:
+            geometry = json.load(f)
+        geometry.update(leg_min_m=0.1, leg_max_m=2.0)
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            json.dump(geometry, f)
+        try:
+            self.assert_usage_error(["kinematics", "fk", "--legs", "0.1,0.1,0.1,0.1,0.1,2",
+                                     "--geometry", f.name], "--legs", "no pose")
+        finally:
+            os.unlink(f.name)
+
+    def test_malformed_geometry_file(self):
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            f.write('{"symmetric": {"base_radius_m": 0.5}, "home_height_m": "high"}')
+        try:
+            self.assert_usage_error(["kinematics", "geometry", "--geometry", f.name],
+                                    "--geometry", f.name)
+        finally:
+            os.unlink(f.name)
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            f.write('{"symmetric": {"base_radius_m": 0.5, "platform_radius_m": 0.3}, '
+                    '"home_height_m": 0.6, "leg_min_m": 0.7, "leg_max_m": 0.65, '
+                    '"leg_speed_max_m_s": 0.5, "leg_acceleration_max_m_s2": 20}')
+        try:
+            self.assert_usage_error(["kinematics", "ik", "--pose", "0,0,0.6,0,0,0",
+                                     "--geometry", f.name], "leg_max_m")
+        finally:
+            os.unlink(f.name)
+        self.assert_usage_error(["kinematics", "geometry", "--geometry", "/no/such/file.json"],
+                                "/no/such/file.json")
+
+
+class HelpTest(unittest.TestCase):
+    def test_help_describes_every_option_with_its_unit(self):
+        code, out, _ = run("--help")
+        self.assertEqual(code, 0)
+        for command in ("motion sample", "kinematics geometry", "kinematics ik", "kinematics fk",
+                        "kinematics envelope"):
+            self.assertIn(command, out)
+        for text in ("--cone-angle DEG", "[deg]", "[Hz]", "[m]", "--geometry FILE", "--json"):
+            self.assertIn(text, out)
+        code, out, _ = run("kinematics", "envelope", "--help")
+        self.assertEqual(code, 0)
+        self.assertIn("--pivot X,Y,Z", out)
+
+
+if __name__ == "__main__":
+    unittest.main()
