@@ -42,6 +42,7 @@ include(cmake/ConelabWarnings.cmake)
 
 add_subdirectory(proto)
 add_subdirectory(core)
+add_subdirectory(rig)
 add_subdirectory(clients/cpp)
 
 if(CONELAB_BUILD_TESTS)

@@ -13,3 +13,10 @@ add_library(conelab_core STATIC
 add_library(conelab::core ALIAS conelab_core)
 target_include_directories(conelab_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(conelab_core PUBLIC Eigen3::Eigen PRIVATE conelab::warnings)
+target_sources(conelab_core PRIVATE
+  servo/servo_axis.cc
+  analysis/sine_fit.cc
+  sensor/imu_model.cc
+  sensor/inclinometer_model.cc
+  fusion/tilt_filter.cc
+)

@@ -5,8 +5,9 @@ add_library(conelab_cli_lib STATIC
   cli/common_options.cc
   cli/motion_commands.cc
   cli/kinematics_commands.cc
+  cli/simulate_commands.cc
 )
-target_link_libraries(conelab_cli_lib PUBLIC conelab::core conelab::convert
+target_link_libraries(conelab_cli_lib PUBLIC conelab::core conelab::rig conelab::convert
   PRIVATE conelab::warnings)
 
 add_executable(conelab cli/main.cc)

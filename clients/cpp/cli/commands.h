@@ -6,11 +6,20 @@
 #include "clients/cpp/cli/args.h"
 #include "core/kinematics/stewart_geometry.h"
 #include "core/motion/motion.h"
+#include "core/sensor/inclinometer_model.h"
+#include "rig/test_point.h"
 
 namespace conelab::cli {
 
 std::vector<CommandSpec> MotionCommands();
 std::vector<CommandSpec> KinematicsCommands();
+std::vector<CommandSpec> SimulateCommands();
+
+// Shared by the simulation commands.
+OptionSpec DeviceOption();
+OptionSpec SeedOption();
+DeviceProfile ParseDevice(const ParsedArgs& args, const std::string& fallback);
+uint64_t ParseSeed(const ParsedArgs& args);
 
 // Options every command takes.
 OptionSpec GeometryOption();
@@ -21,6 +30,9 @@ OptionSpec JsonOption();
 // asked for (the envelope computes it).
 std::vector<OptionSpec> MotionOptions(bool with_amplitude);
 MotionSpec ParseMotion(const ParsedArgs& args, bool with_amplitude);
+
+// The {"roll": {...}, "pitch": {...}} object of a point's axes.
+JsonValue AxesJson(const rig::PointResult& result);
 
 // --geometry FILE, or the built-in default geometry.
 StewartGeometry LoadGeometry(const ParsedArgs& args);

@@ -15,7 +15,7 @@ namespace {
 
 std::vector<CommandSpec> AllCommands() {
   std::vector<CommandSpec> all;
-  for (auto group : {MotionCommands(), KinematicsCommands()}) {
+  for (auto group : {MotionCommands(), KinematicsCommands(), SimulateCommands()}) {
     for (auto& command : group) all.push_back(std::move(command));
   }
   return all;
@@ -39,39 +39,44 @@ int Run(int argc, char** argv) {
     std::fputs(TopHelp(commands).c_str(), stdout);
     return argc < 2 ? 2 : 0;
   }
+  // A command is one word ("simulate") or two ("kinematics ik"); the longest match wins.
   const std::string group = argv[1];
-  const std::string name = argc >= 3 ? group + " " + argv[2] : group;
   const CommandSpec* command = nullptr;
-  bool group_known = false;
+  int first_option = 2;
   for (const CommandSpec& c : commands) {
-    if (c.path == name) command = &c;
-    if (c.path.rfind(group + " ", 0) == 0) group_known = true;
+    if (c.path == group) command = &c;
+  }
+  if (command == nullptr && argc >= 3) {
+    const std::string name = group + " " + argv[2];
+    for (const CommandSpec& c : commands) {
+      if (c.path == name) {
+        command = &c;
+        first_option = 3;
+      }
+    }
   }
   if (command == nullptr) {
-    if (group_known) {
-      std::string list;
-      for (const CommandSpec& c : commands) {
-        if (c.path.rfind(group + " ", 0) == 0) list += (list.empty() ? "" : ", ") + c.path;
-      }
-      const bool help = argc >= 3 && (std::string(argv[2]) == "--help" ||
-                                      std::string(argv[2]) == "-h");
-      if (help) {
-        for (const CommandSpec& c : commands) {
-          if (c.path.rfind(group + " ", 0) == 0) std::fputs((CommandHelp(c) + "\n").c_str(), stdout);
-        }
-        return 0;
-      }
-      throw UsageError("unknown command '" + name + "' (commands: " + list + ")");
+    std::string list;
+    for (const CommandSpec& c : commands) {
+      if (c.path.rfind(group + " ", 0) == 0) list += (list.empty() ? "" : ", ") + c.path;
     }
-    throw UsageError("unknown command '" + group + "' (see conelab --help)");
+    if (list.empty()) throw UsageError("unknown command '" + group + "' (see conelab --help)");
+    if (argc >= 3 && (std::string(argv[2]) == "--help" || std::string(argv[2]) == "-h")) {
+      for (const CommandSpec& c : commands) {
+        if (c.path.rfind(group + " ", 0) == 0) std::fputs((CommandHelp(c) + "\n").c_str(), stdout);
+      }
+      return 0;
+    }
+    const std::string name = argc >= 3 ? group + " " + argv[2] : group;
+    throw UsageError("unknown command '" + name + "' (commands: " + list + ")");
   }
-  for (int i = 3; i < argc; ++i) {
+  for (int i = first_option; i < argc; ++i) {
     if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
       std::fputs(CommandHelp(*command).c_str(), stdout);
       return 0;
     }
   }
-  const ParsedArgs args = ParseOptions(*command, argc, argv, 3);
+  const ParsedArgs args = ParseOptions(*command, argc, argv, first_option);
   const JsonValue result = command->run(args);
   std::string text, error;
   if (args.Flag("json")) {

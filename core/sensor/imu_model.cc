@@ -1,0 +1,103 @@
+#include "core/sensor/imu_model.h"
+
+#include <cmath>
+#include <string>
+
+#include "core/common/format.h"
+
+namespace conelab {
+namespace {
+
+Status CheckTriad(const char* name, const TriadErrorModel& m, double input_rate_hz) {
+  const std::string prefix(name);
+  if (!m.bias.allFinite() || !m.scale_factor_error.allFinite() || !m.misalignment.allFinite()) {
+    return InvalidArgument(prefix + ": bias, scale factor and misalignment must be finite");
+  }
+  for (const auto& [field, value] :
+       {std::pair{"bias_instability", m.bias_instability},
+        std::pair{"noise_density", m.noise_density}, std::pair{"quantization", m.quantization},
+        std::pair{"bandwidth_hz", m.bandwidth_hz}}) {
+    if (!(std::isfinite(value) && value >= 0.0)) {
+      return InvalidArgument(prefix + "." + field + " must be a finite number >= 0, got " +
+                             FormatNumber(value));
+    }
+  }
+  if (!(m.bias_correlation_s > 0.0)) {
+    return InvalidArgument(prefix + ".bias_correlation_s must be > 0");
+  }
+  if (!(m.range > 0.0)) return InvalidArgument(prefix + ".range must be > 0");
+  if (m.bandwidth_hz >= 0.5 * input_rate_hz) {
+    return InvalidArgument(prefix + ".bandwidth_hz must be below half the physics rate (" +
+                           FormatNumber(0.5 * input_rate_hz) + " Hz), got " +
+                           FormatNumber(m.bandwidth_hz));
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ValidateImu(const ImuParams& p, double input_rate_hz) {
+  CONELAB_RETURN_IF_ERROR(CheckTriad("accel", p.accel, input_rate_hz));
+  CONELAB_RETURN_IF_ERROR(CheckTriad("gyro", p.gyro, input_rate_hz));
+  const double ratio = input_rate_hz / p.sample_rate_hz;
+  if (!(p.sample_rate_hz > 0.0) || std::fabs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0) {
+    return InvalidArgument("imu sample_rate_hz must divide the physics rate " +
+                           FormatNumber(input_rate_hz) + " Hz, got " +
+                           FormatNumber(p.sample_rate_hz));
+  }
+  return Status::Ok();
+}
+
+void ImuModel::Triad::Init(const TriadErrorModel& m, double input_rate_hz) {
+  model = m;
+  Eigen::Matrix3d M = m.misalignment;
+  M.diagonal().setZero();
+  gain = (Eigen::Matrix3d::Identity() + M) *
+         (Eigen::Matrix3d::Identity() + Eigen::Matrix3d(m.scale_factor_error.asDiagonal()));
+  const double dt = 1.0 / input_rate_hz;
+  walk_decay = std::exp(-dt / m.bias_correlation_s);
+  walk_sigma = m.bias_instability * std::sqrt(1.0 - walk_decay * walk_decay);
+  // White noise of one-sided density N sampled at fs: variance N^2 fs / 2.
+  noise_sigma = m.noise_density * std::sqrt(0.5 * input_rate_hz);
+  filtered = m.bandwidth_hz > 0.0;
+  if (filtered) lowpass = Biquad<3>(ButterworthLowPass2(m.bandwidth_hz, input_rate_hz));
+}
+
+Eigen::Vector3d ImuModel::Triad::Step(const Eigen::Vector3d& x, Rng* rng) {
+  for (int k = 0; k < 3; ++k) bias_walk[k] = walk_decay * bias_walk[k] + walk_sigma * rng->Normal();
+  Eigen::Vector3d noise;
+  for (int k = 0; k < 3; ++k) noise[k] = noise_sigma * rng->Normal();
+  const Eigen::Vector3d raw = gain * x + model.bias + bias_walk + noise;
+  if (!filtered) return raw;
+  return lowpass.Step(raw.array()).matrix();
+}
+
+Eigen::Vector3d ImuModel::Triad::Finish(const Eigen::Vector3d& y) const {
+  Eigen::Vector3d out = y.cwiseMax(-model.range).cwiseMin(model.range);
+  if (model.quantization > 0.0) {
+    out = (out / model.quantization).array().round().matrix() * model.quantization;
+  }
+  return out;
+}
+
+ImuModel::ImuModel(const ImuParams& params, double input_rate_hz, uint64_t seed)
+    : params_(params), rng_(seed) {
+  CONELAB_DEMAND(ValidateImu(params, input_rate_hz).ok());
+  accel_.Init(params.accel, input_rate_hz);
+  gyro_.Init(params.gyro, input_rate_hz);
+  decimation_ = static_cast<int>(std::lround(input_rate_hz / params.sample_rate_hz));
+}
+
+bool ImuModel::Step(double t_s, const Eigen::Vector3d& specific_force_S,
+                    const Eigen::Vector3d& rate_S, ImuSample* out) {
+  const Eigen::Vector3d f = accel_.Step(specific_force_S, &rng_);
+  const Eigen::Vector3d w = gyro_.Step(rate_S, &rng_);
+  if (++counter_ < decimation_) return false;
+  counter_ = 0;
+  out->t_s = t_s;
+  out->specific_force_m_s2 = accel_.Finish(f);
+  out->angular_rate_rad_s = gyro_.Finish(w);
+  return true;
+}
+
+}  // namespace conelab

@@ -1,0 +1,203 @@
+#include "core/sensor/inclinometer_model.h"
+
+#include <charconv>
+#include <cmath>
+#include <optional>
+
+#include "core/common/format.h"
+#include "core/math/rotation.h"
+#include "core/math/units.h"
+
+namespace conelab {
+namespace {
+
+// The BW-VG500 profile. Numbers are those of a mid-grade MEMS inclinometer (datasheet-class
+// figures for the sensors of the BW-VG family); docs/device.md explains each choice.
+DeviceProfile Bwvg500() {
+  DeviceProfile p;
+  p.kind = DeviceKind::kMems;
+  ImuParams& imu = p.imu;
+  imu.sample_rate_hz = 200.0;
+  // The sensors' digital low-pass: 2nd-order Butterworth at 3.05 Hz. It sets the dynamic
+  // response: -0.003 dB at 0.5 Hz, -4.1 dB at 3.4 Hz, -6 dB at 4 Hz (paper, Fig. 8).
+  const double bandwidth_hz = 3.05;
+  constexpr double mg = 1e-3 * kStandardGravity_m_s2;
+  imu.accel.bias = Eigen::Vector3d(1.5, -1.0, 2.0) * mg;
+  imu.accel.bias_instability = 0.05 * mg;
+  imu.accel.bias_correlation_s = 300.0;
+  imu.accel.noise_density = 0.1 * mg;  // 100 ug/sqrt(Hz)
+  imu.accel.scale_factor_error = Eigen::Vector3d(1.0e-3, -0.8e-3, 0.5e-3);
+  imu.accel.misalignment << 0, 0.4e-3, -0.3e-3, -0.2e-3, 0, 0.5e-3, 0.3e-3, -0.4e-3, 0;
+  imu.accel.quantization = 4.0 * kStandardGravity_m_s2 / 65536.0;  // 16 bit over +-2 g
+  imu.accel.range = 2.0 * kStandardGravity_m_s2;
+  imu.accel.bandwidth_hz = bandwidth_hz;
+  constexpr double deg_s = kPi / 180.0;
+  imu.gyro.bias = Eigen::Vector3d(0.08, -0.05, 0.10) * deg_s;
+  imu.gyro.bias_instability = (8.0 / 3600.0) * deg_s;      // 8 deg/h
+  imu.gyro.bias_correlation_s = 200.0;
+  imu.gyro.noise_density = (0.3 / 60.0) * deg_s;           // ARW 0.3 deg/sqrt(h)
+  imu.gyro.scale_factor_error = Eigen::Vector3d(2.0e-3, -1.5e-3, 1.0e-3);
+  imu.gyro.misalignment << 0, 0.8e-3, -0.5e-3, -0.6e-3, 0, 0.7e-3, 0.5e-3, -0.9e-3, 0;
+  imu.gyro.quantization = 0.005 * deg_s;
+  imu.gyro.range = 300.0 * deg_s;
+  imu.gyro.bandwidth_hz = bandwidth_hz;
+  p.fusion = FusionKind::kKalman;
+  p.kalman.gyro_noise_rad_s = 2e-3;
+  p.kalman.up_process_noise = 2e-4;
+  p.kalman.bias_process_noise = 2e-5;
+  p.kalman.accel_noise_m_s2 = 0.02;
+  p.kalman.dynamic_accel_m_s2 = 0.5;
+  p.kalman.adaptive_gain = 30.0;
+  p.kalman.initial_bias_sigma_rad_s = 0.01;
+  p.complementary.time_constant_s = 2.0;
+  p.mahony.kp = 0.5;
+  p.mahony.ki = 0.01;
+  p.output_rate_hz = 100.0;
+  p.latency_s = 0.005;
+  return p;
+}
+
+std::optional<double> ParsePositive(std::string_view text) {
+  double value = 0.0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(value) ||
+      !(value > 0.0)) {
+    return std::nullopt;
+  }
+  return value;
+}
+
+Status UnknownProfile(std::string_view name) {
+  std::string list;
+  for (const std::string& n : DeviceProfileNames()) list += (list.empty() ? "" : ", ") + n;
+  return InvalidArgument("unknown device profile '" + std::string(name) + "' (profiles: " + list +
+                         ")");
+}
+
+}  // namespace
+
+std::vector<std::string> DeviceProfileNames() {
+  return {"ideal", "lowpass:fc=HZ", "bw-vg500", "bw-vg500:filter=complementary",
+          "bw-vg500:filter=mahony"};
+}
+
+StatusOr<DeviceProfile> ParseDeviceProfile(std::string_view name) {
+  DeviceProfile p;
+  if (name == "ideal") {
+    p.kind = DeviceKind::kIdeal;
+  } else if (name.substr(0, 8) == "lowpass:") {
+    const std::string_view arg = name.substr(8);
+    if (arg.substr(0, 3) != "fc=") return UnknownProfile(name);
+    const std::optional<double> fc = ParsePositive(arg.substr(3));
+    if (!fc || *fc > 1000.0) {
+      return InvalidArgument("device profile '" + std::string(name) +
+                             "': fc must be a number in (0, 1000] Hz");
+    }
+    p.kind = DeviceKind::kLowPass;
+    p.lowpass_corner_hz = *fc;
+  } else if (name == "bw-vg500" || name.substr(0, 9) == "bw-vg500:") {
+    p = Bwvg500();
+    if (name.size() > 8) {
+      const std::string_view arg = name.substr(9);
+      if (arg == "filter=kalman") {
+        p.fusion = FusionKind::kKalman;
+      } else if (arg == "filter=complementary") {
+        p.fusion = FusionKind::kComplementary;
+      } else if (arg == "filter=mahony") {
+        p.fusion = FusionKind::kMahony;
+      } else {
+        return InvalidArgument("device profile '" + std::string(name) +
+                               "': the option must be filter=kalman|complementary|mahony");
+      }
+    }
+  } else {
+    return UnknownProfile(name);
+  }
+  p.name = std::string(name);
+  return p;
+}
+
+TiltEstimate TiltOf(const Eigen::Quaterniond& q_WS) {
+  const EulerZyx e = EulerZyxFromQuaternion(q_WS);
+  return {e.roll_rad, e.pitch_rad};
+}
+
+InclinometerModel::InclinometerModel(const DeviceProfile& profile, double physics_rate_hz,
+                                     uint64_t seed)
+    : profile_(profile), physics_period_s_(1.0 / physics_rate_hz) {
+  switch (profile_.kind) {
+    case DeviceKind::kIdeal:
+      break;
+    case DeviceKind::kLowPass:
+      lowpass_ = FirstOrderLowPass<2>(profile_.lowpass_corner_hz, physics_period_s_);
+      break;
+    case DeviceKind::kMems: {
+      imu_ = std::make_unique<ImuModel>(profile_.imu, physics_rate_hz, seed);
+      switch (profile_.fusion) {
+        case FusionKind::kKalman:
+          filter_ = std::make_unique<KalmanTiltFilter>(profile_.kalman);
+          break;
+        case FusionKind::kComplementary:
+          filter_ = std::make_unique<ComplementaryTiltFilter>(profile_.complementary);
+          break;
+        case FusionKind::kMahony:
+          filter_ = std::make_unique<MahonyTiltFilter>(profile_.mahony);
+          break;
+      }
+      imu_per_output_ = std::max(
+          1, static_cast<int>(std::lround(profile_.imu.sample_rate_hz / profile_.output_rate_hz)));
+      break;
+    }
+  }
+  if (profile_.kind != DeviceKind::kMems && profile_.output_rate_hz > 0.0) {
+    output_decimation_ =
+        std::max(1, static_cast<int>(std::lround(physics_rate_hz / profile_.output_rate_hz)));
+  }
+}
+
+void InclinometerModel::Emit(double measured_at_s, double roll_rad, double pitch_rad) {
+  pending_.push_back({measured_at_s + profile_.latency_s, roll_rad, pitch_rad});
+}
+
+void InclinometerModel::Step(const SensorTruth& truth) {
+  switch (profile_.kind) {
+    case DeviceKind::kIdeal: {
+      if (++output_counter_ < output_decimation_) return;
+      output_counter_ = 0;
+      const TiltEstimate t = TiltOf(truth.q_WS);
+      Emit(truth.t_s, t.roll_rad, t.pitch_rad);
+      return;
+    }
+    case DeviceKind::kLowPass: {
+      const TiltEstimate t = TiltOf(truth.q_WS);
+      const auto& y = lowpass_.Step(Eigen::Array2d(t.roll_rad, t.pitch_rad));
+      if (++output_counter_ < output_decimation_) return;
+      output_counter_ = 0;
+      Emit(truth.t_s, y[0], y[1]);
+      return;
+    }
+    case DeviceKind::kMems: {
+      ImuSample sample;
+      if (!imu_->Step(truth.t_s, truth.specific_force_S, truth.rate_S, &sample)) return;
+      const double dt = have_imu_sample_ ? sample.t_s - last_imu_t_s_ : 0.0;
+      last_imu_t_s_ = sample.t_s;
+      have_imu_sample_ = true;
+      filter_->Update(sample, dt);
+      if (++imu_counter_ < imu_per_output_) return;
+      imu_counter_ = 0;
+      const TiltEstimate t = filter_->Tilt();
+      Emit(sample.t_s, t.roll_rad, t.pitch_rad);
+      return;
+    }
+  }
+}
+
+void InclinometerModel::Drain(double now_s, std::vector<TiltReading>* out) {
+  // A reading is received once its receive time has come (with a margin for rounding).
+  while (!pending_.empty() && pending_.front().t_s <= now_s + 1e-9) {
+    out->push_back(pending_.front());
+    pending_.pop_front();
+  }
+}
+
+}  // namespace conelab

@@ -1,0 +1,101 @@
+// A simulated MEMS inclinometer: the device under test, selected by a profile name.
+//
+//   ideal            the true roll/pitch of the sensor frame, every physics step, no lag
+//   lowpass:fc=HZ    the true roll/pitch through an exact first-order low-pass at fc
+//   bw-vg500         a realistic dynamic inclinometer of the Bewis BW-VG family: MEMS accelerometer
+//                    and gyroscope with their error models (core/sensor/imu_model.h) and the
+//                    device's internal 6-state Kalman filter (core/fusion/tilt_filter.h), output
+//                    at 100 Hz with its latency. docs/device.md explains how its parameters produce
+//                    the paper's behaviour.
+//   bw-vg500:filter=complementary | bw-vg500:filter=mahony
+//                    the same sensors with an alternative fusion algorithm
+//
+// The model is stepped at the physics rate with the truth of the sensor frame; readings become
+// available after the device's latency and carry their receive time (as a host would stamp them).
+// Deterministic for a seed. Not thread-safe.
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "core/common/status.h"
+#include "core/fusion/tilt_filter.h"
+#include "core/math/filters.h"
+#include "core/sensor/imu_model.h"
+
+namespace conelab {
+
+enum class DeviceKind { kIdeal, kLowPass, kMems };
+enum class FusionKind { kKalman, kComplementary, kMahony };
+
+struct DeviceProfile {
+  std::string name;                  // as selected, e.g. "lowpass:fc=2"
+  DeviceKind kind = DeviceKind::kIdeal;
+  double lowpass_corner_hz = 0.0;    // kLowPass
+  ImuParams imu;                     // kMems
+  FusionKind fusion = FusionKind::kKalman;
+  KalmanTiltParams kalman;
+  ComplementaryTiltParams complementary;
+  MahonyTiltParams mahony;
+  double output_rate_hz = 0.0;       // 0: every physics step
+  double latency_s = 0.0;
+};
+
+// "ideal", "lowpass:fc=HZ", "bw-vg500[:filter=kalman|complementary|mahony]". INVALID_ARGUMENT
+// naming the profile and what is allowed otherwise.
+StatusOr<DeviceProfile> ParseDeviceProfile(std::string_view name);
+// The names a user can pass (with placeholders for parameters).
+std::vector<std::string> DeviceProfileNames();
+
+// The truth of the sensor frame at one instant: orientation, specific force and rate in S.
+struct SensorTruth {
+  double t_s = 0.0;
+  Eigen::Quaterniond q_WS = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d specific_force_S = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rate_S = Eigen::Vector3d::Zero();
+};
+
+struct TiltReading {
+  double t_s = 0.0;       // receive time on the rig's clock
+  double roll_rad = 0.0;
+  double pitch_rad = 0.0;
+};
+
+class InclinometerModel {
+ public:
+  InclinometerModel(const DeviceProfile& profile, double physics_rate_hz, uint64_t seed);
+
+  // One physics step with the truth at truth.t_s.
+  void Step(const SensorTruth& truth);
+  // Moves the readings received by now_s to `out` (appends).
+  void Drain(double now_s, std::vector<TiltReading>* out);
+
+  const DeviceProfile& profile() const { return profile_; }
+
+ private:
+  void Emit(double measured_at_s, double roll_rad, double pitch_rad);
+
+  DeviceProfile profile_;
+  double physics_period_s_;
+  std::unique_ptr<ImuModel> imu_;
+  std::unique_ptr<TiltFilter> filter_;
+  FirstOrderLowPass<2> lowpass_;
+  double last_imu_t_s_ = 0.0;
+  bool have_imu_sample_ = false;
+  int output_decimation_ = 1;
+  int output_counter_ = 0;
+  int imu_per_output_ = 1;
+  int imu_counter_ = 0;
+  std::deque<TiltReading> pending_;
+};
+
+// Roll and pitch of a sensor orientation [rad].
+TiltEstimate TiltOf(const Eigen::Quaterniond& q_WS);
+
+}  // namespace conelab

@@ -1,0 +1,10 @@
+# conelab::rig — the rig's hardware interfaces (Platform, Turntable, Inclinometer), the digital
+# twin that implements them, and the test-point runner. Builds on core only.
+add_library(conelab_rig STATIC
+  lifecycle.cc
+  simulated_rig.cc
+  test_point.cc
+  simulation.cc
+)
+add_library(conelab::rig ALIAS conelab_rig)
+target_link_libraries(conelab_rig PUBLIC conelab::core PRIVATE conelab::warnings)

@@ -1,0 +1,49 @@
+#include "rig/simulation.h"
+
+#include <string>
+
+#include "core/common/format.h"
+#include "core/math/units.h"
+#include "rig/simulated_rig.h"
+
+namespace conelab::rig {
+
+Status CheckEnvelope(const StewartGeometry& geometry, const MotionSpec& motion,
+                     const Eigen::Vector3d& pivot_P) {
+  if (std::holds_alternative<TurntableSwing>(motion)) return Status::Ok();
+  const EnvelopeResult envelope = CapabilityEnvelope(geometry, motion, pivot_P);
+  const double amplitude = MotionAmplitude(motion);
+  if (amplitude <= envelope.max_amplitude_rad) return Status::Ok();
+  return OutOfRange("cone angle " + FormatNumber(RadToDeg(amplitude)) +
+                    " deg is beyond the platform's envelope at " +
+                    FormatNumber(FastestFrequency(motion)) + " Hz: at most " +
+                    FormatNumber(RadToDeg(envelope.max_amplitude_rad)) + " deg (limit: " +
+                    std::string(EnvelopeLimitName(envelope.limiting)) + ")");
+}
+
+StatusOr<PointResult> RunSimulatedPoint(const SimulatedPoint& s, const PointObserver* observer) {
+  CONELAB_RETURN_IF_ERROR(ValidateTestPoint(s.point));
+  if (std::holds_alternative<TurntableSwing>(s.point.motion)) {
+    TurntableTwinConfig config;
+    config.servo_rate_hz = s.servo_rate_hz;
+    config.p_TS_T = s.sensor_offset_P;
+    config.device = s.device;
+    config.seed = s.seed;
+    CONELAB_RETURN_IF_ERROR(ValidateTurntableTwin(config));
+    SimulatedTurntableRig rig(config);
+    return RunTurntablePoint(rig.turntable(), rig.inclinometer(), s.point, observer);
+  }
+  CONELAB_RETURN_IF_ERROR(CheckEnvelope(s.geometry, s.point.motion, s.point.pivot_P));
+  StewartTwinConfig config;
+  config.geometry = s.geometry;
+  config.servo_rate_hz = s.servo_rate_hz;
+  config.p_PS_P = s.point.pivot_P + s.sensor_offset_P;
+  config.q_PS = MountRotation(s.point.motion);
+  config.device = s.device;
+  config.seed = s.seed;
+  CONELAB_RETURN_IF_ERROR(ValidateStewartTwin(config));
+  SimulatedStewartRig rig(config);
+  return RunStewartPoint(rig.platform(), rig.inclinometer(), s.point, observer);
+}
+
+}  // namespace conelab::rig

@@ -1,0 +1,316 @@
+#include "rig/test_point.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "core/analysis/sine_fit.h"
+#include "core/common/format.h"
+#include "core/kinematics/stewart_kinematics.h"
+#include "core/math/rotation.h"
+#include "core/math/units.h"
+#include "core/motion/pivot.h"
+#include "core/motion/spline.h"
+
+namespace conelab::rig {
+namespace {
+
+constexpr double kLatencyTail_s = 0.2;
+
+// Which axes a motion excites, at which frequency.
+struct AxisPlan {
+  std::optional<double> roll_hz, pitch_hz;
+};
+
+AxisPlan AxesOf(const MotionSpec& m) {
+  if (const auto* d = std::get_if<DualFrequencyCone>(&m)) return {d->frequency_x_hz, d->frequency_y_hz};
+  if (const auto* s = std::get_if<TurntableSwing>(&m)) {
+    if (s->axis == SwingAxis::kRoll) return {s->frequency_hz, std::nullopt};
+    return {std::nullopt, s->frequency_hz};
+  }
+  const double f = FastestFrequency(m);
+  return {f, f};
+}
+
+// The fits of one axis: commanded, actual (platform) and sensor.
+class AxisFits {
+ public:
+  AxisFits(double f_hz, double start_s, double window_s)
+      : f_(f_hz),
+        // Whole periods of this axis's own frequency.
+        end_(start_s + std::max(1.0, std::floor(window_s * f_hz + 1e-9)) / f_hz),
+        command_(f_hz, start_s, end_),
+        actual_(f_hz, start_s, end_),
+        sensor_(f_hz, start_s, end_) {}
+
+  void AddCommand(double t_s, double rad) { command_.Add(t_s, rad); }
+  void AddActual(double t_s, double rad) { actual_.Add(t_s, rad); }
+  void AddSensor(double t_s, double rad) { sensor_.Add(t_s, rad); }
+
+  StatusOr<AxisResult> Solve(const char* axis) const {
+    const StatusOr<SineFit> c = command_.Solve(), a = actual_.Solve(), s = sensor_.Solve();
+    for (const auto* fit : {&c, &a, &s}) {
+      if (!fit->ok()) return fit->status().WithPrefix(std::string(axis) + " axis");
+    }
+    AxisResult r;
+    r.frequency_hz = f_;
+    r.command_amplitude_rad = c->amplitude;
+    r.platform_amplitude_rad = a->amplitude;
+    r.sensor_amplitude_rad = s->amplitude;
+    if (!(a->amplitude > 0.0) || !(s->amplitude > 0.0)) {
+      return FailedPrecondition(std::string(axis) +
+                                " axis: zero amplitude, sensitivity undefined");
+    }
+    r.sensitivity_db = 20.0 * std::log10(s->amplitude / a->amplitude);
+    r.phase_rad = WrapAngle(s->phase_rad - a->phase_rad);
+    r.platform_drift_rad_s = a->drift_per_s;
+    r.sensor_drift_rad_s = s->drift_per_s;
+    r.relative_drift_pct_s = 100.0 * (s->drift_per_s - a->drift_per_s) / a->amplitude;
+    r.residual_rms_rad = s->residual_rms;
+    r.tracking_gain = c->amplitude > 0.0 ? a->amplitude / c->amplitude : 0.0;
+    r.tracking_phase_rad = WrapAngle(a->phase_rad - c->phase_rad);
+    return r;
+  }
+
+ private:
+  double f_;
+  double end_;
+  SineFitter command_, actual_, sensor_;
+};
+
+class PointAnalysis {
+ public:
+  PointAnalysis(const MotionSpec& motion, const Timeline& timeline) {
+    const AxisPlan plan = AxesOf(motion);
+    if (plan.roll_hz) roll_.emplace(*plan.roll_hz, timeline.window_start_s, timeline.window_s);
+    if (plan.pitch_hz) pitch_.emplace(*plan.pitch_hz, timeline.window_start_s, timeline.window_s);
+  }
+  // The command is for the start of a cycle (t_command_s), the legs are measured at its end
+  // (t_actual_s): each is fitted on its own time stamps, so the servo's real lag shows.
+  void AddPlatform(double t_command_s, const TiltEstimate& command, double t_actual_s,
+                   const TiltEstimate& actual) {
+    if (roll_) {
+      roll_->AddCommand(t_command_s, command.roll_rad);
+      roll_->AddActual(t_actual_s, actual.roll_rad);
+    }
+    if (pitch_) {
+      pitch_->AddCommand(t_command_s, command.pitch_rad);
+      pitch_->AddActual(t_actual_s, actual.pitch_rad);
+    }
+  }
+  void AddSensor(const TiltReading& r) {
+    if (roll_) roll_->AddSensor(r.t_s, r.roll_rad);
+    if (pitch_) pitch_->AddSensor(r.t_s, r.pitch_rad);
+  }
+  StatusOr<PointResult> Finish(double simulated_s, long cycles) const {
+    PointResult out;
+    if (roll_) {
+      StatusOr<AxisResult> r = roll_->Solve("roll");
+      if (!r.ok()) return r.status();
+      out.roll = *r;
+    }
+    if (pitch_) {
+      StatusOr<AxisResult> p = pitch_->Solve("pitch");
+      if (!p.ok()) return p.status();
+      out.pitch = *p;
+    }
+    out.simulated_s = simulated_s;
+    out.cycles = cycles;
+    return out;
+  }
+
+ private:
+  std::optional<AxisFits> roll_, pitch_;
+};
+
+// The tilt (ZYX roll, pitch) of a platform orientation.
+TiltEstimate TiltOfPose(const Pose& pose) { return TiltOf(pose.q_BP); }
+
+// Forward kinematics warm start: the last pose extrapolated linearly over one cycle.
+Pose Predict(const Pose& last, const Pose& before) {
+  Pose p;
+  p.p_BP_B = 2.0 * last.p_BP_B - before.p_BP_B;
+  p.q_BP = (last.q_BP * (before.q_BP.conjugate() * last.q_BP)).normalized();
+  return p;
+}
+
+void Progress(const PointObserver* observer, long cycle, long cycles) {
+  if (observer == nullptr || !observer->on_progress) return;
+  const long step = std::max(1L, cycles / 100);
+  if (cycle % step == 0 || cycle == cycles) {
+    observer->on_progress(static_cast<double>(cycle) / static_cast<double>(cycles));
+  }
+}
+
+Status DrainTilt(Inclinometer& inclinometer, std::vector<TiltReading>* buffer,
+                 PointAnalysis* analysis, const PointObserver* observer) {
+  buffer->clear();
+  CONELAB_RETURN_IF_ERROR(inclinometer.Read(buffer));
+  for (const TiltReading& r : *buffer) {
+    analysis->AddSensor(r);
+    if (observer != nullptr && observer->on_tilt) observer->on_tilt(r);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Timeline TimelineOf(const TestPointSpec& spec) {
+  const double period = 1.0 / SlowestFrequency(spec.motion);
+  Timeline t;
+  t.ramp_s = spec.ramp_s.value_or(std::clamp(period, 1.0, 10.0));
+  t.settle_s = spec.settle_s.value_or(std::max(1.0, period));
+  t.window_start_s = t.ramp_s + t.settle_s;
+  t.window_s = spec.periods * period;
+  t.tail_s = kLatencyTail_s;
+  t.total_s = t.window_start_s + t.window_s + t.tail_s + t.ramp_s;
+  return t;
+}
+
+Status ValidateTestPoint(const TestPointSpec& spec) {
+  CONELAB_RETURN_IF_ERROR(ValidateMotion(spec.motion));
+  if (spec.periods < 1 || spec.periods > 10000) {
+    return InvalidArgument("periods must be in [1, 10000], got " + std::to_string(spec.periods));
+  }
+  if (spec.settle_s && !(std::isfinite(*spec.settle_s) && *spec.settle_s >= 0.0 &&
+                         *spec.settle_s <= 3600.0)) {
+    return InvalidArgument("settle_s must be in [0, 3600] s, got " + FormatNumber(*spec.settle_s));
+  }
+  if (spec.ramp_s && !(std::isfinite(*spec.ramp_s) && *spec.ramp_s > 0.0 && *spec.ramp_s <= 600.0)) {
+    return InvalidArgument("ramp_s must be in (0, 600] s, got " + FormatNumber(*spec.ramp_s));
+  }
+  if (!spec.pivot_P.allFinite()) return InvalidArgument("pivot must be finite");
+  if (!(spec.coarse_period_s > 0.0 && spec.coarse_period_s <= 0.05)) {
+    return InvalidArgument("coarse_period_s must be in (0, 0.05] s");
+  }
+  return Status::Ok();
+}
+
+StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinometer,
+                                      const TestPointSpec& spec, const PointObserver* observer) {
+  CONELAB_RETURN_IF_ERROR(ValidateTestPoint(spec));
+  CONELAB_RETURN_IF_ERROR(platform.BringUp());
+  CONELAB_RETURN_IF_ERROR(inclinometer.BringUp());
+  const StewartGeometry& g = platform.geometry();
+  const double dt = platform.servo_period_s();
+  const Timeline timeline = TimelineOf(spec);
+  const MotionProgram program(PlatformMotion(spec.motion),
+                              RampTiming{timeline.ramp_s,
+                                         timeline.settle_s + timeline.window_s + timeline.tail_s,
+                                         timeline.ramp_s});
+  const Eigen::Vector3d p_home = g.HomePose().p_BP_B;
+  // Coarse points: the pose as 7 numbers (position, quaternion w x y z).
+  auto coarse = [&](double t_s) {
+    const Pose pose = PoseAboutPivot(program.Evaluate(t_s), p_home, spec.pivot_P).pose;
+    Eigen::Matrix<double, 7, 1> v;
+    v << pose.p_BP_B, pose.q_BP.w(), pose.q_BP.x(), pose.q_BP.y(), pose.q_BP.z();
+    return v;
+  };
+  CoarseFineInterpolator<7, decltype(coarse)> spline(coarse, spec.coarse_period_s);
+  PointAnalysis analysis(spec.motion, timeline);
+  const long cycles = std::lround(timeline.total_s / dt);
+
+  Pose actual = g.HomePose(), previous_actual = actual;
+  LegVector previous_command = InverseKinematics(g, actual);
+  LegVector measured;
+  std::vector<TiltReading> readings;
+  readings.reserve(64);
+  Status result = Status::Ok();
+  for (long k = 0; k < cycles && result.ok(); ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const Eigen::Matrix<double, 7, 1> v = spline.Evaluate(t).value;
+    Pose command;
+    command.p_BP_B = v.head<3>();
+    command.q_BP = Eigen::Quaterniond(v[3], v[4], v[5], v[6]).normalized();
+    const LegVector legs = InverseKinematics(g, command);
+    for (int i = 0; i < kLegCount; ++i) {
+      if (!(legs[i] >= g.leg_min_m && legs[i] <= g.leg_max_m)) {
+        result = OutOfRange("setpoint at t = " + FormatNumber(t) + " s puts leg " +
+                            std::to_string(i + 1) + " at " + FormatNumber(legs[i]) +
+                            " m, outside its stroke [" + FormatNumber(g.leg_min_m) + ", " +
+                            FormatNumber(g.leg_max_m) + "] m");
+        break;
+      }
+    }
+    if (!result.ok()) break;
+    const LegVector rates = (legs - previous_command) / dt;
+    previous_command = legs;
+    result = platform.Command(legs, rates);
+    if (!result.ok()) break;
+    double t_measured = 0.0;
+    result = platform.ReadLegs(&measured, &t_measured);
+    if (!result.ok()) break;
+    const FkResult fk = ForwardKinematics(g, measured, Predict(actual, previous_actual));
+    if (!fk.ok()) {
+      result = Internal("actual pose lost at t = " + FormatNumber(t_measured) + " s: " +
+                        FkFailureStatus(fk).message());
+      break;
+    }
+    previous_actual = actual;
+    actual = fk.pose;
+    analysis.AddPlatform(t, TiltOfPose(command), t_measured, TiltOfPose(actual));
+    if (observer != nullptr && observer->on_cycle) {
+      observer->on_cycle({t_measured, command, actual, legs, measured});
+    }
+    result = DrainTilt(inclinometer, &readings, &analysis, observer);
+    Progress(observer, k + 1, cycles);
+  }
+  (void)platform.Deactivate();
+  (void)inclinometer.Deactivate();
+  if (!result.ok()) return result;
+  return analysis.Finish(static_cast<double>(cycles) * dt, cycles);
+}
+
+StatusOr<PointResult> RunTurntablePoint(Turntable& table, Inclinometer& inclinometer,
+                                        const TestPointSpec& spec, const PointObserver* observer) {
+  CONELAB_RETURN_IF_ERROR(ValidateTestPoint(spec));
+  const auto* swing = std::get_if<TurntableSwing>(&spec.motion);
+  if (swing == nullptr) return InvalidArgument("a turntable runs turntable swings only");
+  CONELAB_RETURN_IF_ERROR(table.BringUp());
+  CONELAB_RETURN_IF_ERROR(inclinometer.BringUp());
+  const double dt = table.servo_period_s();
+  const Timeline timeline = TimelineOf(spec);
+  const MotionProgram program(spec.motion,
+                              RampTiming{timeline.ramp_s,
+                                         timeline.settle_s + timeline.window_s + timeline.tail_s,
+                                         timeline.ramp_s});
+  PointAnalysis analysis(spec.motion, timeline);
+  const long cycles = std::lround(timeline.total_s / dt);
+  // Axis 0 is the outer (pitch) axis, axis 1 the inner (roll) axis.
+  const int axis = swing->axis == SwingAxis::kRoll ? 1 : 0;
+  std::vector<TiltReading> readings;
+  readings.reserve(64);
+  Status result = Status::Ok();
+  double previous_angle = 0.0;
+  for (long k = 0; k < cycles && result.ok(); ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const EulerZyx e = EulerZyxFromQuaternion(program.Evaluate(t).q_WB);
+    const double angle = swing->axis == SwingAxis::kRoll ? e.roll_rad : e.pitch_rad;
+    Eigen::Vector2d setpoint = Eigen::Vector2d::Zero(), rate = Eigen::Vector2d::Zero();
+    setpoint[axis] = angle;
+    rate[axis] = (angle - previous_angle) / dt;
+    previous_angle = angle;
+    result = table.Command(setpoint, rate);
+    if (!result.ok()) break;
+    Eigen::Vector2d measured;
+    double t_measured = 0.0;
+    result = table.ReadAngles(&measured, &t_measured);
+    if (!result.ok()) break;
+    Pose command, actual;
+    command.q_BP = QuaternionFromEulerZyx({setpoint[1], setpoint[0], 0.0});
+    actual.q_BP = QuaternionFromEulerZyx({measured[1], measured[0], 0.0});
+    analysis.AddPlatform(t, TiltOfPose(command), t_measured, TiltOfPose(actual));
+    if (observer != nullptr && observer->on_cycle) {
+      observer->on_cycle({t_measured, command, actual, LegVector::Zero(), LegVector::Zero()});
+    }
+    result = DrainTilt(inclinometer, &readings, &analysis, observer);
+    Progress(observer, k + 1, cycles);
+  }
+  (void)table.Deactivate();
+  (void)inclinometer.Deactivate();
+  if (!result.ok()) return result;
+  return analysis.Finish(static_cast<double>(cycles) * dt, cycles);
+}
+
+}  // namespace conelab::rig

@@ -1,0 +1,98 @@
+// One test point: a motion run on a rig while the inclinometer rides it, then the analysis
+// (paper, section 4).
+//
+// Timeline (t = 0 at the start): ramp-in over ramp_s, settle for settle_s, the analysis window of
+// `periods` whole periods, a short tail for the device's latency, ramp-out over ramp_s. The
+// platform starts and ends at home.
+//
+// Motion synthesis on a Stewart platform (paper, section 3): the motion program (the motion in its
+// ramp envelope, about the pivot) gives coarse points every coarse_period_s; a uniform cubic
+// spline interpolates each servo cycle's pose; inverse kinematics makes the leg setpoints. Each
+// cycle the measured legs go through forward kinematics (warm-started, with a linear
+// prediction): that *actual* pose is what the sensitivities are computed against.
+//
+// Analysis per axis (roll, pitch): a least-squares sine fit with drift (core/analysis/sine_fit.h)
+// at the axis frequency over whole periods of the platform's commanded, actual and the sensor's
+// tilt; S = 20 lg(A_sensor / A_platform), phase = phase_sensor - phase_platform, relative drift
+// V_p = (drift_sensor - drift_platform) / A_platform [%/s], the fit residual, and the tracking gain
+// A_actual / A_commanded. Dual-frequency motion: roll at f_x, pitch at f_y. A turntable swing has
+// one axis.
+#pragma once
+
+#include <functional>
+#include <optional>
+
+#include <Eigen/Core>
+
+#include "core/common/status.h"
+#include "core/motion/motion.h"
+#include "rig/interfaces.h"
+
+namespace conelab::rig {
+
+struct TestPointSpec {
+  MotionSpec motion;                         // with its amplitude
+  Eigen::Vector3d pivot_P = Eigen::Vector3d(0.0, 0.0, 0.1);  // cone apex in P (Stewart only)
+  int periods = 5;                           // whole periods analysed, >= 1
+  std::optional<double> settle_s;            // default max(1 s, one period)
+  std::optional<double> ramp_s;              // default one period, clamped to [1, 10] s
+  double coarse_period_s = 0.004;            // motion program segment points
+};
+
+struct Timeline {
+  double ramp_s, settle_s, window_start_s, window_s, tail_s, total_s;
+};
+Timeline TimelineOf(const TestPointSpec& spec);
+
+struct AxisResult {
+  double frequency_hz = 0.0;
+  double command_amplitude_rad = 0.0;
+  double platform_amplitude_rad = 0.0;
+  double sensor_amplitude_rad = 0.0;
+  double sensitivity_db = 0.0;
+  double phase_rad = 0.0;               // sensor relative to platform (negative: lag)
+  double platform_drift_rad_s = 0.0;
+  double sensor_drift_rad_s = 0.0;
+  double relative_drift_pct_s = 0.0;
+  double residual_rms_rad = 0.0;        // of the sensor's fit
+  double tracking_gain = 0.0;           // actual / commanded amplitude
+  double tracking_phase_rad = 0.0;      // actual relative to commanded
+};
+
+struct PointResult {
+  std::optional<AxisResult> roll;
+  std::optional<AxisResult> pitch;
+  double simulated_s = 0.0;
+  long cycles = 0;
+};
+
+// Receives each servo cycle's samples (for live streams and traces). Must not block.
+struct CycleSample {
+  double t_s;
+  Pose commanded;
+  Pose actual;
+  LegVector commanded_legs_m;
+  LegVector measured_legs_m;
+};
+struct PointObserver {
+  std::function<void(const CycleSample&)> on_cycle;
+  std::function<void(const TiltReading&)> on_tilt;
+  std::function<void(double fraction)> on_progress;  // called about every 1 % of the point
+};
+
+// OK when the point can run: motion valid, periods >= 1, durations finite and non-negative.
+Status ValidateTestPoint(const TestPointSpec& spec);
+
+// Runs the point on a Stewart platform. Configures and activates platform and inclinometer if
+// needed and deactivates them at the end. Errors: the platform's or inclinometer's failures,
+// forward kinematics lost (INTERNAL), a setpoint outside the stroke (OUT_OF_RANGE).
+StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinometer,
+                                      const TestPointSpec& spec,
+                                      const PointObserver* observer = nullptr);
+
+// Runs a turntable swing (spec.motion must be a TurntableSwing).
+StatusOr<PointResult> RunTurntablePoint(Turntable& table, Inclinometer& inclinometer,
+                                        const TestPointSpec& spec,
+                                        const PointObserver* observer = nullptr);
+
+}  // namespace conelab::rig
