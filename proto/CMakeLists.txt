@@ -6,6 +6,7 @@
 
 set(CONELAB_PROTO_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/conelab/v1/geometry.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/conelab/v1/campaign.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/conelab/v1/rig_service.proto
 )
 set(CONELAB_PROTO_FILES ${CONELAB_PROTO_FILES} PARENT_SCOPE)
@@ -32,6 +33,8 @@ add_dependencies(conelab_dds_types conelab_dds_idl)
 target_include_directories(conelab_dds_types SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(conelab_dds_types PUBLIC CycloneDDS::ddsc)
 
-add_library(conelab_convert STATIC convert/geometry_convert.cc convert/json_message.cc)
+add_library(conelab_convert STATIC convert/geometry_convert.cc convert/json_message.cc
+  convert/campaign_convert.cc)
 add_library(conelab::convert ALIAS conelab_convert)
-target_link_libraries(conelab_convert PUBLIC conelab::core conelab::proto PRIVATE conelab::warnings)
+target_link_libraries(conelab_convert PUBLIC conelab::core conelab::rig conelab::proto
+  PRIVATE conelab::warnings)

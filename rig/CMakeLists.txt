@@ -5,6 +5,8 @@ add_library(conelab_rig STATIC
   simulated_rig.cc
   test_point.cc
   simulation.cc
+  campaign.cc
 )
 add_library(conelab::rig ALIAS conelab_rig)
 target_link_libraries(conelab_rig PUBLIC conelab::core PRIVATE conelab::warnings)
+target_link_libraries(conelab_rig PUBLIC Threads::Threads)

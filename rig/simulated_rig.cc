@@ -115,11 +115,12 @@ class SimulatedStewartRig::Twin {
       : config_(c),
         dt_(1.0 / c.servo_rate_hz),
         servo_(c.actuator, c.tuning,
-               InverseKinematics(c.geometry, c.geometry.HomePose()).array()),
+               InverseKinematics(c.geometry, c.geometry.HomePose()).array(),
+               Rng::Derive(c.seed, 101)),
         true_pose_(c.geometry.HomePose()),
         tracker_(c.p_PS_P, c.q_PS, dt_, c.geometry.HomePose(), 0.0),
         platform_(this),
-        inclinometer_(c.device, c.servo_rate_hz, c.seed) {
+        inclinometer_(c.device, c.servo_rate_hz, Rng::Derive(c.seed, 202)) {
     // The true pose at rest: forward kinematics of the servo's resting legs (the encoder and
     // the home pose agree to a count).
     const FkResult fk = ForwardKinematics(c.geometry, servo_.position().matrix(), true_pose_);
@@ -213,10 +214,10 @@ class SimulatedTurntableRig::Twin {
   explicit Twin(const TurntableTwinConfig& c)
       : config_(c),
         dt_(1.0 / c.servo_rate_hz),
-        servo_(c.actuator, c.tuning, Eigen::Array2d::Zero()),
+        servo_(c.actuator, c.tuning, Eigen::Array2d::Zero(), Rng::Derive(c.seed, 101)),
         tracker_(c.p_TS_T, c.q_TS, dt_, Pose{}, 0.0),
         table_(this),
-        inclinometer_(c.device, c.servo_rate_hz, c.seed) {
+        inclinometer_(c.device, c.servo_rate_hz, Rng::Derive(c.seed, 202)) {
     SensorTruth rest;
     rest.q_WS = c.q_TS;
     rest.specific_force_S = c.q_TS.conjugate() * Eigen::Vector3d(0.0, 0.0, kStandardGravity_m_s2);

@@ -6,6 +6,7 @@ add_library(conelab_cli_lib STATIC
   cli/motion_commands.cc
   cli/kinematics_commands.cc
   cli/simulate_commands.cc
+  cli/sweep_commands.cc
 )
 target_link_libraries(conelab_cli_lib PUBLIC conelab::core conelab::rig conelab::convert
   PRIVATE conelab::warnings)

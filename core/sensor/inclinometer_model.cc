@@ -46,7 +46,7 @@ DeviceProfile Bwvg500() {
   p.kalman.up_process_noise = 2e-4;
   p.kalman.bias_process_noise = 2e-5;
   p.kalman.accel_noise_m_s2 = 0.02;
-  p.kalman.dynamic_accel_m_s2 = 0.5;
+  p.kalman.dynamic_accel_m_s2 = 2.0;
   p.kalman.adaptive_gain = 30.0;
   p.kalman.initial_bias_sigma_rad_s = 0.01;
   p.complementary.time_constant_s = 2.0;
@@ -67,6 +67,60 @@ std::optional<double> ParsePositive(std::string_view text) {
   return value;
 }
 
+// Options of a MEMS profile, "key=value" separated by commas:
+//   filter=kalman|complementary|mahony, accel_bw_hz=HZ, gyro_bw_hz=HZ, and the Kalman filter's
+//   bias_noise=RAD_S_SQRT_S, up_noise=PER_SQRT_S, dyn_accel=M_S2; output_hz=HZ, latency_ms=MS.
+Status ApplyOptions(std::string_view name, std::string_view options, DeviceProfile* p) {
+  auto bad = [&](const std::string& what) {
+    return InvalidArgument("device profile '" + std::string(name) + "': " + what);
+  };
+  while (!options.empty()) {
+    const size_t comma = options.find(',');
+    const std::string_view item = options.substr(0, comma);
+    options = comma == std::string_view::npos ? std::string_view() : options.substr(comma + 1);
+    const size_t eq = item.find('=');
+    if (eq == std::string_view::npos) return bad("option '" + std::string(item) + "' needs =VALUE");
+    const std::string_view key = item.substr(0, eq), value = item.substr(eq + 1);
+    if (key == "filter") {
+      if (value == "kalman") {
+        p->fusion = FusionKind::kKalman;
+      } else if (value == "complementary") {
+        p->fusion = FusionKind::kComplementary;
+      } else if (value == "mahony") {
+        p->fusion = FusionKind::kMahony;
+      } else {
+        return bad("filter must be kalman|complementary|mahony");
+      }
+      continue;
+    }
+    const std::optional<double> number = ParsePositive(value);
+    if (!number) return bad(std::string(key) + " must be a number > 0");
+    if (key == "accel_bw_hz" || key == "gyro_bw_hz") {
+      if (*number >= 100.0) return bad(std::string(key) + " must be in (0, 100) Hz");
+      (key == "accel_bw_hz" ? p->imu.accel : p->imu.gyro).bandwidth_hz = *number;
+    } else if (key == "bias_noise") {
+      p->kalman.bias_process_noise = *number;
+    } else if (key == "up_noise") {
+      p->kalman.up_process_noise = *number;
+    } else if (key == "dyn_accel") {
+      p->kalman.dynamic_accel_m_s2 = *number;
+    } else if (key == "output_hz") {
+      if (*number > p->imu.sample_rate_hz) {
+        return bad("output_hz must be in (0, " + FormatNumber(p->imu.sample_rate_hz) + "] Hz");
+      }
+      p->output_rate_hz = *number;
+    } else if (key == "latency_ms") {
+      if (*number > 1000.0) return bad("latency_ms must be in (0, 1000] ms");
+      p->latency_s = *number * 1e-3;
+    } else {
+      return bad("unknown option '" + std::string(key) +
+                 "' (options: filter, accel_bw_hz, gyro_bw_hz, bias_noise, up_noise, "
+                 "dyn_accel, output_hz, latency_ms)");
+    }
+  }
+  return Status::Ok();
+}
+
 Status UnknownProfile(std::string_view name) {
   std::string list;
   for (const std::string& n : DeviceProfileNames()) list += (list.empty() ? "" : ", ") + n;
@@ -77,8 +131,9 @@ Status UnknownProfile(std::string_view name) {
 }  // namespace
 
 std::vector<std::string> DeviceProfileNames() {
-  return {"ideal", "lowpass:fc=HZ", "bw-vg500", "bw-vg500:filter=complementary",
-          "bw-vg500:filter=mahony"};
+  return {"ideal", "lowpass:fc=HZ", "bw-vg500",
+          "bw-vg500:filter=kalman|complementary|mahony,accel_bw_hz=HZ,gyro_bw_hz=HZ,"
+          "bias_noise=X,up_noise=X,dyn_accel=M_S2,output_hz=HZ,latency_ms=MS"};
 }
 
 StatusOr<DeviceProfile> ParseDeviceProfile(std::string_view name) {
@@ -97,19 +152,7 @@ StatusOr<DeviceProfile> ParseDeviceProfile(std::string_view name) {
     p.lowpass_corner_hz = *fc;
   } else if (name == "bw-vg500" || name.substr(0, 9) == "bw-vg500:") {
     p = Bwvg500();
-    if (name.size() > 8) {
-      const std::string_view arg = name.substr(9);
-      if (arg == "filter=kalman") {
-        p.fusion = FusionKind::kKalman;
-      } else if (arg == "filter=complementary") {
-        p.fusion = FusionKind::kComplementary;
-      } else if (arg == "filter=mahony") {
-        p.fusion = FusionKind::kMahony;
-      } else {
-        return InvalidArgument("device profile '" + std::string(name) +
-                               "': the option must be filter=kalman|complementary|mahony");
-      }
-    }
+    if (name.size() > 8) CONELAB_RETURN_IF_ERROR(ApplyOptions(name, name.substr(9), &p));
   } else {
     return UnknownProfile(name);
   }

@@ -45,6 +45,7 @@ Status ValidateServo(const ActuatorParams& a, const CascadeTuning& t, double ser
   CONELAB_RETURN_IF_ERROR(CheckNonNegative("coulomb_friction", a.coulomb_friction));
   CONELAB_RETURN_IF_ERROR(CheckPositive("coulomb_band", a.coulomb_band));
   CONELAB_RETURN_IF_ERROR(CheckPositive("encoder_resolution", a.encoder_resolution));
+  CONELAB_RETURN_IF_ERROR(CheckNonNegative("force_disturbance", a.force_disturbance));
   if (!std::isfinite(a.load_force)) return InvalidArgument("load_force must be finite");
   CONELAB_RETURN_IF_ERROR(CheckPositive("current_loop_hz", t.current_loop_hz));
   CONELAB_RETURN_IF_ERROR(CheckPositive("speed_filter_hz", t.speed_filter_hz));
@@ -75,6 +76,7 @@ ActuatorParams DefaultLegActuator() {
   a.coulomb_band = 1e-4;          // m/s
   a.load_force = 12.0 * kStandardGravity_m_s2;  // the leg carries its share of the payload
   a.encoder_resolution = 0.010 / 131072.0;      // 17-bit rotary encoder on a 10 mm lead: 76 nm
+  a.force_disturbance = 3.0;                    // N, friction ripple of screw and joints
   return a;
 }
 
@@ -111,6 +113,7 @@ ActuatorParams DefaultTurntableActuator() {
   a.coulomb_band = 1e-3;           // rad/s
   a.load_force = 0.0;              // balanced axis
   a.encoder_resolution = kTwoPi / 16777216.0;  // 24-bit absolute encoder: 0.077 arcsec
+  a.force_disturbance = 0.01;                  // N m, cogging and bearing ripple
   return a;
 }
 

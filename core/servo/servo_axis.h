@@ -24,6 +24,7 @@
 #include <Eigen/Core>
 
 #include "core/common/status.h"
+#include "core/math/random.h"
 #include "core/servo/pid_bank.h"
 
 namespace conelab {
@@ -41,6 +42,9 @@ struct ActuatorParams {
   double coulomb_band = 1e-4;          // v_c: below it Coulomb friction is linear in v
   double load_force = 0.0;             // constant F_load [N] or [N m]
   double encoder_resolution = 0.0;     // one count, output units
+  // Random force disturbance (friction ripple, vibration), 1-sigma, redrawn every servo cycle
+  // [N or N m]; 0 = none. It makes replicates of a run differ as on a real rig.
+  double force_disturbance = 0.0;
 };
 
 struct CascadeTuning {
@@ -63,8 +67,10 @@ class ServoAxes {
   using Vec = Eigen::Array<double, N, 1>;
 
   // Axes at rest at `initial_position`, integrators preloaded to hold the constant load.
-  ServoAxes(const ActuatorParams& actuator, const CascadeTuning& tuning, const Vec& initial_position)
-      : a_(actuator),
+  ServoAxes(const ActuatorParams& actuator, const CascadeTuning& tuning, const Vec& initial_position,
+            uint64_t seed = 1)
+      : rng_(seed),
+        a_(actuator),
         t_(tuning),
         position_loop_(tuning.position),
         speed_loop_(tuning.speed),
@@ -91,6 +97,10 @@ class ServoAxes {
     const double electrical_decay = std::exp(-dt * a_.resistance_ohm / a_.inductance_h);
     const double force_per_amp = a_.torque_constant_nm_a / a_.transmission_per_rad;
     const double back_emf_per_speed = force_per_amp;  // k_e w_m = (k_t / n) v with k_e = k_t
+    Vec disturbance = Vec::Zero();
+    if (a_.force_disturbance > 0.0) {
+      for (int i = 0; i < N; ++i) disturbance[i] = a_.force_disturbance * rng_.Normal();
+    }
     for (int k = 0; k < steps; ++k) {
       if (k % t_.speed_divider == 0) {
         const Vec raw_speed = (encoder_ - previous_encoder_) / speed_dt;
@@ -106,7 +116,7 @@ class ServoAxes {
       // Mechanics, semi-implicit Euler (the mechanical time constants are >> dt).
       const Vec friction = a_.viscous_friction * v_ +
                            a_.coulomb_friction * (v_ / a_.coulomb_band).min(1.0).max(-1.0);
-      const Vec force = force_per_amp * i_ - friction - a_.load_force;
+      const Vec force = force_per_amp * i_ - friction - a_.load_force + disturbance;
       v_ += (dt / a_.equivalent_mass) * force;
       x_ += dt * v_;
       encoder_ = Quantize(x_);
@@ -126,6 +136,7 @@ class ServoAxes {
     return (x / a_.encoder_resolution).floor() * a_.encoder_resolution;
   }
 
+  Rng rng_;
   ActuatorParams a_;
   CascadeTuning t_;
   PidBank<N> position_loop_;

@@ -78,6 +78,8 @@ struct CommandSpec {
   std::string summary;  // one line
   std::vector<OptionSpec> options;
   std::function<JsonValue(const ParsedArgs&)> run;
+  // The human-readable form of the result; default JsonValue::ToText.
+  std::function<std::string(const JsonValue&)> text = nullptr;
 };
 
 // Parses argv[first..] against `spec`'s options (--name VALUE, --name=VALUE, --flag).

@@ -14,6 +14,7 @@ namespace conelab::cli {
 std::vector<CommandSpec> MotionCommands();
 std::vector<CommandSpec> KinematicsCommands();
 std::vector<CommandSpec> SimulateCommands();
+std::vector<CommandSpec> SweepCommands();
 
 // Shared by the simulation commands.
 OptionSpec DeviceOption();

@@ -44,6 +44,21 @@ std::string TextNumber(double value) {
 
 }  // namespace
 
+const JsonValue* JsonValue::Get(std::string_view key) const {
+  const Object* o = object();
+  if (o == nullptr) return nullptr;
+  for (const auto& [k, v] : *o) {
+    if (k == key) return &v;
+  }
+  return nullptr;
+}
+
+double JsonValue::Number() const {
+  if (const double* d = std::get_if<double>(&rep_)) return *d;
+  if (const int64_t* i = std::get_if<int64_t>(&rep_)) return static_cast<double>(*i);
+  return std::nan("");
+}
+
 JsonValue& JsonValue::Set(std::string key, JsonValue value) {
   if (!std::holds_alternative<Object>(rep_)) rep_ = Object{};
   std::get<Object>(rep_).emplace_back(std::move(key), std::move(value));

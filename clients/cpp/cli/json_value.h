@@ -39,6 +39,12 @@ class JsonValue {
   std::string ToText() const;
 
   const Object* object() const { return std::get_if<Object>(&rep_); }
+  const Array* array() const { return std::get_if<Array>(&rep_); }
+  // The member `key` of an object (nullptr when absent or not an object).
+  const JsonValue* Get(std::string_view key) const;
+  // A number (double or integer) or NaN.
+  double Number() const;
+  const std::string* String() const { return std::get_if<std::string>(&rep_); }
 
  private:
   bool Write(std::string* out, std::string* error, const std::string& path) const;

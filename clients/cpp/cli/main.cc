@@ -15,7 +15,7 @@ namespace {
 
 std::vector<CommandSpec> AllCommands() {
   std::vector<CommandSpec> all;
-  for (auto group : {MotionCommands(), KinematicsCommands(), SimulateCommands()}) {
+  for (auto group : {MotionCommands(), KinematicsCommands(), SimulateCommands(), SweepCommands()}) {
     for (auto& command : group) all.push_back(std::move(command));
   }
   return all;
@@ -92,7 +92,7 @@ int Run(int argc, char** argv) {
       std::fprintf(stderr, "conelab: internal error: %s\n", error.c_str());
       return 1;
     }
-    text = result.ToText();
+    text = command->text ? command->text(result) : result.ToText();
   }
   std::fputs(text.c_str(), stdout);
   return std::fflush(stdout) == 0 ? 0 : 1;

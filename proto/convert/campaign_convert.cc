@@ -1,0 +1,290 @@
+#include "proto/convert/campaign_convert.h"
+
+#include <cmath>
+
+#include "core/common/format.h"
+#include "core/kinematics/envelope.h"
+#include "core/math/random.h"
+#include "core/math/units.h"
+#include "proto/convert/json_message.h"
+
+namespace conelab {
+namespace {
+
+constexpr double kDefaultMargin = 0.05;
+const Eigen::Vector3d kDefaultPivot_m(0.0, 0.0, 0.1);
+
+class FieldError {
+ public:
+  explicit FieldError(std::string path) : path_(std::move(path)) {}
+  Status Range(const char* field, double value, double lo, bool lo_open, double hi, bool hi_open,
+               const char* unit) const {
+    const bool ok = std::isfinite(value) && (lo_open ? value > lo : value >= lo) &&
+                    (hi_open ? value < hi : value <= hi);
+    if (ok) return Status::Ok();
+    return InvalidArgument(path_ + field + " must be in " + (lo_open ? "(" : "[") +
+                           FormatNumber(lo) + ", " + FormatNumber(hi) + (hi_open ? ")" : "]") +
+                           (*unit ? " " : "") + unit + ", got " + FormatNumber(value));
+  }
+  Status Message(const std::string& text) const { return InvalidArgument(path_ + text); }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+StatusOr<MotionSpec> MotionOf(const v1::TestPoint& p, const FieldError& e) {
+  switch (p.motion()) {
+    case v1::MOTION_CLASSICAL:
+    case v1::MOTION_ATTITUDE: {
+      CONELAB_RETURN_IF_ERROR(e.Range("freq_hz", p.freq_hz(), 0, true, kMaxMotionFrequency_hz, false, "Hz"));
+      if (p.freq_x_hz() != 0 || p.freq_y_hz() != 0) {
+        return e.Message("freq_x_hz / freq_y_hz apply to MOTION_DUAL only");
+      }
+      if (p.axis() != v1::SWING_AXIS_UNSPECIFIED) return e.Message("axis applies to MOTION_TURNTABLE only");
+      const ClassicalCone cone{0.0, p.freq_hz()};
+      if (p.motion() == v1::MOTION_CLASSICAL) {
+        if (p.has_deflection()) return e.Message("deflection applies to MOTION_ATTITUDE only");
+        return MotionSpec(cone);
+      }
+      const double k = RadToDeg(kMaxDeflectionAngle_rad);
+      const v1::Deflection& d = p.deflection();
+      CONELAB_RETURN_IF_ERROR(e.Range("deflection.phi_deg", d.phi_deg(), -k, false, k, false, "deg"));
+      CONELAB_RETURN_IF_ERROR(e.Range("deflection.theta_deg", d.theta_deg(), -k, false, k, false, "deg"));
+      CONELAB_RETURN_IF_ERROR(e.Range("deflection.psi_deg", d.psi_deg(), -k, false, k, false, "deg"));
+      return MotionSpec(AttitudeCone{
+          cone, EulerZyx{DegToRad(d.phi_deg()), DegToRad(d.theta_deg()), DegToRad(d.psi_deg())}});
+    }
+    case v1::MOTION_DUAL:
+      CONELAB_RETURN_IF_ERROR(e.Range("freq_x_hz", p.freq_x_hz(), 0, true, kMaxMotionFrequency_hz, false, "Hz"));
+      CONELAB_RETURN_IF_ERROR(e.Range("freq_y_hz", p.freq_y_hz(), 0, true, kMaxMotionFrequency_hz, false, "Hz"));
+      if (p.freq_hz() != 0) return e.Message("freq_hz does not apply to MOTION_DUAL (use freq_x_hz, freq_y_hz)");
+      if (p.has_deflection()) return e.Message("deflection applies to MOTION_ATTITUDE only");
+      return MotionSpec(DualFrequencyCone{0.0, p.freq_x_hz(), p.freq_y_hz()});
+    case v1::MOTION_TURNTABLE: {
+      CONELAB_RETURN_IF_ERROR(e.Range("freq_hz", p.freq_hz(), 0, true, kMaxMotionFrequency_hz, false, "Hz"));
+      if (p.axis() == v1::SWING_AXIS_UNSPECIFIED) {
+        return e.Message("axis is required for MOTION_TURNTABLE (SWING_AXIS_ROLL or SWING_AXIS_PITCH)");
+      }
+      if (p.has_deflection()) return e.Message("deflection applies to MOTION_ATTITUDE only");
+      return MotionSpec(TurntableSwing{
+          p.axis() == v1::SWING_AXIS_ROLL ? SwingAxis::kRoll : SwingAxis::kPitch, 0.0, p.freq_hz()});
+    }
+    default:
+      return e.Message(
+          "motion must be MOTION_CLASSICAL, MOTION_ATTITUDE, MOTION_DUAL or MOTION_TURNTABLE");
+  }
+}
+
+// The amplitude of a point: fixed (checked against the envelope) or automatic (resolved from
+// it). A turntable swing with an automatic amplitude takes the classical cone's automatic angle
+// at its frequency, so cone and swing run at the same amplitude.
+StatusOr<double> AmplitudeOf(const v1::TestPoint& p, const MotionSpec& motion,
+                             const StewartGeometry& geometry, const Eigen::Vector3d& pivot,
+                             const FieldError& e) {
+  const double max_deg = RadToDeg(kMaxConeAngle_rad);
+  const bool table = std::holds_alternative<TurntableSwing>(motion);
+  const MotionSpec envelope_motion =
+      table ? MotionSpec(ClassicalCone{0.0, FastestFrequency(motion)}) : motion;
+  switch (p.amplitude_case()) {
+    case v1::TestPoint::kConeAngleDeg: {
+      CONELAB_RETURN_IF_ERROR(e.Range("cone_angle_deg", p.cone_angle_deg(), 0, false, max_deg, false, "deg"));
+      const double amplitude = DegToRad(p.cone_angle_deg());
+      if (!table) {
+        const EnvelopeResult env = CapabilityEnvelope(geometry, motion, pivot);
+        if (amplitude > env.max_amplitude_rad) {
+          return OutOfRange(e.path() + "cone_angle_deg " + FormatNumber(p.cone_angle_deg()) +
+                            " is beyond the platform's envelope at " +
+                            FormatNumber(FastestFrequency(motion)) + " Hz: at most " +
+                            FormatNumber(RadToDeg(env.max_amplitude_rad)) + " deg (limit: " +
+                            std::string(EnvelopeLimitName(env.limiting)) + ")");
+        }
+      }
+      return amplitude;
+    }
+    case v1::TestPoint::kAutoAngle: {
+      const v1::AutoAngle& a = p.auto_angle();
+      CONELAB_RETURN_IF_ERROR(e.Range("auto_angle.max_deg", a.max_deg(), 0, true, max_deg, false, "deg"));
+      CONELAB_RETURN_IF_ERROR(e.Range("auto_angle.margin_fraction", a.margin_fraction(), 0, false, 0.5, true, ""));
+      const double margin = a.margin_fraction() > 0.0 ? a.margin_fraction() : kDefaultMargin;
+      const EnvelopeResult env = CapabilityEnvelope(geometry, envelope_motion, pivot);
+      return std::min(DegToRad(a.max_deg()), (1.0 - margin) * env.max_amplitude_rad);
+    }
+    case v1::TestPoint::AMPLITUDE_NOT_SET:
+      break;
+  }
+  return e.Message("needs cone_angle_deg or auto_angle");
+}
+
+Status CheckDevice(const std::string& name, const std::string& path) {
+  const StatusOr<DeviceProfile> device = ParseDeviceProfile(name);
+  if (!device.ok()) return InvalidArgument(path + ": " + device.status().message());
+  return Status::Ok();
+}
+
+v1::TestPoint AutoPoint(v1::Motion motion, double freq_hz, double max_deg) {
+  v1::TestPoint p;
+  p.set_motion(motion);
+  p.set_freq_hz(freq_hz);
+  p.mutable_auto_angle()->set_max_deg(max_deg);
+  // About ten seconds of analysis, at least three periods.
+  p.set_periods(std::max(3, static_cast<int>(std::lround(10.0 * freq_hz))));
+  return p;
+}
+
+std::vector<double> PaperFrequencies() {
+  std::vector<double> f;
+  for (int k = 1; k <= 40; ++k) f.push_back(k / 10.0);
+  return f;
+}
+
+}  // namespace
+
+std::string MotionName(const MotionSpec& motion) {
+  if (std::holds_alternative<ClassicalCone>(motion)) return "classical";
+  if (std::holds_alternative<AttitudeCone>(motion)) return "attitude";
+  if (std::holds_alternative<DualFrequencyCone>(motion)) return "dual";
+  return "turntable";
+}
+
+StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const StewartGeometry& geometry) {
+  const FieldError top("");
+  if (spec.points_size() == 0) return top.Message("points: a campaign needs at least one point");
+  if (spec.points_size() > kMaxCampaignPoints) {
+    return top.Message("points: at most " + std::to_string(kMaxCampaignPoints) +
+                       " points per campaign, got " + std::to_string(spec.points_size()));
+  }
+  const int replicates = spec.replicates() == 0 ? 1 : spec.replicates();
+  CONELAB_RETURN_IF_ERROR(top.Range("replicates", replicates, 1, false, kMaxReplicates, false, ""));
+  const std::string device = spec.device().empty() ? "bw-vg500" : spec.device();
+  CONELAB_RETURN_IF_ERROR(CheckDevice(device, "device"));
+  const v1::Point3& o = spec.sensor_offset_m();
+  const Eigen::Vector3d offset(o.x_m(), o.y_m(), o.z_m());
+  if (!offset.allFinite() || offset.norm() > 1.0) {
+    return top.Message("sensor_offset_m must be finite and within 1 m of the apex");
+  }
+  const uint64_t seed = spec.seed() == 0 ? 1 : spec.seed();
+
+  rig::Campaign campaign;
+  campaign.name = spec.name();
+  campaign.replicates = replicates;
+  for (int i = 0; i < spec.points_size(); ++i) {
+    const v1::TestPoint& p = spec.points(i);
+    const FieldError e("points[" + std::to_string(i) + "].");
+    StatusOr<MotionSpec> motion = MotionOf(p, e);
+    if (!motion.ok()) return motion.status();
+    rig::SimulatedPoint sim;
+    sim.geometry = geometry;
+    sim.sensor_offset_P = offset;
+    sim.point.pivot_P = p.has_pivot_m()
+                            ? Eigen::Vector3d(p.pivot_m().x_m(), p.pivot_m().y_m(), p.pivot_m().z_m())
+                            : kDefaultPivot_m;
+    if (!sim.point.pivot_P.allFinite() || sim.point.pivot_P.norm() > 2.0) {
+      return e.Message("pivot_m must be finite and within 2 m of the platform centre");
+    }
+    StatusOr<double> amplitude = AmplitudeOf(p, *motion, geometry, sim.point.pivot_P, e);
+    if (!amplitude.ok()) return amplitude.status();
+    sim.point.motion = WithAmplitude(*motion, *amplitude);
+    const int periods = p.periods() == 0 ? 5 : p.periods();
+    CONELAB_RETURN_IF_ERROR(e.Range("periods", periods, 1, false, 10000, false, ""));
+    sim.point.periods = periods;
+    if (p.has_settle_s()) {
+      CONELAB_RETURN_IF_ERROR(e.Range("settle_s", p.settle_s(), 0, false, 3600, false, "s"));
+      sim.point.settle_s = p.settle_s();
+    }
+    const std::string point_device = p.device().empty() ? device : p.device();
+    if (!p.device().empty()) CONELAB_RETURN_IF_ERROR(CheckDevice(point_device, e.path() + "device"));
+    sim.device = *ParseDeviceProfile(point_device);
+    sim.seed = p.has_seed() ? p.seed() : Rng::Derive(seed, static_cast<uint64_t>(i));
+    const Status valid = rig::ValidateTestPoint(sim.point);
+    if (!valid.ok()) return valid.WithPrefix("points[" + std::to_string(i) + "]");
+    campaign.points.push_back(std::move(sim));
+  }
+  return campaign;
+}
+
+std::vector<std::string> PresetNames() {
+  return {"paper-classical", "paper-attitude", "paper-dual", "paper-turntable"};
+}
+
+StatusOr<v1::CampaignSpec> PresetCampaign(std::string_view name) {
+  v1::CampaignSpec spec;
+  spec.set_name(std::string(name));
+  spec.set_replicates(5);
+  spec.set_device("bw-vg500");
+  spec.set_seed(2023);
+  spec.set_pacing(v1::PACING_FAST);
+  if (name == "paper-classical") {
+    // Classical cone about Z, 0.1-4 Hz: 10 deg at low frequency, reduced by the envelope.
+    for (const double f : PaperFrequencies()) *spec.add_points() = AutoPoint(v1::MOTION_CLASSICAL, f, 10.0);
+  } else if (name == "paper-attitude") {
+    // The classical cone with a 0.1 deg and a 1 deg mount deflection about X.
+    for (const double deflection : {0.1, 1.0}) {
+      for (const double f : PaperFrequencies()) {
+        v1::TestPoint p = AutoPoint(v1::MOTION_ATTITUDE, f, 10.0);
+        p.mutable_deflection()->set_phi_deg(deflection);
+        *spec.add_points() = p;
+      }
+    }
+  } else if (name == "paper-dual") {
+    // Y fixed at 0.1, 0.5, 1, 1.5 and 2 Hz; X swept upward from 0.1 to 4 Hz.
+    for (const double fy : {0.1, 0.5, 1.0, 1.5, 2.0}) {
+      for (const double fx : PaperFrequencies()) {
+        v1::TestPoint p;
+        p.set_motion(v1::MOTION_DUAL);
+        p.set_freq_x_hz(fx);
+        p.set_freq_y_hz(fy);
+        p.mutable_auto_angle()->set_max_deg(10.0);
+        // Whole periods of both components: the window spans at least three slow periods.
+        p.set_periods(3);
+        *spec.add_points() = p;
+      }
+    }
+  } else if (name == "paper-turntable") {
+    // Roll and pitch swings at the classical points, at the classical cone's amplitude.
+    for (const v1::SwingAxis axis : {v1::SWING_AXIS_ROLL, v1::SWING_AXIS_PITCH}) {
+      for (const double f : PaperFrequencies()) {
+        v1::TestPoint p = AutoPoint(v1::MOTION_TURNTABLE, f, 10.0);
+        p.set_axis(axis);
+        *spec.add_points() = p;
+      }
+    }
+  } else {
+    std::string list;
+    for (const std::string& n : PresetNames()) list += (list.empty() ? "" : ", ") + n;
+    return NotFound("unknown preset '" + std::string(name) + "' (presets: " + list + ")");
+  }
+  return spec;
+}
+
+StatusOr<v1::CampaignSpec> LoadCampaignFile(const std::string& path) {
+  v1::CampaignSpec spec;
+  CONELAB_RETURN_IF_ERROR(ReadJsonMessageFile(path, &spec));
+  return spec;
+}
+
+Status FilterCampaignFrequencies(const std::vector<double>& freqs_hz, v1::CampaignSpec* spec) {
+  auto frequency = [](const v1::TestPoint& p) {
+    return p.motion() == v1::MOTION_DUAL ? p.freq_x_hz() : p.freq_hz();
+  };
+  for (const double f : freqs_hz) {
+    bool found = false;
+    for (const v1::TestPoint& p : spec->points()) found = found || std::fabs(frequency(p) - f) < 1e-9;
+    if (!found) {
+      return InvalidArgument("freqs: no point of the campaign is at " + FormatNumber(f) + " Hz");
+    }
+  }
+  google::protobuf::RepeatedPtrField<v1::TestPoint> kept;
+  for (const v1::TestPoint& p : spec->points()) {
+    for (const double f : freqs_hz) {
+      if (std::fabs(frequency(p) - f) < 1e-9) {
+        *kept.Add() = p;
+        break;
+      }
+    }
+  }
+  spec->mutable_points()->Swap(&kept);
+  return Status::Ok();
+}
+
+}  // namespace conelab

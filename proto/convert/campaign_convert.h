@@ -1,0 +1,40 @@
+// conelab.v1.CampaignSpec -> a runnable rig::Campaign. The whole campaign is validated before
+// anything runs: every field is checked with its path ("points[3].freq_hz") and range, automatic
+// cone angles are resolved from the platform's capability envelope, fixed ones are checked
+// against it (naming the point, the limit and the largest feasible value).
+//
+// Also the presets that reproduce the paper (paper-classical, paper-attitude, paper-dual,
+// paper-turntable), as CampaignSpec messages — a preset is just a campaign file built in.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "conelab/v1/campaign.pb.h"
+#include "core/common/status.h"
+#include "core/kinematics/stewart_geometry.h"
+#include "rig/campaign.h"
+
+namespace conelab {
+
+inline constexpr int kMaxCampaignPoints = 2000;
+inline constexpr int kMaxReplicates = 100;
+
+StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const StewartGeometry& geometry);
+
+std::vector<std::string> PresetNames();
+// NOT_FOUND naming the presets for an unknown name.
+StatusOr<v1::CampaignSpec> PresetCampaign(std::string_view name);
+
+// Reads a campaign file (JSON of conelab.v1.CampaignSpec).
+StatusOr<v1::CampaignSpec> LoadCampaignFile(const std::string& path);
+
+// Keeps only the points whose frequency (freq_hz, or freq_x_hz for dual) is in `freqs_hz`
+// (to within 1e-9 Hz); INVALID_ARGUMENT when a requested frequency matches no point.
+Status FilterCampaignFrequencies(const std::vector<double>& freqs_hz, v1::CampaignSpec* spec);
+
+// The motion label used in outputs: "classical", "attitude", "dual", "turntable".
+std::string MotionName(const MotionSpec& motion);
+
+}  // namespace conelab
