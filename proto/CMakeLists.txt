@@ -34,7 +34,7 @@ target_include_directories(conelab_dds_types SYSTEM PUBLIC ${CMAKE_CURRENT_BINAR
 target_link_libraries(conelab_dds_types PUBLIC CycloneDDS::ddsc)
 
 add_library(conelab_convert STATIC convert/geometry_convert.cc convert/json_message.cc
-  convert/campaign_convert.cc)
+  convert/campaign_convert.cc convert/json_locator.cc)
 add_library(conelab::convert ALIAS conelab_convert)
 target_link_libraries(conelab_convert PUBLIC conelab::core conelab::rig conelab::proto
   PRIVATE conelab::warnings)

@@ -41,10 +41,10 @@ SensorTruth SensorTruthTracker::Push(double t_s, const Pose& X_BP) {
   truth.t_s = t_[1];
   truth.q_WS = q_[1];
   const Eigen::Vector3d a_W = (p_[2] - 2.0 * p_[1] + p_[0]) / (dt_ * dt_);
-  Eigen::Quaterniond q_dot;
-  q_dot.coeffs() = (q_[2].coeffs() - q_[0].coeffs()) / (2.0 * dt_);
-  // Body rate: w_S = vec(2 q* qdot).
-  truth.rate_S = 2.0 * (q_[1].conjugate() * q_dot).vec();
+  // Body rate: the mean of the two body-frame rotation increments around the middle pose (a
+  // rotation vector is the same in the frames before and after its own rotation).
+  truth.rate_S = (QuaternionLog(q_[0].conjugate() * q_[1]) + QuaternionLog(q_[1].conjugate() * q_[2])) /
+                 (2.0 * dt_);
   // Specific force: f = a - g_W with g_W = -g z_W, expressed in S.
   truth.specific_force_S =
       q_[1].conjugate() * (a_W + Eigen::Vector3d(0.0, 0.0, kStandardGravity_m_s2));

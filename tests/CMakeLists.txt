@@ -16,7 +16,8 @@ endfunction()
 conelab_unit_test(core_math_test unit/core/math/rotation_test.cc unit/core/math/jet_test.cc)
 target_link_libraries(core_math_test PRIVATE conelab::core)
 
-conelab_unit_test(core_motion_test unit/core/motion/motion_test.cc unit/core/motion/pivot_test.cc)
+conelab_unit_test(core_motion_test unit/core/motion/motion_test.cc unit/core/motion/pivot_test.cc
+  unit/core/motion/spline_test.cc)
 target_link_libraries(core_motion_test PRIVATE conelab::core)
 
 conelab_unit_test(core_kinematics_test
@@ -24,7 +25,24 @@ conelab_unit_test(core_kinematics_test
   unit/core/kinematics/envelope_test.cc)
 target_link_libraries(core_kinematics_test PRIVATE conelab::core)
 
-conelab_unit_test(convert_test unit/proto/geometry_convert_test.cc)
+conelab_unit_test(core_servo_test unit/core/servo/servo_axis_test.cc)
+target_link_libraries(core_servo_test PRIVATE conelab::core)
+
+conelab_unit_test(core_analysis_test unit/core/analysis/sine_fit_test.cc)
+target_link_libraries(core_analysis_test PRIVATE conelab::core)
+
+conelab_unit_test(core_sensor_test unit/core/sensor/imu_model_test.cc unit/core/sensor/filters_test.cc
+  unit/core/fusion/tilt_filter_test.cc)
+target_link_libraries(core_sensor_test PRIVATE conelab::core)
+
+conelab_unit_test(rig_test unit/rig/simulated_rig_test.cc unit/rig/test_point_test.cc)
+target_link_libraries(rig_test PRIVATE conelab::rig)
+
+conelab_unit_test(paper_test paper/paper_reproduction_test.cc)
+target_link_libraries(paper_test PRIVATE conelab::convert)
+
+conelab_unit_test(convert_test unit/proto/geometry_convert_test.cc
+  unit/proto/campaign_convert_test.cc)
 target_link_libraries(convert_test PRIVATE conelab::convert)
 target_compile_definitions(convert_test PRIVATE
   CONELAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

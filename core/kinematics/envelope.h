@@ -36,7 +36,7 @@ std::string_view EnvelopeLimitName(EnvelopeLimit limit);
 
 struct EnvelopeOptions {
   int samples_per_period = 256;
-  double scan_step_rad = 0.008726646259971648;  // 0.5 deg
+  double scan_step_rad = 0.026179938779914945;  // 1.5 deg
   double resolution_rad = 1e-7;
 };
 

@@ -58,6 +58,14 @@ Eigen::Quaterniond QuaternionExp(const Eigen::Vector3d& v) {
                             half_sinc * v.z());
 }
 
+Eigen::Vector3d QuaternionLog(const Eigen::Quaterniond& q_in) {
+  const Eigen::Quaterniond q = q_in.w() < 0.0 ? Eigen::Quaterniond(-q_in.coeffs()) : q_in;
+  const double s = q.vec().norm();
+  // angle = 2 atan2(s, w); rotation vector = angle * vec / s, with the series near zero.
+  const double scale = s < 1e-8 ? 2.0 / q.w() : 2.0 * std::atan2(s, q.w()) / s;
+  return scale * q.vec();
+}
+
 double TiltAngle(const Eigen::Quaterniond& q_WB) {
   // z_B expressed in W is the third column of R_WB; its z component is 1 - 2(x^2 + y^2).
   // atan2 of |(x, y) part| keeps full precision for tiny tilts (acos would not).

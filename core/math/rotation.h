@@ -30,6 +30,9 @@ EulerZyx EulerZyxFromQuaternion(const Eigen::Quaterniond& q);
 // exp([v x]) as a unit quaternion: rotation by |v| about v / |v| (exact, stable near zero).
 Eigen::Quaterniond QuaternionExp(const Eigen::Vector3d& rotation_vector);
 
+// log(q) as a rotation vector (inverse of QuaternionExp), for the shorter of q and -q.
+Eigen::Vector3d QuaternionLog(const Eigen::Quaterniond& q);
+
 // The tilt of a frame: the angle between its z axis and the world z axis [rad], in [0, pi].
 double TiltAngle(const Eigen::Quaterniond& q_WB);
 

@@ -11,10 +11,17 @@
 
 namespace conelab {
 
-// Parses `json` into `message`. On failure INVALID_ARGUMENT "<what>: <parser message>", with the
-// line and column of the offending text when the parser reports a position.
+// Parses `json` into `message`. On failure INVALID_ARGUMENT "<what>: line L[, column C]: ...":
+// the position of a syntax error, or the line of the field protobuf's parser names.
 Status ParseJsonMessage(std::string_view json, std::string_view what,
                         google::protobuf::Message* message);
+
+// Reads a whole file; NOT_FOUND when it cannot be read.
+StatusOr<std::string> ReadTextFile(const std::string& path);
+
+// Prefixes a validation error that names a field path ("points[3].freq_hz ...") with the line
+// of that field in `json`: "<what>: line L: points[3].freq_hz ...". Other errors get "<what>: ".
+Status LocateFieldError(const Status& error, std::string_view json, std::string_view what);
 
 // Reads the file at `path` and parses it; NOT_FOUND when the file cannot be read.
 Status ReadJsonMessageFile(const std::string& path, google::protobuf::Message* message);

@@ -8,6 +8,7 @@
 #include "clients/cpp/cli/commands.h"
 #include "core/math/units.h"
 #include "proto/convert/campaign_convert.h"
+#include "proto/convert/json_message.h"
 
 namespace conelab::cli {
 namespace {
@@ -45,8 +46,10 @@ int ParseJobs(const ParsedArgs& args) {
   return static_cast<int>(jobs);
 }
 
-// The campaign of --preset NAME | --spec FILE with the overrides.
-v1::CampaignSpec CampaignFromArgs(const ParsedArgs& args) {
+// The campaign of --preset NAME | --spec FILE with the overrides; *source_text and *source_path
+// keep the file so validation errors can name its line.
+v1::CampaignSpec CampaignFromArgs(const ParsedArgs& args, std::string* source_text,
+                                  std::string* source_path) {
   if (args.Has("preset") == args.Has("spec")) {
     throw UsageError("give exactly one of --preset NAME and --spec FILE");
   }
@@ -56,9 +59,12 @@ v1::CampaignSpec CampaignFromArgs(const ParsedArgs& args) {
     if (!preset.ok()) throw UsageError("--preset: " + preset.status().message());
     spec = *std::move(preset);
   } else {
-    StatusOr<v1::CampaignSpec> file = LoadCampaignFile(*args.Optional("spec"));
-    if (!file.ok()) throw UsageError("--spec: " + file.status().message());
-    spec = *std::move(file);
+    *source_path = *args.Optional("spec");
+    StatusOr<std::string> text = ReadTextFile(*source_path);
+    if (!text.ok()) throw UsageError("--spec: " + text.status().message());
+    *source_text = *text;
+    const Status parsed = ParseJsonMessage(*source_text, *source_path, &spec);
+    if (!parsed.ok()) throw UsageError("--spec: " + parsed.message());
   }
   if (args.Has("replicates")) {
     const double r = args.Number("replicates", Range{1, kMaxReplicates, false, false, ""},
@@ -117,9 +123,15 @@ JsonValue Stats(const rig::AxisStatistics& s) {
 
 // Runs a campaign and returns its "points" array in the sweep JSON shape.
 JsonValue::Array RunCampaignPoints(const v1::CampaignSpec& spec, const StewartGeometry& geometry,
-                                   int jobs, const std::string& label) {
+                                   int jobs, const std::string& label,
+                                   const std::string& source_text = "",
+                                   const std::string& source_path = "") {
   StatusOr<rig::Campaign> campaign = PlanCampaign(spec, geometry);
-  if (!campaign.ok()) throw UsageError(campaign.status().message());
+  if (!campaign.ok()) {
+    if (source_path.empty()) throw UsageError(campaign.status().message());
+    throw UsageError("--spec: " +
+                     LocateFieldError(campaign.status(), source_text, source_path).message());
+  }
   ProgressBar bar(label);
   const StatusOr<rig::CampaignResult> result = rig::RunCampaign(
       *campaign, jobs, [&](const rig::CampaignProgress& p) { bar.Update(p.runs_done, p.runs_total); });
@@ -164,9 +176,10 @@ namespace {
 
 JsonValue Sweep(const ParsedArgs& args) {
   const StewartGeometry geometry = LoadGeometry(args);
-  const v1::CampaignSpec spec = CampaignFromArgs(args);
+  std::string text, path;
+  const v1::CampaignSpec spec = CampaignFromArgs(args, &text, &path);
   JsonValue out;
-  out.Set("points", RunCampaignPoints(spec, geometry, ParseJobs(args), "sweep"));
+  out.Set("points", RunCampaignPoints(spec, geometry, ParseJobs(args), "sweep", text, path));
   return out;
 }
 
@@ -213,12 +226,6 @@ JsonValue Compare(const ParsedArgs& args) {
   const StewartGeometry geometry = LoadGeometry(args);
   v1::CampaignSpec cone = *PresetCampaign("paper-classical");
   v1::CampaignSpec table = *PresetCampaign("paper-turntable");
-  std::vector<double> freqs;
-  if (args.Has("freqs")) {
-    // Reuse the sweep's parsing and filtering on both campaigns.
-    ParsedArgs cone_args = args;
-    (void)cone_args;
-  }
   for (v1::CampaignSpec* spec : {&cone, &table}) {
     if (args.Has("freqs")) {
       std::vector<double> f;

@@ -57,6 +57,14 @@ TEST(QuaternionExp, MatchesAngleAxisIncludingTinyAngles) {
   }
 }
 
+TEST(QuaternionLog, InvertsQuaternionExp) {
+  for (const double angle : {0.0, 1e-10, 1e-3, 0.7, 3.0}) {
+    const Eigen::Vector3d v = angle * Eigen::Vector3d(0.3, -0.9, 0.2).normalized();
+    EXPECT_LT((QuaternionLog(QuaternionExp(v)) - v).norm(), 1e-15);
+    EXPECT_LT((QuaternionLog(Eigen::Quaterniond(-QuaternionExp(v).coeffs())) - v).norm(), 1e-15);
+  }
+}
+
 TEST(TiltAngle, IsTheAngleOfTheZAxis) {
   for (const double a : {1e-9, 0.01, 0.5, 1.2}) {
     EXPECT_NEAR(TiltAngle(Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()))), a,

@@ -1,0 +1,115 @@
+#include "rig/test_point.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "core/math/units.h"
+#include "rig/campaign.h"
+#include "rig/simulation.h"
+
+namespace conelab::rig {
+namespace {
+
+SimulatedPoint Point(const MotionSpec& motion, const std::string& device) {
+  SimulatedPoint s;
+  s.point.motion = motion;
+  s.device = *ParseDeviceProfile(device);
+  s.seed = 7;
+  return s;
+}
+
+TEST(RunSimulatedPoint, IdealDeviceReadsZeroDecibelsWhileTheServoAttenuates) {
+  // GIVEN the ideal device at frequencies where the legs' servo lag is visible
+  for (const double f : {0.2, 1.0, 2.5, 4.0}) {
+    const double angle = DegToRad(f < 2 ? 8.0 : 3.5);
+    const StatusOr<PointResult> r = RunSimulatedPoint(Point(ClassicalCone{angle, f}, "ideal"));
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    for (const AxisResult& a : {*r->roll, *r->pitch}) {
+      // THEN the sensitivity against the actual pose is 0 dB to a few hundredths
+      EXPECT_LT(std::fabs(a.sensitivity_db), 0.02) << f;
+      EXPECT_LT(std::fabs(a.phase_rad), DegToRad(0.1)) << f;
+      EXPECT_EQ(a.frequency_hz, f);
+      // even though the platform does not track its command exactly at the higher frequencies
+      if (f >= 2.5) {
+        EXPECT_LT(a.tracking_gain, 0.97) << f;
+      }
+    }
+  }
+}
+
+TEST(RunSimulatedPoint, LowPassDeviceMatchesTheFirstOrderResponse) {
+  const double fc = 1.5;
+  for (const double f : {0.3, 1.5, 3.0}) {
+    const StatusOr<PointResult> r =
+        RunSimulatedPoint(Point(ClassicalCone{DegToRad(4.0), f}, "lowpass:fc=1.5"));
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    for (const AxisResult& a : {*r->roll, *r->pitch}) {
+      EXPECT_NEAR(a.sensitivity_db, -10 * std::log10(1 + (f / fc) * (f / fc)), 0.01) << f;
+      EXPECT_NEAR(a.phase_rad, -std::atan(f / fc), DegToRad(0.2)) << f;
+    }
+  }
+}
+
+TEST(RunSimulatedPoint, TurntableSwingHasOneAxis) {
+  const StatusOr<PointResult> r = RunSimulatedPoint(
+      Point(TurntableSwing{SwingAxis::kPitch, DegToRad(5.0), 2.0}, "lowpass:fc=2"));
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_FALSE(r->roll.has_value());
+  ASSERT_TRUE(r->pitch.has_value());
+  EXPECT_NEAR(r->pitch->sensitivity_db, -10 * std::log10(2.0), 0.01);
+  EXPECT_NEAR(r->pitch->platform_amplitude_rad, DegToRad(5.0), DegToRad(0.05));
+}
+
+TEST(RunSimulatedPoint, DualFrequencyFitsEachAxisAtItsOwnFrequency) {
+  const StatusOr<PointResult> r =
+      RunSimulatedPoint(Point(DualFrequencyCone{DegToRad(5.0), 2.0, 0.5}, "lowpass:fc=1"));
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->roll->frequency_hz, 2.0);
+  EXPECT_EQ(r->pitch->frequency_hz, 0.5);
+  EXPECT_NEAR(r->roll->sensitivity_db, -10 * std::log10(5.0), 0.02);
+  EXPECT_NEAR(r->pitch->sensitivity_db, -10 * std::log10(1.25), 0.02);
+}
+
+TEST(RunSimulatedPoint, RefusesAConeBeyondTheEnvelopeNamingTheLimit) {
+  const StatusOr<PointResult> r =
+      RunSimulatedPoint(Point(ClassicalCone{DegToRad(12.0), 4.0}, "ideal"));
+  EXPECT_EQ(r.status().code(), StatusCode::kOutOfRange);
+  EXPECT_NE(r.status().message().find("leg_speed"), std::string::npos) << r.status().message();
+  SimulatedPoint bad = Point(ClassicalCone{DegToRad(2.0), 1.0}, "ideal");
+  bad.point.periods = 0;
+  EXPECT_NE(RunSimulatedPoint(bad).status().message().find("periods"), std::string::npos);
+}
+
+TEST(RunCampaign, ParallelRunIsBitIdenticalToSerialAndReplicatesDiffer) {
+  Campaign c;
+  c.replicates = 3;
+  for (const double f : {0.5, 2.0, 3.0}) {
+    SimulatedPoint p = Point(ClassicalCone{DegToRad(3.0), f}, "bw-vg500");
+    p.seed = static_cast<uint64_t>(f * 10);
+    c.points.push_back(p);
+  }
+  const StatusOr<CampaignResult> serial = RunCampaign(c, 1, nullptr);
+  const StatusOr<CampaignResult> parallel = RunCampaign(c, 2, nullptr);
+  ASSERT_TRUE(serial.ok() && parallel.ok());
+  for (size_t i = 0; i < c.points.size(); ++i) {
+    for (int r = 0; r < 3; ++r) {
+      const AxisResult& a = *serial->results[i][static_cast<size_t>(r)].roll;
+      const AxisResult& b = *parallel->results[i][static_cast<size_t>(r)].roll;
+      EXPECT_EQ(a.sensitivity_db, b.sensitivity_db);
+      EXPECT_EQ(a.relative_drift_pct_s, b.relative_drift_pct_s);
+    }
+    EXPECT_NE(serial->results[i][0].roll->sensor_amplitude_rad,
+              serial->results[i][1].roll->sensor_amplitude_rad);
+  }
+  std::vector<AxisResult> reps;
+  for (const PointResult& r : serial->results[0]) reps.push_back(*r.roll);
+  const AxisStatistics s = Summarize(reps);
+  EXPECT_EQ(s.replicates, 3);
+  EXPECT_GT(s.std.sensitivity_db, 0.0);
+  EXPECT_NEAR(s.mean.sensitivity_db,
+              (reps[0].sensitivity_db + reps[1].sensitivity_db + reps[2].sensitivity_db) / 3, 1e-15);
+}
+
+}  // namespace
+}  // namespace conelab::rig
