@@ -1,4 +1,4 @@
-# Google Benchmark suites for the hot paths. Run: build/bench/conelab_bench (see README).
-add_executable(conelab_bench kinematics_bench.cc)
-target_link_libraries(conelab_bench PRIVATE conelab::core benchmark::benchmark_main
+# Google Benchmark suites for the hot paths (see README: Benchmarks).
+add_executable(conelab_bench kinematics_bench.cc rig_bench.cc)
+target_link_libraries(conelab_bench PRIVATE conelab::rig conelab::convert benchmark::benchmark_main
   conelab::warnings)

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/common/format.h"
+#include "core/kinematics/pose_predictor.h"
 #include "core/kinematics/stewart_kinematics.h"
 #include "core/math/rotation.h"
 #include "core/math/units.h"
@@ -126,6 +127,7 @@ class SimulatedStewartRig::Twin {
     const FkResult fk = ForwardKinematics(c.geometry, servo_.position().matrix(), true_pose_);
     CONELAB_DEMAND(fk.ok());
     true_pose_ = fk.pose;
+    predictor_.Reset(true_pose_);
     SensorTruth rest;
     rest.q_WS = true_pose_.q_BP * c.q_PS;
     rest.specific_force_S =
@@ -161,13 +163,15 @@ class SimulatedStewartRig::Twin {
     servo_.Step(legs_m.array(), rates_m_s.array(), dt_);
     t_ = static_cast<double>(++cycle_) * dt_;
     // The physical pose: from the true leg lengths, warm-started from the last one.
-    const FkResult fk = ForwardKinematics(config_.geometry, servo_.position().matrix(), true_pose_);
+    const FkResult fk =
+        ForwardKinematics(config_.geometry, servo_.position().matrix(), predictor_.Predict());
     if (!fk.ok()) {
       faults_ |= 1u;
       return Internal("simulated platform: the physical pose is lost (" +
                       FkFailureStatus(fk).message() + ")");
     }
     true_pose_ = fk.pose;
+    predictor_.Push(true_pose_);
     inclinometer_.model().Step(tracker_.Push(t_, true_pose_));
     inclinometer_.set_now(t_);
     return Status::Ok();
@@ -177,6 +181,7 @@ class SimulatedStewartRig::Twin {
   double dt_;
   ServoAxes<kLegCount> servo_;
   Pose true_pose_;
+  PosePredictor predictor_{Pose{}};
   SensorTruthTracker tracker_;
   SimPlatform platform_;
   SimInclinometer inclinometer_;

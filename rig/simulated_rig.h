@@ -53,7 +53,7 @@ struct StewartTwinConfig {
   Eigen::Quaterniond q_PS = Eigen::Quaterniond::Identity();  // mount orientation (deflection)
   DeviceProfile device;
   uint64_t seed = 1;
-  double device_warmup_s = 60.0;  // the device runs at rest this long before t = 0
+  double device_warmup_s = 20.0;  // the device runs at rest this long before t = 0
 };
 
 struct TurntableTwinConfig {
@@ -64,7 +64,7 @@ struct TurntableTwinConfig {
   Eigen::Quaterniond q_TS = Eigen::Quaterniond::Identity();
   DeviceProfile device;
   uint64_t seed = 1;
-  double device_warmup_s = 60.0;
+  double device_warmup_s = 20.0;
 };
 
 // OK when the configuration can run (servo rates consistent, geometry valid, device valid).

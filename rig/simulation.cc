@@ -11,9 +11,11 @@ namespace conelab::rig {
 Status CheckEnvelope(const StewartGeometry& geometry, const MotionSpec& motion,
                      const Eigen::Vector3d& pivot_P) {
   if (std::holds_alternative<TurntableSwing>(motion)) return Status::Ok();
+  // One check at the requested amplitude; the whole envelope only to explain a refusal.
+  const LimitCheck check = CheckSteadyStateLimits(geometry, motion, pivot_P);
+  if (check.stroke_ok && check.speed_ok && check.acceleration_ok) return Status::Ok();
   const EnvelopeResult envelope = CapabilityEnvelope(geometry, motion, pivot_P);
   const double amplitude = MotionAmplitude(motion);
-  if (amplitude <= envelope.max_amplitude_rad) return Status::Ok();
   return OutOfRange("cone angle " + FormatNumber(RadToDeg(amplitude)) +
                     " deg is beyond the platform's envelope at " +
                     FormatNumber(FastestFrequency(motion)) + " Hz: at most " +
@@ -33,7 +35,9 @@ StatusOr<PointResult> RunSimulatedPoint(const SimulatedPoint& s, const PointObse
     SimulatedTurntableRig rig(config);
     return RunTurntablePoint(rig.turntable(), rig.inclinometer(), s.point, observer);
   }
-  CONELAB_RETURN_IF_ERROR(CheckEnvelope(s.geometry, s.point.motion, s.point.pivot_P));
+  if (s.check_envelope) {
+    CONELAB_RETURN_IF_ERROR(CheckEnvelope(s.geometry, s.point.motion, s.point.pivot_P));
+  }
   StewartTwinConfig config;
   config.geometry = s.geometry;
   config.servo_rate_hz = s.servo_rate_hz;

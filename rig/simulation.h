@@ -20,6 +20,9 @@ struct SimulatedPoint {
   StewartGeometry geometry = DefaultGeometry();
   Eigen::Vector3d sensor_offset_P = Eigen::Vector3d::Zero();  // from the pivot, in P
   double servo_rate_hz = 1000.0;
+  // Check the amplitude against the capability envelope before running (a campaign that has
+  // validated its points already turns this off).
+  bool check_envelope = true;
 };
 
 // OK when the motion's amplitude is within the platform's capability envelope at its frequency;

@@ -7,6 +7,7 @@
 
 #include "core/analysis/sine_fit.h"
 #include "core/common/format.h"
+#include "core/kinematics/pose_predictor.h"
 #include "core/kinematics/stewart_kinematics.h"
 #include "core/math/rotation.h"
 #include "core/math/units.h"
@@ -127,14 +128,6 @@ class PointAnalysis {
 // The tilt (ZYX roll, pitch) of a platform orientation.
 TiltEstimate TiltOfPose(const Pose& pose) { return TiltOf(pose.q_BP); }
 
-// Forward kinematics warm start: the last pose extrapolated linearly over one cycle.
-Pose Predict(const Pose& last, const Pose& before) {
-  Pose p;
-  p.p_BP_B = 2.0 * last.p_BP_B - before.p_BP_B;
-  p.q_BP = (last.q_BP * (before.q_BP.conjugate() * last.q_BP)).normalized();
-  return p;
-}
-
 void Progress(const PointObserver* observer, long cycle, long cycles) {
   if (observer == nullptr || !observer->on_progress) return;
   const long step = std::max(1L, cycles / 100);
@@ -211,7 +204,8 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
   PointAnalysis analysis(spec.motion, timeline);
   const long cycles = std::lround(timeline.total_s / dt);
 
-  Pose actual = g.HomePose(), previous_actual = actual;
+  Pose actual = g.HomePose();
+  PosePredictor predictor(actual);
   LegVector previous_command = InverseKinematics(g, actual);
   LegVector measured;
   std::vector<TiltReading> readings;
@@ -241,14 +235,14 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
     double t_measured = 0.0;
     result = platform.ReadLegs(&measured, &t_measured);
     if (!result.ok()) break;
-    const FkResult fk = ForwardKinematics(g, measured, Predict(actual, previous_actual));
+    const FkResult fk = ForwardKinematics(g, measured, predictor.Predict());
     if (!fk.ok()) {
       result = Internal("actual pose lost at t = " + FormatNumber(t_measured) + " s: " +
                         FkFailureStatus(fk).message());
       break;
     }
-    previous_actual = actual;
     actual = fk.pose;
+    predictor.Push(actual);
     analysis.AddPlatform(t, TiltOfPose(command), t_measured, TiltOfPose(actual));
     if (observer != nullptr && observer->on_cycle) {
       observer->on_cycle({t_measured, command, actual, legs, measured});

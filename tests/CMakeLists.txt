@@ -13,7 +13,8 @@ function(conelab_unit_test name)
     PROPERTIES ENVIRONMENT "CYCLONEDDS_URI=file://${CONELAB_CYCLONE_LOOPBACK}")
 endfunction()
 
-conelab_unit_test(core_math_test unit/core/math/rotation_test.cc unit/core/math/jet_test.cc)
+conelab_unit_test(core_math_test unit/core/math/rotation_test.cc unit/core/math/jet_test.cc
+  unit/core/math/random_test.cc)
 target_link_libraries(core_math_test PRIVATE conelab::core)
 
 conelab_unit_test(core_motion_test unit/core/motion/motion_test.cc unit/core/motion/pivot_test.cc

@@ -49,20 +49,27 @@ void KalmanTiltFilter::Update(const ImuSample& s, double dt) {
     initialized_ = true;
     return;
   }
-  // Predict.
+  // Predict. F = [[A, B], [0, I]] with A = I - dt [w x], B = -dt [z x]; propagate P blockwise
+  // (3x3 products instead of 6x6 ones).
   const Eigen::Vector3d w = s.angular_rate_rad_s - b_;
+  const Eigen::Matrix3d A = Eigen::Matrix3d::Identity() - dt * Skew(w);
   const Eigen::Matrix3d z_cross = Skew(z_);
-  Matrix6d F = Matrix6d::Identity();
-  F.topLeftCorner<3, 3>() -= dt * Skew(w);
-  F.topRightCorner<3, 3>() = -dt * z_cross;
+  const Eigen::Matrix3d B = -dt * z_cross;
   z_ = QuaternionExp(-dt * w) * z_;
-  Matrix6d Q = Matrix6d::Zero();
+  const Eigen::Matrix3d Pzz = P_.topLeftCorner<3, 3>();
+  const Eigen::Matrix3d Pzb = P_.topRightCorner<3, 3>();
+  const Eigen::Matrix3d Pbb = P_.bottomRightCorner<3, 3>();
+  const Eigen::Matrix3d new_zb = A * Pzb + B * Pbb;
   const double sg = p_.gyro_noise_rad_s * dt;
-  Q.topLeftCorner<3, 3>() = sg * sg * (z_cross * z_cross.transpose()) +
-                            Eigen::Matrix3d::Identity() * (p_.up_process_noise * p_.up_process_noise * dt);
-  Q.bottomRightCorner<3, 3>() =
-      Eigen::Matrix3d::Identity() * (p_.bias_process_noise * p_.bias_process_noise * dt);
-  P_ = F * P_ * F.transpose() + Q;
+  Eigen::Matrix3d new_zz = A * Pzz * A.transpose() + A * Pzb * B.transpose() +
+                           B * Pzb.transpose() * A.transpose() + B * Pbb * B.transpose() +
+                           sg * sg * (z_cross * z_cross.transpose());
+  new_zz.diagonal().array() += p_.up_process_noise * p_.up_process_noise * dt;
+  P_.topLeftCorner<3, 3>() = new_zz;
+  P_.topRightCorner<3, 3>() = new_zb;
+  P_.bottomLeftCorner<3, 3>() = new_zb.transpose();
+  P_.bottomRightCorner<3, 3>().diagonal().array() +=
+      p_.bias_process_noise * p_.bias_process_noise * dt;
 
   // Update with the accelerometer.
   const double mismatch = std::fabs(f.norm() - g) / g;

@@ -4,7 +4,8 @@
 #include <cmath>
 #include <string>
 
-#include <Eigen/LU>
+#include <algorithm>
+#include <limits>
 
 #include "core/math/rotation.h"
 
@@ -35,10 +36,37 @@ inline void FillJacobian(const LegVectors& legs, const LegVector& lengths, Matri
   }
 }
 
-// Ratio of the smallest to the largest pivot of the LU: a cheap rank test.
-inline double PivotRatio(const Eigen::PartialPivLU<Matrix6d>& lu) {
-  const Vector6d pivots = lu.matrixLU().diagonal().cwiseAbs();
-  return pivots.minCoeff() / pivots.maxCoeff();
+// Solves J x = b by Gaussian elimination with partial pivoting, fully unrolled for 6x6 (Eigen's
+// generic LU is several times slower at this size). Returns the ratio of the smallest to the
+// largest pivot magnitude: a cheap rank test.
+inline double Solve6(const Matrix6d& J_in, Vector6d b, Vector6d* x) {
+  Eigen::Matrix<double, 6, 6, Eigen::RowMajor> J = J_in;  // row swaps are contiguous
+  double min_pivot = std::numeric_limits<double>::infinity(), max_pivot = 0.0;
+  for (int c = 0; c < 6; ++c) {
+    int p = c;
+    for (int r = c + 1; r < 6; ++r) {
+      if (std::fabs(J(r, c)) > std::fabs(J(p, c))) p = r;
+    }
+    if (p != c) {
+      J.row(p).swap(J.row(c));
+      std::swap(b[p], b[c]);
+    }
+    const double pivot = J(c, c);
+    min_pivot = std::min(min_pivot, std::fabs(pivot));
+    max_pivot = std::max(max_pivot, std::fabs(pivot));
+    if (pivot == 0.0) return 0.0;
+    for (int r = c + 1; r < 6; ++r) {
+      const double f = J(r, c) / pivot;
+      for (int k = c + 1; k < 6; ++k) J(r, k) -= f * J(c, k);
+      b[r] -= f * b[c];
+    }
+  }
+  for (int r = 5; r >= 0; --r) {
+    double sum = b[r];
+    for (int k = r + 1; k < 6; ++k) sum -= J(r, k) * (*x)[k];
+    (*x)[r] = sum / J(r, r);
+  }
+  return max_pivot > 0.0 ? min_pivot / max_pivot : 0.0;
 }
 
 constexpr double kSingularPivotRatio = 1e-10;
@@ -85,8 +113,8 @@ Matrix6d LegJacobian(const StewartGeometry& g, const Pose& pose) {
 }
 
 bool IsSingular(const StewartGeometry& g, const Pose& pose) {
-  const Eigen::PartialPivLU<Matrix6d> lu(LegJacobian(g, pose));
-  const double ratio = PivotRatio(lu);
+  Vector6d x;
+  const double ratio = Solve6(LegJacobian(g, pose), Vector6d::Zero(), &x);
   return !(ratio > kSingularPivotRatio);
 }
 
@@ -145,12 +173,11 @@ FkResult ForwardKinematics(const StewartGeometry& g, const LegVector& legs_m,
       return result;
     }
     FillJacobian(legs, lengths, &J);
-    const Eigen::PartialPivLU<Matrix6d> lu(J);
-    if (!(PivotRatio(lu) > kSingularPivotRatio)) {
+    Vector6d step;
+    if (!(Solve6(J, -f, &step) > kSingularPivotRatio)) {
       result.status = FkStatus::kSingular;
       return result;
     }
-    const Vector6d step = lu.solve(-f);
     p += step.head<3>();
     q = (QuaternionExp(step.tail<3>()) * q).normalized();
   }

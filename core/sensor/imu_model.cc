@@ -48,13 +48,15 @@ Status ValidateImu(const ImuParams& p, double input_rate_hz) {
   return Status::Ok();
 }
 
-void ImuModel::Triad::Init(const TriadErrorModel& m, double input_rate_hz) {
+void ImuModel::Triad::Init(const TriadErrorModel& m, double input_rate_hz, double sample_rate_hz) {
   model = m;
   Eigen::Matrix3d M = m.misalignment;
   M.diagonal().setZero();
   gain = (Eigen::Matrix3d::Identity() + M) *
          (Eigen::Matrix3d::Identity() + Eigen::Matrix3d(m.scale_factor_error.asDiagonal()));
-  const double dt = 1.0 / input_rate_hz;
+  // The bias instability evolves over hundreds of seconds: it is stepped at the sample rate
+  // (see Walk), the white noise at the physics rate, before the sensor's low-pass.
+  const double dt = 1.0 / sample_rate_hz;
   walk_decay = std::exp(-dt / m.bias_correlation_s);
   walk_sigma = m.bias_instability * std::sqrt(1.0 - walk_decay * walk_decay);
   // White noise of one-sided density N sampled at fs: variance N^2 fs / 2.
@@ -64,12 +66,16 @@ void ImuModel::Triad::Init(const TriadErrorModel& m, double input_rate_hz) {
 }
 
 Eigen::Vector3d ImuModel::Triad::Step(const Eigen::Vector3d& x, Rng* rng) {
-  for (int k = 0; k < 3; ++k) bias_walk[k] = walk_decay * bias_walk[k] + walk_sigma * rng->Normal();
   Eigen::Vector3d noise;
   for (int k = 0; k < 3; ++k) noise[k] = noise_sigma * rng->Normal();
   const Eigen::Vector3d raw = gain * x + model.bias + bias_walk + noise;
   if (!filtered) return raw;
   return lowpass.Step(raw.array()).matrix();
+}
+
+void ImuModel::Triad::Walk(Rng* rng) {
+  if (walk_sigma == 0.0) return;
+  for (int k = 0; k < 3; ++k) bias_walk[k] = walk_decay * bias_walk[k] + walk_sigma * rng->Normal();
 }
 
 Eigen::Vector3d ImuModel::Triad::Finish(const Eigen::Vector3d& y) const {
@@ -83,8 +89,8 @@ Eigen::Vector3d ImuModel::Triad::Finish(const Eigen::Vector3d& y) const {
 ImuModel::ImuModel(const ImuParams& params, double input_rate_hz, uint64_t seed)
     : params_(params), rng_(seed) {
   CONELAB_DEMAND(ValidateImu(params, input_rate_hz).ok());
-  accel_.Init(params.accel, input_rate_hz);
-  gyro_.Init(params.gyro, input_rate_hz);
+  accel_.Init(params.accel, input_rate_hz, params.sample_rate_hz);
+  gyro_.Init(params.gyro, input_rate_hz, params.sample_rate_hz);
   decimation_ = static_cast<int>(std::lround(input_rate_hz / params.sample_rate_hz));
 }
 
@@ -94,6 +100,8 @@ bool ImuModel::Step(double t_s, const Eigen::Vector3d& specific_force_S,
   const Eigen::Vector3d w = gyro_.Step(rate_S, &rng_);
   if (++counter_ < decimation_) return false;
   counter_ = 0;
+  accel_.Walk(&rng_);
+  gyro_.Walk(&rng_);
   out->t_s = t_s;
   out->specific_force_m_s2 = accel_.Finish(f);
   out->angular_rate_rad_s = gyro_.Finish(w);

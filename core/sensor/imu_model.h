@@ -71,8 +71,9 @@ class ImuModel {
     double walk_decay = 1.0, walk_sigma = 0.0, noise_sigma = 0.0;
     Biquad<3> lowpass;
     bool filtered = false;
-    void Init(const TriadErrorModel& m, double input_rate_hz);
+    void Init(const TriadErrorModel& m, double input_rate_hz, double sample_rate_hz);
     Eigen::Vector3d Step(const Eigen::Vector3d& x, Rng* rng);
+    void Walk(Rng* rng);
     Eigen::Vector3d Finish(const Eigen::Vector3d& y) const;
   };
 

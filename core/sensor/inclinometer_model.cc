@@ -1,5 +1,6 @@
 #include "core/sensor/inclinometer_model.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <optional>
@@ -160,9 +161,12 @@ StatusOr<DeviceProfile> ParseDeviceProfile(std::string_view name) {
   return p;
 }
 
-TiltEstimate TiltOf(const Eigen::Quaterniond& q_WS) {
-  const EulerZyx e = EulerZyxFromQuaternion(q_WS);
-  return {e.roll_rad, e.pitch_rad};
+TiltEstimate TiltOf(const Eigen::Quaterniond& q) {
+  // Roll = atan2(R32, R33), pitch = -asin(R31), with R's entries from the quaternion directly.
+  const double r31 = 2.0 * (q.x() * q.z() - q.w() * q.y());
+  const double r32 = 2.0 * (q.y() * q.z() + q.w() * q.x());
+  const double r33 = 1.0 - 2.0 * (q.x() * q.x() + q.y() * q.y());
+  return {std::atan2(r32, r33), -std::asin(std::clamp(r31, -1.0, 1.0))};
 }
 
 InclinometerModel::InclinometerModel(const DeviceProfile& profile, double physics_rate_hz,

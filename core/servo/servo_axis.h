@@ -83,6 +83,9 @@ class ServoAxes {
     i_ = hold_current;
     speed_loop_.SetIntegral(hold_current);
     current_loop_.SetIntegral(Vec::Constant(a_.resistance_ohm * hold_current(0)));
+    const double dt = 1.0 / t_.current_loop_hz;
+    speed_alpha_ = 1.0 - std::exp(-kTwoPiLocal * t_.speed_filter_hz * dt * t_.speed_divider);
+    electrical_decay_ = std::exp(-dt * a_.resistance_ohm / a_.inductance_h);
   }
 
   // One servo cycle of length servo_period_s towards `setpoint` (with its velocity for the
@@ -93,8 +96,8 @@ class ServoAxes {
     const double dt = 1.0 / t_.current_loop_hz;
     const int steps = static_cast<int>(std::lround(servo_period_s * t_.current_loop_hz));
     const double speed_dt = dt * t_.speed_divider;
-    const double speed_alpha = 1.0 - std::exp(-kTwoPiLocal * t_.speed_filter_hz * speed_dt);
-    const double electrical_decay = std::exp(-dt * a_.resistance_ohm / a_.inductance_h);
+    const double speed_alpha = speed_alpha_;
+    const double electrical_decay = electrical_decay_;
     const double force_per_amp = a_.torque_constant_nm_a / a_.transmission_per_rad;
     const double back_emf_per_speed = force_per_amp;  // k_e w_m = (k_t / n) v with k_e = k_t
     Vec disturbance = Vec::Zero();
@@ -150,6 +153,8 @@ class ServoAxes {
   Vec previous_encoder_;
   Vec speed_estimate_ = Vec::Zero();
   Vec current_command_ = Vec::Zero();
+  double speed_alpha_ = 0.0;       // speed filter coefficient per speed-loop step
+  double electrical_decay_ = 0.0;  // exp(-dt R / L) per current-loop step
 };
 
 // The built-in actuators: a leg of the default hexapod (brushless servo motor, 10 mm/rev ball

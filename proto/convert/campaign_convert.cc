@@ -175,6 +175,7 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
     if (!motion.ok()) return motion.status();
     rig::SimulatedPoint sim;
     sim.geometry = geometry;
+    sim.check_envelope = false;  // AmplitudeOf has checked or derived it
     sim.sensor_offset_P = offset;
     sim.point.pivot_P = p.has_pivot_m()
                             ? Eigen::Vector3d(p.pivot_m().x_m(), p.pivot_m().y_m(), p.pivot_m().z_m())

@@ -72,10 +72,11 @@ JsonValue Simulate(const ParsedArgs& args) {
   s.seed = ParseSeed(args);
   const Status valid = ValidateMotion(s.point.motion);
   if (!valid.ok()) throw UsageError(valid.message());
-  const Status envelope = rig::CheckEnvelope(s.geometry, s.point.motion, s.point.pivot_P);
-  if (!envelope.ok()) throw UsageError("--cone-angle: " + envelope.message());
   const StatusOr<rig::PointResult> result = rig::RunSimulatedPoint(s);
   if (!result.ok()) {
+    if (result.status().message().find("envelope") != std::string::npos) {
+      throw UsageError("--cone-angle: " + result.status().message());
+    }
     if (result.status().code() == StatusCode::kInvalidArgument ||
         result.status().code() == StatusCode::kOutOfRange) {
       throw UsageError(result.status().message());
