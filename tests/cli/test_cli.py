@@ -161,7 +161,9 @@ class KinematicsTest(unittest.TestCase):
             os.unlink(f.name)
 
 
-class BadInputTest(unittest.TestCase):
+class UsageErrorCase(unittest.TestCase):
+    """Bad input: exit 2, one line on stderr with the needles, nothing on stdout."""
+
     def assert_usage_error(self, args, *needles):
         code, out, err = run(*args)
         self.assertEqual(code, 2, f"{args}: {err}")
@@ -173,6 +175,8 @@ class BadInputTest(unittest.TestCase):
         code_json, out_json, _ = run(*args, "--json")
         self.assertEqual((code_json, out_json), (2, ""))
 
+
+class BadInputTest(UsageErrorCase):
     def test_frequencies(self):
         base = ["motion", "sample", "--motion", "classical", "--cone-angle", "10", "--t", "0"]
         for bad in ("nan", "inf", "-1", "0", "abc", "1e400"):
@@ -236,6 +240,130 @@ class BadInputTest(unittest.TestCase):
             os.unlink(f.name)
         self.assert_usage_error(["kinematics", "geometry", "--geometry", "/no/such/file.json"],
                                 "/no/such/file.json")
+
+
+AXIS_KEYS = {"platform_amplitude_deg", "sensor_amplitude_deg", "sensitivity_db", "phase_deg",
+             "relative_drift_pct_s", "residual_rms_deg"}
+
+
+def write_json(obj):
+    f = tempfile.NamedTemporaryFile("w", suffix=".json", delete=False)
+    json.dump(obj, f, indent=2)
+    f.close()
+    return f.name
+
+
+class SimulateTest(unittest.TestCase):
+    def test_json_shape_and_lowpass_truth(self):
+        fc, f = 1.0, 2.0
+        out = run_json("simulate", "--motion", "classical", "--cone-angle", "4", "--freq", str(f),
+                       "--device", f"lowpass:fc={fc}")
+        self.assertEqual(set(out["axes"]), {"roll", "pitch"})
+        for axis in out["axes"].values():
+            self.assertTrue(AXIS_KEYS <= axis.keys(), axis.keys())
+            self.assertAlmostEqual(axis["sensitivity_db"], -10 * math.log10(1 + (f / fc) ** 2),
+                                   delta=0.01)
+            self.assertAlmostEqual(axis["phase_deg"], -math.degrees(math.atan(f / fc)), delta=0.2)
+
+    def test_same_seed_same_bits_other_seed_other_noise(self):
+        args = ["simulate", "--motion", "dual", "--cone-angle", "3", "--freq-x", "2", "--freq-y",
+                "1", "--device", "bw-vg500", "--json"]
+        a = run(*args, "--seed", "4")
+        self.assertEqual(a[0], 0, a[2])
+        self.assertEqual(a, run(*args, "--seed", "4"))
+        self.assertNotEqual(a[1], run(*args, "--seed", "5")[1])
+
+    def test_turntable_has_one_axis(self):
+        out = run_json("simulate", "--motion", "turntable", "--axis", "pitch", "--amplitude", "5",
+                       "--freq", "1", "--device", "ideal")
+        self.assertEqual(set(out["axes"]), {"pitch"})
+        self.assertAlmostEqual(out["axes"]["pitch"]["sensitivity_db"], 0.0, delta=0.01)
+
+
+class SweepTest(unittest.TestCase):
+    def test_preset_subset_shape_and_parallel_equals_serial(self):
+        args = ["sweep", "--preset", "paper-classical", "--freqs", "0.5,2", "--replicates", "2",
+                "--json"]
+        serial = run(*args, "--jobs", "1")
+        self.assertEqual(serial[0], 0, serial[2])
+        self.assertEqual(serial[1], run(*args, "--jobs", "2")[1])
+        points = json.loads(serial[1])["points"]
+        self.assertEqual([p["freq_hz"] for p in points], [0.5, 2.0])
+        for p in points:
+            self.assertTrue({"motion", "freq_hz", "freq_x_hz", "freq_y_hz", "cone_angle_deg",
+                             "axes"} <= p.keys())
+            self.assertEqual(p["motion"], "classical")
+            for axis in p["axes"].values():
+                self.assertTrue(AXIS_KEYS | {"sensitivity_db_std"} <= axis.keys())
+                self.assertGreaterEqual(axis["sensitivity_db_std"], 0.0)
+        self.assertEqual(points[0]["cone_angle_deg"], 10.0)
+
+    def test_spec_file_is_the_campaign_message(self):
+        spec = {"name": "mine", "replicates": 1, "device": "ideal", "points": [
+            {"motion": "MOTION_CLASSICAL", "freq_hz": 1.0, "cone_angle_deg": 5},
+            {"motion": "MOTION_DUAL", "freq_x_hz": 2.0, "freq_y_hz": 0.5,
+             "auto_angle": {"max_deg": 6}},
+            {"motion": "MOTION_ATTITUDE", "freq_hz": 1.0, "cone_angle_deg": 5,
+             "deflection": {"phi_deg": 1.0}},
+            {"motion": "MOTION_TURNTABLE", "freq_hz": 1.0, "cone_angle_deg": 5,
+             "axis": "SWING_AXIS_ROLL"}]}
+        path = write_json(spec)
+        try:
+            points = run_json("sweep", "--spec", path)["points"]
+        finally:
+            os.unlink(path)
+        self.assertEqual([p["motion"] for p in points], ["classical", "dual", "attitude", "turntable"])
+        self.assertEqual((points[1]["freq_x_hz"], points[1]["freq_y_hz"]), (2.0, 0.5))
+        self.assertEqual(points[2]["deflection_deg"], [1.0, 0.0, 0.0])
+        self.assertEqual(set(points[3]["axes"]), {"roll"})
+        for p in points:
+            for axis in p["axes"].values():
+                self.assertAlmostEqual(axis["sensitivity_db"], 0.0, delta=0.02)
+
+    def test_compare_shape(self):
+        out = run_json("compare", "--freqs", "1,4", "--replicates", "1")
+        self.assertEqual([p["freq_hz"] for p in out["points"]], [1.0, 4.0])
+        for p in out["points"]:
+            self.assertLess(abs(p["roll_deviation_db"]), 0.26)
+            self.assertLess(abs(p["pitch_deviation_db"]), 0.26)
+
+
+class SimulationBadInputTest(UsageErrorCase):
+    def test_unknown_device(self):
+        self.assert_usage_error(["simulate", "--motion", "classical", "--cone-angle", "3",
+                                 "--freq", "1", "--device", "gyro9000"], "--device", "gyro9000",
+                                "bw-vg500")
+
+    def test_cone_beyond_envelope_names_the_limit(self):
+        self.assert_usage_error(["simulate", "--motion", "classical", "--cone-angle", "12",
+                                 "--freq", "4"], "--cone-angle", "leg_speed", "at most")
+
+    def test_periods(self):
+        self.assert_usage_error(["simulate", "--motion", "classical", "--cone-angle", "3",
+                                 "--freq", "1", "--periods", "0"], "--periods", "[1, 10000]")
+
+    def test_bad_spec_file_names_line_and_field(self):
+        path = write_json({"points": [{"motion": "MOTION_CLASSICAL", "freq_hz": 1,
+                                       "cone_angle_deg": 2},
+                                      {"motion": "MOTION_CLASSICAL", "freq_hz": -3,
+                                       "cone_angle_deg": 2}]})
+        try:
+            self.assert_usage_error(["sweep", "--spec", path], path, "line ",
+                                    "points[1].freq_hz")
+        finally:
+            os.unlink(path)
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            f.write('{"points": [\n  {"motion": "MOTION_CLASSICAL" "freq_hz": 1}]}')
+        try:
+            self.assert_usage_error(["sweep", "--spec", f.name], "line 2, column")
+        finally:
+            os.unlink(f.name)
+
+    def test_preset_and_frequencies(self):
+        self.assert_usage_error(["sweep", "--preset", "paper-nothing"], "--preset", "paper-classical")
+        self.assert_usage_error(["sweep", "--preset", "paper-classical", "--freqs", "0.55"],
+                                "--freqs", "0.55")
+        self.assert_usage_error(["sweep"], "--preset", "--spec")
 
 
 class HelpTest(unittest.TestCase):
