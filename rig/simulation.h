@@ -27,7 +27,7 @@ struct SimulatedPoint {
 
 // OK when the motion's amplitude is within the platform's capability envelope at its frequency;
 // otherwise OUT_OF_RANGE naming the amplitude, the largest feasible one and the binding limit.
-// Turntable swings are not limited by the Stewart platform.
+// Turntable swings are checked against the turntable axis's speed and torque instead.
 Status CheckEnvelope(const StewartGeometry& geometry, const MotionSpec& motion,
                      const Eigen::Vector3d& pivot_P);
 

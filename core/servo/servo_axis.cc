@@ -60,6 +60,15 @@ Status ValidateServo(const ActuatorParams& a, const CascadeTuning& t, double ser
   return Status::Ok();
 }
 
+double AxisAmplitudeLimit(const ActuatorParams& a, const CascadeTuning& t, double frequency_hz) {
+  const double w = AngularFrequency(frequency_hz);
+  const double speed_limit = t.position.output_limit / w;
+  const double force = 0.6 * a.current_max_a * a.torque_constant_nm_a / a.transmission_per_rad -
+                       std::fabs(a.load_force) - a.coulomb_friction;
+  const double acceleration_limit = std::max(0.0, force) / a.equivalent_mass / (w * w);
+  return std::min(speed_limit, acceleration_limit);
+}
+
 ActuatorParams DefaultLegActuator() {
   ActuatorParams a;
   a.torque_constant_nm_a = 0.30;
@@ -104,7 +113,7 @@ ActuatorParams DefaultTurntableActuator() {
   a.torque_constant_nm_a = 2.0;    // direct-drive torque motor
   a.resistance_ohm = 2.5;
   a.inductance_h = 8e-3;
-  a.current_max_a = 15.0;
+  a.current_max_a = 30.0;
   a.voltage_max_v = 300.0;
   a.transmission_per_rad = 1.0;    // direct drive
   a.equivalent_mass = 0.35;        // kg m^2: table, fixture and rotor

@@ -160,6 +160,12 @@ class ServoAxes {
 // The built-in actuators: a leg of the default hexapod (brushless servo motor, 10 mm/rev ball
 // screw, 12 kg of payload and leg per actuator) and a turntable axis (direct-drive torque motor).
 // docs/servo.md derives their gains and gives the measured closed-loop bandwidths.
+// The largest sinusoid amplitude an axis can follow at a frequency without saturating: limited by
+// its speed (the position loop's output limit) and by the acceleration its current limit gives
+// with a margin for friction and the loops' transients.
+double AxisAmplitudeLimit(const ActuatorParams& actuator, const CascadeTuning& tuning,
+                          double frequency_hz);
+
 ActuatorParams DefaultLegActuator();
 CascadeTuning DefaultLegTuning();
 ActuatorParams DefaultTurntableActuator();

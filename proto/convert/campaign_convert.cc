@@ -7,6 +7,7 @@
 #include "core/math/random.h"
 #include "core/math/units.h"
 #include "proto/convert/json_message.h"
+#include "rig/simulation.h"
 
 namespace conelab {
 namespace {
@@ -90,7 +91,10 @@ StatusOr<double> AmplitudeOf(const v1::TestPoint& p, const MotionSpec& motion,
     case v1::TestPoint::kConeAngleDeg: {
       CONELAB_RETURN_IF_ERROR(e.Range("cone_angle_deg", p.cone_angle_deg(), 0, false, max_deg, false, "deg"));
       const double amplitude = DegToRad(p.cone_angle_deg());
-      if (!table) {
+      if (table) {
+        const Status capable = rig::CheckEnvelope(geometry, WithAmplitude(motion, amplitude), pivot);
+        if (!capable.ok()) return capable.WithPrefix(e.path() + "cone_angle_deg");
+      } else {
         const EnvelopeResult env = CapabilityEnvelope(geometry, motion, pivot);
         if (amplitude > env.max_amplitude_rad) {
           return OutOfRange(e.path() + "cone_angle_deg " + FormatNumber(p.cone_angle_deg()) +

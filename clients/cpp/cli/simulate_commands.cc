@@ -1,6 +1,9 @@
 #include <cmath>
+#include <cstdio>
+#include <memory>
 
 #include "clients/cpp/cli/commands.h"
+#include "core/math/rotation.h"
 #include "core/math/units.h"
 #include "rig/simulation.h"
 
@@ -50,9 +53,69 @@ uint64_t ParseSeed(const ParsedArgs& args) {
 
 namespace {
 
+// The --trace CSV: one row per servo cycle ("platform") and per device reading ("tilt"), angles
+// in degrees, lengths in metres, time in seconds on the rig's clock.
+class TraceWriter {
+ public:
+  explicit TraceWriter(const std::string& path) : file_(std::fopen(path.c_str(), "w")) {
+    if (file_ == nullptr) throw UsageError("--trace: cannot write '" + path + "'");
+    std::fputs("stream,t_s,cmd_x_m,cmd_y_m,cmd_z_m,cmd_roll_deg,cmd_pitch_deg,cmd_yaw_deg,"
+                "act_x_m,act_y_m,act_z_m,act_roll_deg,act_pitch_deg,act_yaw_deg,"
+                "cmd_leg1_m,cmd_leg2_m,cmd_leg3_m,cmd_leg4_m,cmd_leg5_m,cmd_leg6_m,"
+                "leg1_m,leg2_m,leg3_m,leg4_m,leg5_m,leg6_m,sensor_roll_deg,sensor_pitch_deg\n",
+                file_);
+  }
+  ~TraceWriter() {
+    if (file_ != nullptr) std::fclose(file_);
+  }
+  rig::PointObserver Observer() {
+    rig::PointObserver o;
+    o.on_cycle = [this](const rig::CycleSample& c) {
+      std::fprintf(file_, "platform,%.6f", c.t_s);
+      for (const Pose* p : {&c.commanded, &c.actual}) {
+        const EulerZyx e = EulerZyxFromQuaternion(p->q_BP);
+        std::fprintf(file_, ",%.9f,%.9f,%.9f,%.9f,%.9f,%.9f", p->p_BP_B.x(), p->p_BP_B.y(),
+                     p->p_BP_B.z(), RadToDeg(e.roll_rad), RadToDeg(e.pitch_rad),
+                     RadToDeg(e.yaw_rad));
+      }
+      for (const LegVector* legs : {&c.commanded_legs_m, &c.measured_legs_m}) {
+        for (int i = 0; i < kLegCount; ++i) std::fprintf(file_, ",%.9f", (*legs)[i]);
+      }
+      std::fputs(",,\n", file_);
+    };
+    o.on_tilt = [this](const TiltReading& r) {
+      std::fprintf(file_, "tilt,%.6f,,,,,,,,,,,,,,,,,,,,,,,,,%.9f,%.9f\n", r.t_s,
+                   RadToDeg(r.roll_rad), RadToDeg(r.pitch_rad));
+    };
+    return o;
+  }
+  bool Close() {
+    const bool ok = std::fclose(file_) == 0;
+    file_ = nullptr;
+    return ok;
+  }
+
+ private:
+  std::FILE* file_;
+};
+
 JsonValue Simulate(const ParsedArgs& args) {
   rig::SimulatedPoint s;
   s.geometry = LoadGeometry(args);
+  if (args.Has("servo-rate")) {
+    s.servo_rate_hz = args.Number("servo-rate", Range{100, 8000, false, false, "Hz"},
+                                  "servo cycle rate; 8 kHz must be a whole multiple");
+    const double steps = 8000.0 / s.servo_rate_hz;
+    if (std::fabs(steps - std::round(steps)) > 1e-9) {
+      throw UsageError("--servo-rate must divide the drives' 8000 Hz current loop (e.g. 500, "
+                       "1000, 2000, 4000), got " + FormatNumber(s.servo_rate_hz));
+    }
+  }
+  if (args.Has("sensor-offset")) {
+    const std::vector<double> o =
+        args.NumberList("sensor-offset", 3, Range{-1.0, 1.0, false, false, "m"}, "X,Y,Z in m");
+    s.sensor_offset_P = {o[0], o[1], o[2]};
+  }
   s.point.motion = ParseMotion(args, /*with_amplitude=*/true);
   if (args.Has("periods")) {
     const double periods = args.Number("periods", Range{1, 10000, false, false, ""},
@@ -72,7 +135,14 @@ JsonValue Simulate(const ParsedArgs& args) {
   s.seed = ParseSeed(args);
   const Status valid = ValidateMotion(s.point.motion);
   if (!valid.ok()) throw UsageError(valid.message());
-  const StatusOr<rig::PointResult> result = rig::RunSimulatedPoint(s);
+  std::unique_ptr<TraceWriter> trace;
+  rig::PointObserver observer;
+  if (args.Has("trace")) {
+    trace = std::make_unique<TraceWriter>(*args.Optional("trace"));
+    observer = trace->Observer();
+  }
+  const StatusOr<rig::PointResult> result = rig::RunSimulatedPoint(s, trace ? &observer : nullptr);
+  if (trace && !trace->Close()) throw std::runtime_error("--trace: write failed");
   if (!result.ok()) {
     if (result.status().message().find("envelope") != std::string::npos) {
       throw UsageError("--cone-angle: " + result.status().message());
@@ -110,6 +180,13 @@ std::vector<CommandSpec> SimulateCommands() {
                                     "period))"});
   options.push_back({"pivot", "X,Y,Z", "the cone's apex in the platform frame [m] (default "
                                        "0,0,0.1); the sensor is mounted there"});
+  options.push_back({"sensor-offset", "X,Y,Z", "the device's offset from the cone's apex in the "
+                                               "platform frame [m] (default 0,0,0)"});
+  options.push_back({"servo-rate", "HZ", "servo cycle rate [Hz] (default 1000; the drives' "
+                                         "8 kHz current loop must be a whole multiple)"});
+  options.push_back({"trace", "FILE", "write every servo cycle (commanded and actual pose, leg "
+                                      "commands and encoder lengths) and every device reading "
+                                      "to a CSV file"});
   options.push_back(SeedOption());
   options.push_back(GeometryOption());
   options.push_back(JsonOption());
