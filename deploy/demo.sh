@@ -1,29 +1,23 @@
 #!/usr/bin/env bash
-# The demo: what conelab computes today, through the `conelab` CLI.
+# The demo: the paper's experiment on the digital twin, through the `conelab` CLI.
 #   deploy/demo.sh [BUILD_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 conelab="${1:-build}/clients/cpp/conelab"
+out="$(mktemp -d)"
+trap 'rm -rf "$out"' EXIT
 
-echo "== The platform (built-in laboratory hexapod) =="
-"$conelab" kinematics geometry
-echo
-echo "== Capability envelope of the classical cone (pivot 0.1 m above the top plate) =="
+echo "== Capability envelope of the built-in hexapod (classical cone, apex 0.1 m above the plate) =="
 printf '%8s  %14s  %s\n' "f [Hz]" "max cone [deg]" "binding limit"
-for f in 0.1 0.6 1 1.6 2 2.6 3 3.6 4; do
-  json=$("$conelab" kinematics envelope --motion classical --freq "$f" --pivot 0,0,0.1 --json)
-  /usr/bin/python3 -c 'import json,sys; d=json.loads(sys.argv[2]); print("%8s  %14.3f  %s" % (sys.argv[1], d["max_cone_angle_deg"], d["limiting"]))' "$f" "$json"
+for f in 0.1 1 2 3 4; do
+  "$conelab" kinematics envelope --motion classical --freq "$f" --pivot 0,0,0.1 --json |
+    /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); print("%8s  %14.3f  %s" % (sys.argv[1], d["max_cone_angle_deg"], d["limiting"]))' "$f"
 done
 echo
-echo "== A 10 deg classical cone at 1 Hz: roll and pitch 90 deg apart, tilt constant =="
-printf '%6s  %10s  %10s  %10s\n' "t [s]" "roll [deg]" "pitch [deg]" "tilt [deg]"
-for t in 0 0.125 0.25 0.375 0.5; do
-  json=$("$conelab" motion sample --motion classical --cone-angle 10 --freq 1 --t "$t" --json)
-  /usr/bin/python3 -c 'import json,sys; d=json.loads(sys.argv[2]); print("%6s  %10.4f  %10.4f  %10.4f" % (sys.argv[1], d["roll_deg"], d["pitch_deg"], d["tilt_deg"]))' "$t" "$json"
-done
+echo "== One test point: a 4 deg classical cone at 4 Hz, bw-vg500 device =="
+"$conelab" simulate --motion classical --cone-angle 4 --freq 4 --periods 40 --device bw-vg500
 echo
-echo "== Inverse then forward kinematics of a tilted pose =="
-legs=$("$conelab" kinematics ik --pose 0.01,-0.02,0.62,5,-3,2 --json |
-  /usr/bin/python3 -c 'import json,sys; print(",".join(repr(x) for x in json.load(sys.stdin)["legs_m"]))')
-echo "legs [m]: $legs"
-"$conelab" kinematics fk --legs "$legs"
+echo "== The paper's campaign: paper-classical (40 frequencies x 5 replicates) and the turntable comparison =="
+time "$conelab" sweep --preset paper-classical --json > "$out/sweep.json"
+"$conelab" compare --freqs 0.1,0.6,1,1.6,2,2.6,3,3.6,4 --json > "$out/compare.json"
+/usr/bin/python3 deploy/paper_report.py "$out/sweep.json" "$out/compare.json"
