@@ -89,23 +89,28 @@ ActuatorParams DefaultLegActuator() {
   return a;
 }
 
-CascadeTuning DefaultLegTuning() {
-  const ActuatorParams a = DefaultLegActuator();
+// A cascade for an actuator: the current loop at `current_hz` (PI cancelling the armature pole),
+// the speed loop at `speed_hz` (integrator a factor 8 below), the position loop P at
+// `position_hz`, limited to `speed_limit`, with a fraction `feedforward` of the setpoint velocity.
+CascadeTuning TuneCascade(const ActuatorParams& a, double current_hz, double speed_hz,
+                          double position_hz, double speed_limit, double feedforward) {
   CascadeTuning t;
   t.current_loop_hz = 8000.0;
   t.speed_divider = 2;
   t.speed_filter_hz = 800.0;
-  // Current loop: plant L di/dt, crossover 600 Hz.
-  t.current = LoopGains(a.inductance_h, 600.0, 1.0, a.voltage_max_v);
-  t.current.ki = a.resistance_ohm * AngularFrequency(600.0);  // cancels the armature pole
-  // Speed loop: plant (k_t/n) / (J_eq s), crossover 60 Hz, integrator a decade below.
+  t.current = LoopGains(a.inductance_h, current_hz, 1.0, a.voltage_max_v);
+  t.current.ki = a.resistance_ohm * AngularFrequency(current_hz);
   const double force_per_amp = a.torque_constant_nm_a / a.transmission_per_rad;
-  t.speed = LoopGains(a.equivalent_mass / force_per_amp, 60.0, 8.0, a.current_max_a);
-  // Position loop: P, crossover 6 Hz; limited to a little over the leg speed limit.
-  t.position.kp = AngularFrequency(6.0);
-  t.position.output_limit = 0.6;
-  t.velocity_feedforward = 0.0;
+  t.speed = LoopGains(a.equivalent_mass / force_per_amp, speed_hz, 8.0, a.current_max_a);
+  t.position.kp = AngularFrequency(position_hz);
+  t.position.output_limit = speed_limit;
+  t.velocity_feedforward = feedforward;
   return t;
+}
+
+CascadeTuning DefaultLegTuning() {
+  // Position loop 6 Hz without feedforward: the platform shows the servo lag the paper describes.
+  return TuneCascade(DefaultLegActuator(), 600.0, 60.0, 6.0, 0.6, 0.0);
 }
 
 ActuatorParams DefaultTurntableActuator() {
@@ -127,19 +132,8 @@ ActuatorParams DefaultTurntableActuator() {
 }
 
 CascadeTuning DefaultTurntableTuning() {
-  const ActuatorParams a = DefaultTurntableActuator();
-  CascadeTuning t;
-  t.current_loop_hz = 8000.0;
-  t.speed_divider = 2;
-  t.speed_filter_hz = 800.0;
-  t.current = LoopGains(a.inductance_h, 600.0, 1.0, a.voltage_max_v);
-  t.current.ki = a.resistance_ohm * AngularFrequency(600.0);
-  t.speed = LoopGains(a.equivalent_mass / a.torque_constant_nm_a, 80.0, 8.0, a.current_max_a);
-  // A precision turntable tracks with feedforward: wide position bandwidth, nearly no lag.
-  t.position.kp = AngularFrequency(15.0);
-  t.position.output_limit = 6.0;  // rad/s
-  t.velocity_feedforward = 1.0;
-  return t;
+  // A precision turntable tracks with full feedforward: wide bandwidth, nearly no lag.
+  return TuneCascade(DefaultTurntableActuator(), 600.0, 80.0, 15.0, 6.0, 1.0);
 }
 
 }  // namespace conelab

@@ -46,6 +46,42 @@ int ParseJobs(const ParsedArgs& args) {
   return static_cast<int>(jobs);
 }
 
+std::vector<double> ParseFrequencyList(const std::string& text) {
+  std::vector<double> freqs;
+  size_t start = 0;
+  while (true) {
+    const size_t comma = text.find(',', start);
+    const std::optional<double> f = ParseFiniteDouble(
+        std::string_view(text).substr(start, comma == std::string::npos ? std::string::npos
+                                                                        : comma - start));
+    if (!f || !(*f > 0.0)) {
+      throw UsageError("--freqs expects comma-separated frequencies > 0 Hz, got '" + text + "'");
+    }
+    freqs.push_back(*f);
+    if (comma == std::string::npos) return freqs;
+    start = comma + 1;
+  }
+}
+
+// --replicates, --freqs, --device and --seed applied to a campaign.
+void ApplyOverrides(const ParsedArgs& args, v1::CampaignSpec* spec) {
+  if (args.Has("replicates")) {
+    const double r = args.Number("replicates", Range{1, kMaxReplicates, false, false, ""},
+                                 "replicates of every point");
+    if (r != std::floor(r)) throw UsageError("--replicates must be a whole number");
+    spec->set_replicates(static_cast<int>(r));
+  }
+  if (args.Has("freqs")) {
+    const Status filtered = FilterCampaignFrequencies(ParseFrequencyList(*args.Optional("freqs")), spec);
+    if (!filtered.ok()) throw UsageError("--" + filtered.message());
+  }
+  if (args.Has("device")) {
+    spec->set_device(ParseDevice(args, "").name);
+    for (v1::TestPoint& p : *spec->mutable_points()) p.clear_device();
+  }
+  if (args.Has("seed")) spec->set_seed(ParseSeed(args));
+}
+
 // The campaign of --preset NAME | --spec FILE with the overrides; *source_text and *source_path
 // keep the file so validation errors can name its line.
 v1::CampaignSpec CampaignFromArgs(const ParsedArgs& args, std::string* source_text,
@@ -66,37 +102,7 @@ v1::CampaignSpec CampaignFromArgs(const ParsedArgs& args, std::string* source_te
     const Status parsed = ParseJsonMessage(*source_text, *source_path, &spec);
     if (!parsed.ok()) throw UsageError("--spec: " + parsed.message());
   }
-  if (args.Has("replicates")) {
-    const double r = args.Number("replicates", Range{1, kMaxReplicates, false, false, ""},
-                                 "replicates of every point");
-    if (r != std::floor(r)) throw UsageError("--replicates must be a whole number");
-    spec.set_replicates(static_cast<int>(r));
-  }
-  if (args.Has("freqs")) {
-    std::vector<double> freqs;
-    const std::string text = *args.Optional("freqs");
-    size_t start = 0;
-    while (true) {
-      const size_t comma = text.find(',', start);
-      const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos
-                                                                             : comma - start);
-      const std::optional<double> f = ParseFiniteDouble(item);
-      if (!f || !(*f > 0.0)) {
-        throw UsageError("--freqs expects comma-separated frequencies > 0 Hz, got '" + text + "'");
-      }
-      freqs.push_back(*f);
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
-    const Status filtered = FilterCampaignFrequencies(freqs, &spec);
-    if (!filtered.ok()) throw UsageError("--" + filtered.message());
-  }
-  if (args.Has("device")) {
-    const DeviceProfile device = ParseDevice(args, "");
-    spec.set_device(device.name);
-    for (v1::TestPoint& p : *spec.mutable_points()) p.clear_device();
-  }
-  if (args.Has("seed")) spec.set_seed(ParseSeed(args));
+  ApplyOverrides(args, &spec);
   return spec;
 }
 
@@ -226,31 +232,8 @@ JsonValue Compare(const ParsedArgs& args) {
   const StewartGeometry geometry = LoadGeometry(args);
   v1::CampaignSpec cone = *PresetCampaign("paper-classical");
   v1::CampaignSpec table = *PresetCampaign("paper-turntable");
-  for (v1::CampaignSpec* spec : {&cone, &table}) {
-    if (args.Has("freqs")) {
-      std::vector<double> f;
-      const std::string text = *args.Optional("freqs");
-      size_t start = 0;
-      while (true) {
-        const size_t comma = text.find(',', start);
-        const std::optional<double> v = ParseFiniteDouble(
-            text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-        if (!v || !(*v > 0.0)) throw UsageError("--freqs expects comma-separated frequencies > 0 Hz, got '" + text + "'");
-        f.push_back(*v);
-        if (comma == std::string::npos) break;
-        start = comma + 1;
-      }
-      const Status filtered = FilterCampaignFrequencies(f, spec);
-      if (!filtered.ok()) throw UsageError("--" + filtered.message());
-    }
-    if (args.Has("device")) spec->set_device(ParseDevice(args, "").name);
-    if (args.Has("seed")) spec->set_seed(ParseSeed(args));
-    if (args.Has("replicates")) {
-      const double r = args.Number("replicates", Range{1, kMaxReplicates, false, false, ""}, "replicates");
-      if (r != std::floor(r)) throw UsageError("--replicates must be a whole number");
-      spec->set_replicates(static_cast<int>(r));
-    }
-  }
+  ApplyOverrides(args, &cone);
+  ApplyOverrides(args, &table);
   const int jobs = ParseJobs(args);
   const JsonValue::Array cone_points = RunCampaignPoints(cone, geometry, jobs, "cone");
   const JsonValue::Array table_points = RunCampaignPoints(table, geometry, jobs, "turntable");
