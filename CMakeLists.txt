@@ -43,6 +43,8 @@ include(cmake/ConelabWarnings.cmake)
 add_subdirectory(proto)
 add_subdirectory(core)
 add_subdirectory(rig)
+add_subdirectory(storage)
+add_subdirectory(server)
 add_subdirectory(clients/cpp)
 
 if(CONELAB_BUILD_TESTS)

@@ -7,6 +7,7 @@
 set(CONELAB_PROTO_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/conelab/v1/geometry.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/conelab/v1/campaign.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/conelab/v1/config.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/conelab/v1/rig_service.proto
 )
 set(CONELAB_PROTO_FILES ${CONELAB_PROTO_FILES} PARENT_SCOPE)
@@ -32,6 +33,21 @@ add_library(conelab::dds_types ALIAS conelab_dds_types)
 add_dependencies(conelab_dds_types conelab_dds_idl)
 target_include_directories(conelab_dds_types SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(conelab_dds_types PUBLIC CycloneDDS::ddsc)
+
+# The DDS streams (topics, QoS, RAII entities) for server and clients, with the loopback
+# configuration of deploy/ embedded: one source for it.
+file(READ ${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml CONELAB_LOOPBACK_XML)
+string(REGEX REPLACE "<!--.*-->" "" CONELAB_LOOPBACK_XML "${CONELAB_LOOPBACK_XML}")
+string(REGEX REPLACE "<\\?xml[^>]*>" "" CONELAB_LOOPBACK_XML "${CONELAB_LOOPBACK_XML}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/dds_loopback_config.h.in
+  "// Generated from deploy/cyclonedds-loopback.xml\n#pragma once\nstatic const char kLoopbackConfigXml[] = R\"xml(@CONELAB_LOOPBACK_XML@)xml\";\n")
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/dds_loopback_config.h.in
+  ${CMAKE_CURRENT_BINARY_DIR}/dds_loopback_config.h @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml)
+add_library(conelab_dds STATIC dds/dds_streams.cc)
+add_library(conelab::dds ALIAS conelab_dds)
+target_link_libraries(conelab_dds PUBLIC conelab::dds_types conelab::core PRIVATE conelab::warnings)
+target_include_directories(conelab_dds PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 
 add_library(conelab_convert STATIC convert/geometry_convert.cc convert/json_message.cc
   convert/campaign_convert.cc convert/json_locator.cc)

@@ -128,6 +128,10 @@ class PointAnalysis {
 // The tilt (ZYX roll, pitch) of a platform orientation.
 TiltEstimate TiltOfPose(const Pose& pose) { return TiltOf(pose.q_BP); }
 
+bool StopRequested(const PointObserver* observer) {
+  return observer != nullptr && observer->stop != nullptr && observer->stop->load();
+}
+
 void Progress(const PointObserver* observer, long cycle, long cycles) {
   if (observer == nullptr || !observer->on_progress) return;
   const long step = std::max(1L, cycles / 100);
@@ -188,10 +192,10 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
   const StewartGeometry& g = platform.geometry();
   const double dt = platform.servo_period_s();
   const Timeline timeline = TimelineOf(spec);
-  const MotionProgram program(PlatformMotion(spec.motion),
-                              RampTiming{timeline.ramp_s,
-                                         timeline.settle_s + timeline.window_s + timeline.tail_s,
-                                         timeline.ramp_s});
+  MotionProgram program(PlatformMotion(spec.motion),
+                        RampTiming{timeline.ramp_s,
+                                   timeline.settle_s + timeline.window_s + timeline.tail_s,
+                                   timeline.ramp_s});
   const Eigen::Vector3d p_home = g.HomePose().p_BP_B;
   // Coarse points: the pose as 7 numbers (position, quaternion w x y z).
   auto coarse = [&](double t_s) {
@@ -202,7 +206,8 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
   };
   CoarseFineInterpolator<7, decltype(coarse)> spline(coarse, spec.coarse_period_s);
   PointAnalysis analysis(spec.motion, timeline);
-  const long cycles = std::lround(timeline.total_s / dt);
+  long cycles = std::lround(timeline.total_s / dt);
+  bool stopped = false;
 
   Pose actual = g.HomePose();
   PosePredictor predictor(actual);
@@ -213,6 +218,11 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
   Status result = Status::Ok();
   for (long k = 0; k < cycles && result.ok(); ++k) {
     const double t = static_cast<double>(k) * dt;
+    if (!stopped && StopRequested(observer)) {
+      // Ramp home from here; the spline's look-ahead points follow the new envelope.
+      stopped = true;
+      cycles = std::min(cycles, std::lround(program.BeginRampOut(t + 2 * spec.coarse_period_s) / dt) + 1);
+    }
     const Eigen::Matrix<double, 7, 1> v = spline.Evaluate(t).value;
     Pose command;
     command.p_BP_B = v.head<3>();
@@ -253,6 +263,7 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
   (void)platform.Deactivate();
   (void)inclinometer.Deactivate();
   if (!result.ok()) return result;
+  if (stopped) return Status(StatusCode::kCancelled, "point stopped; the platform is home");
   return analysis.Finish(static_cast<double>(cycles) * dt, cycles);
 }
 
@@ -265,12 +276,13 @@ StatusOr<PointResult> RunTurntablePoint(Turntable& table, Inclinometer& inclinom
   CONELAB_RETURN_IF_ERROR(inclinometer.BringUp());
   const double dt = table.servo_period_s();
   const Timeline timeline = TimelineOf(spec);
-  const MotionProgram program(spec.motion,
-                              RampTiming{timeline.ramp_s,
-                                         timeline.settle_s + timeline.window_s + timeline.tail_s,
-                                         timeline.ramp_s});
+  MotionProgram program(spec.motion,
+                        RampTiming{timeline.ramp_s,
+                                   timeline.settle_s + timeline.window_s + timeline.tail_s,
+                                   timeline.ramp_s});
   PointAnalysis analysis(spec.motion, timeline);
-  const long cycles = std::lround(timeline.total_s / dt);
+  long cycles = std::lround(timeline.total_s / dt);
+  bool stopped = false;
   // Axis 0 is the outer (pitch) axis, axis 1 the inner (roll) axis.
   const int axis = swing->axis == SwingAxis::kRoll ? 1 : 0;
   std::vector<TiltReading> readings;
@@ -279,6 +291,10 @@ StatusOr<PointResult> RunTurntablePoint(Turntable& table, Inclinometer& inclinom
   double previous_angle = 0.0;
   for (long k = 0; k < cycles && result.ok(); ++k) {
     const double t = static_cast<double>(k) * dt;
+    if (!stopped && StopRequested(observer)) {
+      stopped = true;
+      cycles = std::min(cycles, std::lround(program.BeginRampOut(t) / dt) + 1);
+    }
     const EulerZyx e = EulerZyxFromQuaternion(program.Evaluate(t).q_WB);
     const double angle = swing->axis == SwingAxis::kRoll ? e.roll_rad : e.pitch_rad;
     Eigen::Vector2d setpoint = Eigen::Vector2d::Zero(), rate = Eigen::Vector2d::Zero();
@@ -304,6 +320,7 @@ StatusOr<PointResult> RunTurntablePoint(Turntable& table, Inclinometer& inclinom
   (void)table.Deactivate();
   (void)inclinometer.Deactivate();
   if (!result.ok()) return result;
+  if (stopped) return Status(StatusCode::kCancelled, "point stopped; the turntable is home");
   return analysis.Finish(static_cast<double>(cycles) * dt, cycles);
 }
 

@@ -19,6 +19,7 @@
 // one axis.
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <optional>
 
@@ -78,6 +79,9 @@ struct PointObserver {
   std::function<void(const CycleSample&)> on_cycle;
   std::function<void(const TiltReading&)> on_tilt;
   std::function<void(double fraction)> on_progress;  // called about every 1 % of the point
+  // When set, the point stops early: the platform ramps home smoothly and the run returns
+  // CANCELLED (nothing is analysed).
+  const std::atomic<bool>* stop = nullptr;
 };
 
 // OK when the point can run: motion valid, periods >= 1, durations finite and non-negative.

@@ -234,10 +234,37 @@ MotionProgram::MotionProgram(MotionSpec spec, RampTiming timing)
   CONELAB_DEMAND(timing_.ramp_in_s >= 0.0 && timing_.hold_s >= 0.0 && timing_.ramp_out_s >= 0.0);
 }
 
-double MotionProgram::Envelope(double t_s) const { return EnvelopeJet(timing_, t_s).v; }
+namespace {
+
+// After an early stop at t0 with envelope value e0: e0 * SmoothStep((t0 + T - t) / T).
+Jet2 StoppedEnvelopeJet(double t0, double e0, double T, double t_s) {
+  if (t_s >= t0 + T) return Jet2{};
+  const double u = (t0 + T - t_s) / T;
+  return {e0 * SmoothStep(u), -e0 * 30.0 * u * u * (1 - u) * (1 - u) / T,
+          e0 * 60.0 * u * (1 - u) * (1 - 2 * u) / (T * T)};
+}
+
+}  // namespace
+
+double MotionProgram::BeginRampOut(double t_s) {
+  if (!stop_s_ && t_s < timing_.total_s()) {
+    stop_envelope_ = Envelope(t_s);
+    stop_s_ = t_s;
+  }
+  return end_s();
+}
+
+double MotionProgram::Envelope(double t_s) const {
+  if (stop_s_ && t_s >= *stop_s_) {
+    return StoppedEnvelopeJet(*stop_s_, stop_envelope_, timing_.ramp_out_s, t_s).v;
+  }
+  return EnvelopeJet(timing_, t_s).v;
+}
 
 RotationSample MotionProgram::Evaluate(double t_s) const {
-  const Jet2 e = EnvelopeJet(timing_, t_s);
+  const Jet2 e = (stop_s_ && t_s >= *stop_s_)
+                     ? StoppedEnvelopeJet(*stop_s_, stop_envelope_, timing_.ramp_out_s, t_s)
+                     : EnvelopeJet(timing_, t_s);
   if (e.v == 0.0 && e.d == 0.0 && e.dd == 0.0) {
     // At home: only the constant mount rotation remains.
     RotationSample home;

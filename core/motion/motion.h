@@ -18,6 +18,7 @@
 // Everything here is SI (radians, hertz, seconds). Values; thread-safe.
 #pragma once
 
+#include <optional>
 #include <variant>
 
 #include <Eigen/Core>
@@ -115,9 +116,17 @@ class MotionProgram {
   double Envelope(double t_s) const;
   RotationSample Evaluate(double t_s) const;
 
+  // Stops early: from t_s the envelope decays from its value then to zero over ramp_out_s (a
+  // smooth ramp home). Returns the time the motion is home.
+  double BeginRampOut(double t_s);
+  // The time the motion is home (total_s(), or earlier after BeginRampOut).
+  double end_s() const { return stop_s_ ? *stop_s_ + timing_.ramp_out_s : timing_.total_s(); }
+
  private:
   MotionSpec spec_;
   RampTiming timing_;
+  std::optional<double> stop_s_;
+  double stop_envelope_ = 1.0;
 };
 
 }  // namespace conelab

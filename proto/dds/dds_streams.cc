@@ -1,0 +1,140 @@
+#include "proto/dds/dds_streams.h"
+
+#include <cstdlib>
+
+#include "dds_loopback_config.h"
+
+namespace conelab::dds {
+namespace {
+
+Status DdsError(dds_return_t rc, std::string_view what) {
+  return Status(StatusCode::kUnavailable,
+                "dds: " + std::string(what) + ": " + dds_strretcode(rc));
+}
+
+bool Reliable(Topic t) { return t == Topic::kEvents || t == Topic::kStatus; }
+
+dds_qos_t* QosFor(Topic t) {
+  dds_qos_t* qos = dds_create_qos();
+  if (Reliable(t)) {
+    dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, t == Topic::kStatus ? 1 : 256);
+  } else {
+    dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+    dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 64);
+  }
+  return qos;
+}
+
+}  // namespace
+
+std::string_view TopicName(Topic t) {
+  switch (t) {
+    case Topic::kPose: return "conelab_pose";
+    case Topic::kLegs: return "conelab_legs";
+    case Topic::kTilt: return "conelab_tilt";
+    case Topic::kEvents: return "conelab_events";
+    case Topic::kStatus: return "conelab_status";
+  }
+  return "";
+}
+
+StatusOr<Topic> TopicFromShortName(std::string_view name) {
+  if (name == "pose") return Topic::kPose;
+  if (name == "legs") return Topic::kLegs;
+  if (name == "tilt") return Topic::kTilt;
+  if (name == "events") return Topic::kEvents;
+  if (name == "status") return Topic::kStatus;
+  return NotFound("unknown topic '" + std::string(name) + "' (topics: pose, legs, tilt, events, status)");
+}
+
+const dds_topic_descriptor_t* TopicDescriptor(Topic t) {
+  switch (t) {
+    case Topic::kPose: return &conelab_dds_PoseSample_desc;
+    case Topic::kLegs: return &conelab_dds_LegSample_desc;
+    case Topic::kTilt: return &conelab_dds_TiltSample_desc;
+    case Topic::kEvents: return &conelab_dds_Event_desc;
+    case Topic::kStatus: return &conelab_dds_RigStatus_desc;
+  }
+  return nullptr;
+}
+
+const char* LoopbackConfig() { return kLoopbackConfigXml; }
+
+Entity& Entity::operator=(Entity&& other) noexcept {
+  if (this != &other) {
+    if (handle_ > 0) dds_delete(handle_);
+    handle_ = other.release();
+  }
+  return *this;
+}
+
+Entity::~Entity() {
+  if (handle_ > 0) dds_delete(handle_);
+}
+
+dds_entity_t Entity::release() {
+  const dds_entity_t h = handle_;
+  handle_ = 0;
+  return h;
+}
+
+StatusOr<std::unique_ptr<Participant>> Participant::Create(uint32_t domain, const std::string& config) {
+  std::string effective = config;
+  if (effective.empty()) {
+    const char* env = std::getenv("CYCLONEDDS_URI");
+    effective = env != nullptr && *env ? env : LoopbackConfig();
+  }
+  std::unique_ptr<Participant> p(new Participant());
+  const dds_entity_t d = dds_create_domain(domain, effective.c_str());
+  // PRECONDITION_NOT_MET: the domain exists already in this process (another participant):
+  // then it has its configuration and the participant joins it.
+  if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) return DdsError(d, "create domain");
+  if (d > 0) p->domain_ = Entity(d);
+  const dds_entity_t participant = dds_create_participant(domain, nullptr, nullptr);
+  if (participant < 0) return DdsError(participant, "create participant");
+  p->participant_ = Entity(participant);
+  return p;
+}
+
+Participant::~Participant() {
+  // Deleting the participant deletes its topics, readers and writers; then the domain.
+  participant_ = Entity();
+  domain_ = Entity();
+}
+
+StatusOr<dds_entity_t> Participant::TopicHandle(Topic t) {
+  const size_t i = static_cast<size_t>(t);
+  if (topics_[i] > 0) return topics_[i];
+  const std::string name(TopicName(t));
+  const dds_entity_t topic =
+      dds_create_topic(participant_.get(), TopicDescriptor(t), name.c_str(), nullptr, nullptr);
+  if (topic < 0) return DdsError(topic, "create topic " + name);
+  topics_[i] = topic;
+  return topic;
+}
+
+StatusOr<Entity> Participant::CreateWriter(Topic t) {
+  StatusOr<dds_entity_t> topic = TopicHandle(t);
+  if (!topic.ok()) return topic.status();
+  dds_qos_t* qos = QosFor(t);
+  const dds_entity_t w = dds_create_writer(participant_.get(), *topic, qos, nullptr);
+  dds_delete_qos(qos);
+  if (w < 0) return DdsError(w, "create writer");
+  return Entity(w);
+}
+
+StatusOr<Entity> Participant::CreateReader(Topic t) {
+  StatusOr<dds_entity_t> topic = TopicHandle(t);
+  if (!topic.ok()) return topic.status();
+  dds_qos_t* qos = QosFor(t);
+  if (!Reliable(t)) dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 4096);
+  const dds_entity_t r = dds_create_reader(participant_.get(), *topic, qos, nullptr);
+  dds_delete_qos(qos);
+  if (r < 0) return DdsError(r, "create reader");
+  return Entity(r);
+}
+
+}  // namespace conelab::dds

@@ -1,0 +1,81 @@
+// The rig's DDS streams, defined once for the server (publisher) and the clients (subscribers):
+// topic names, QoS, and RAII ownership of the Cyclone DDS C entities (a handle is deleted with
+// its owner; negative return codes become conelab::Status here, at the boundary).
+//
+// Topics (types in conelab_stream.idl):
+//   conelab_pose    PoseSample   best-effort, keep-last 64     commanded and actual pose, 1 kHz
+//   conelab_legs    LegSample    best-effort, keep-last 64     commanded and measured legs, 1 kHz
+//   conelab_tilt    TiltSample   best-effort, keep-last 64     device output, 100 Hz
+//   conelab_events  Event        reliable, transient-local, keep-last 256
+//   conelab_status  RigStatus    reliable, transient-local, keep-last 1   heartbeat, 1 Hz
+//
+// The domain is created with the loopback configuration shipped in deploy/ (embedded at build
+// time) unless a configuration is given or CYCLONEDDS_URI is set.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include <dds/dds.h>
+
+#include "conelab_stream.h"
+#include "core/common/status.h"
+
+namespace conelab::dds {
+
+enum class Topic { kPose, kLegs, kTilt, kEvents, kStatus };
+
+std::string_view TopicName(Topic topic);
+// "pose" | "legs" | "tilt" | "events" | "status" -> Topic; NOT_FOUND otherwise.
+StatusOr<Topic> TopicFromShortName(std::string_view name);
+const dds_topic_descriptor_t* TopicDescriptor(Topic topic);
+
+// An owned DDS entity handle.
+class Entity {
+ public:
+  Entity() = default;
+  explicit Entity(dds_entity_t handle) : handle_(handle) {}
+  Entity(Entity&& other) noexcept : handle_(other.release()) {}
+  Entity& operator=(Entity&& other) noexcept;
+  ~Entity();
+  dds_entity_t get() const { return handle_; }
+  dds_entity_t release();
+
+ private:
+  dds_entity_t handle_ = 0;
+};
+
+// A participant on `domain`, with the domain created from `config` (an XML string or file://
+// URIs; empty: $CYCLONEDDS_URI if set, else the embedded loopback configuration).
+class Participant {
+ public:
+  static StatusOr<std::unique_ptr<Participant>> Create(uint32_t domain, const std::string& config);
+  ~Participant();
+  dds_entity_t get() const { return participant_.get(); }
+
+  // A writer or reader of `topic` with the topic's QoS.
+  StatusOr<Entity> CreateWriter(Topic topic);
+  StatusOr<Entity> CreateReader(Topic topic);
+
+ private:
+  Participant() = default;
+  StatusOr<dds_entity_t> TopicHandle(Topic topic);
+  Entity domain_;
+  Entity participant_;
+  dds_entity_t topics_[5] = {0, 0, 0, 0, 0};
+};
+
+// The loopback configuration embedded from deploy/cyclonedds-loopback.xml.
+const char* LoopbackConfig();
+
+// Copies a string into a fixed-size IDL string field, truncating.
+template <size_t N>
+void CopyString(char (&field)[N], std::string_view value) {
+  const size_t n = value.size() < N - 1 ? value.size() : N - 1;
+  for (size_t i = 0; i < n; ++i) field[i] = value[i];
+  field[n] = '\0';
+}
+
+}  // namespace conelab::dds

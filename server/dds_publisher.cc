@@ -1,0 +1,115 @@
+#include "server/dds_publisher.h"
+
+#include <chrono>
+
+namespace conelab::server {
+
+uint64_t NowNs() {
+  return static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                   std::chrono::system_clock::now().time_since_epoch())
+                                   .count());
+}
+
+StatusOr<std::unique_ptr<DdsPublisher>> DdsPublisher::Create(uint32_t domain,
+                                                             const std::string& config,
+                                                             const std::string& rig_id,
+                                                             size_t queue_capacity) {
+  std::unique_ptr<DdsPublisher> p(new DdsPublisher());
+  p->rig_id_ = rig_id;
+  p->capacity_ = queue_capacity;
+  StatusOr<std::unique_ptr<dds::Participant>> participant = dds::Participant::Create(domain, config);
+  if (!participant.ok()) return participant.status();
+  p->participant_ = std::move(*participant);
+  for (const dds::Topic t : {dds::Topic::kPose, dds::Topic::kLegs, dds::Topic::kTilt,
+                             dds::Topic::kEvents, dds::Topic::kStatus}) {
+    StatusOr<dds::Entity> w = p->participant_->CreateWriter(t);
+    if (!w.ok()) return w.status();
+    p->writers_[static_cast<size_t>(t)] = std::move(*w);
+  }
+  p->thread_ = std::thread([raw = p.get()] { raw->Loop(); });
+  return p;
+}
+
+DdsPublisher::~DdsPublisher() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  for (dds::Entity& w : writers_) w = dds::Entity();
+  participant_.reset();
+}
+
+void DdsPublisher::Enqueue(Sample sample, bool reliable) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::deque<Sample>& q = reliable ? reliable_ : fast_;
+    if (q.size() >= capacity_) {
+      dropped_.fetch_add(1);
+      return;
+    }
+    q.push_back(std::move(sample));
+  }
+  cv_.notify_one();
+}
+
+void DdsPublisher::Publish(const conelab_dds_PoseSample& s) { Enqueue(s, false); }
+void DdsPublisher::Publish(const conelab_dds_LegSample& s) { Enqueue(s, false); }
+void DdsPublisher::Publish(const conelab_dds_TiltSample& s) { Enqueue(s, false); }
+
+void DdsPublisher::PublishEvent(const std::string& campaign_id, int point_index,
+                                const std::string& kind, const std::string& detail_json) {
+  conelab_dds_Event e{};
+  dds::CopyString(e.campaign_id, campaign_id);
+  e.point_index = point_index;
+  dds::CopyString(e.kind, kind);
+  dds::CopyString(e.detail, detail_json);
+  Enqueue(e, true);
+}
+
+void DdsPublisher::PublishStatus(const std::string& state, const std::string& campaign_id,
+                                 int point_index, uint32_t faults) {
+  conelab_dds_RigStatus s{};
+  dds::CopyString(s.state, state);
+  dds::CopyString(s.campaign_id, campaign_id);
+  s.point_index = point_index;
+  s.faults = faults;
+  s.samples_dropped = dropped_.load();
+  Enqueue(s, true);
+}
+
+void DdsPublisher::Loop() {
+  std::deque<Sample> fast, reliable;
+  while (true) {
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      cv_.wait(lock, [&] { return stopping_ || !fast_.empty() || !reliable_.empty(); });
+      if (stopping_ && fast_.empty() && reliable_.empty()) return;
+      fast.swap(fast_);
+      reliable.swap(reliable_);
+    }
+    auto write = [&](auto& sample, dds::Topic topic) {
+      dds::CopyString(sample.rig_id, rig_id_);
+      sample.stamp_ns = NowNs();
+      if (dds_write(writers_[static_cast<size_t>(topic)].get(), &sample) == DDS_RETCODE_OK) {
+        published_.fetch_add(1);
+      } else {
+        dropped_.fetch_add(1);
+      }
+    };
+    for (Sample& s : reliable) {
+      if (auto* e = std::get_if<conelab_dds_Event>(&s)) write(*e, dds::Topic::kEvents);
+      if (auto* st = std::get_if<conelab_dds_RigStatus>(&s)) write(*st, dds::Topic::kStatus);
+    }
+    for (Sample& s : fast) {
+      if (auto* p = std::get_if<conelab_dds_PoseSample>(&s)) write(*p, dds::Topic::kPose);
+      if (auto* l = std::get_if<conelab_dds_LegSample>(&s)) write(*l, dds::Topic::kLegs);
+      if (auto* t = std::get_if<conelab_dds_TiltSample>(&s)) write(*t, dds::Topic::kTilt);
+    }
+    fast.clear();
+    reliable.clear();
+  }
+}
+
+}  // namespace conelab::server

@@ -1,0 +1,65 @@
+// Publishes the rig's live streams on DDS (proto/dds/dds_streams.h) from a thread of its own:
+// the rig hands samples over through bounded queues and never waits. When a queue is full the
+// sample is dropped and counted — a slow or absent subscriber costs the rig nothing. Events and
+// the status heartbeat have their own queue, so high-rate samples never crowd them out.
+//
+// Thread-safe: Publish* may be called from any thread.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <variant>
+#include <vector>
+
+#include "proto/dds/dds_streams.h"
+
+namespace conelab::server {
+
+class DdsPublisher {
+ public:
+  static StatusOr<std::unique_ptr<DdsPublisher>> Create(uint32_t domain, const std::string& config,
+                                                        const std::string& rig_id,
+                                                        size_t queue_capacity = 1 << 16);
+  ~DdsPublisher();
+
+  // Fill everything but the rig id and stamp_ns, which the publisher sets.
+  void Publish(const conelab_dds_PoseSample& sample);
+  void Publish(const conelab_dds_LegSample& sample);
+  void Publish(const conelab_dds_TiltSample& sample);
+  void PublishEvent(const std::string& campaign_id, int point_index, const std::string& kind,
+                    const std::string& detail_json);
+  void PublishStatus(const std::string& state, const std::string& campaign_id, int point_index,
+                     uint32_t faults);
+
+  uint64_t dropped() const { return dropped_.load(); }
+  uint64_t published() const { return published_.load(); }
+
+ private:
+  DdsPublisher() = default;
+  using Sample = std::variant<conelab_dds_PoseSample, conelab_dds_LegSample, conelab_dds_TiltSample,
+                              conelab_dds_Event, conelab_dds_RigStatus>;
+  void Enqueue(Sample sample, bool reliable);
+  void Loop();
+
+  std::string rig_id_;
+  std::unique_ptr<dds::Participant> participant_;
+  dds::Entity writers_[5];
+  size_t capacity_ = 0;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Sample> fast_, reliable_;
+  bool stopping_ = false;
+  std::atomic<uint64_t> dropped_{0}, published_{0};
+  std::thread thread_;
+};
+
+// Nanoseconds of CLOCK_REALTIME.
+uint64_t NowNs();
+
+}  // namespace conelab::server

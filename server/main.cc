@@ -1,0 +1,235 @@
+// conelab-rigd — the rig server: gRPC API for test campaigns, live DDS streams, SQLite results.
+//
+//   conelab-rigd [--config FILE] [--listen ADDR] [--db PATH] [--rig-id ID] [--dds-domain N]
+//                [--dds-config FILE] [--geometry FILE] [--pacing realtime|fast]
+//                [--trace-decimation N]
+//
+// Flags override the config file (conelab.v1.RigConfig in JSON, deploy/rigd.example.json).
+// With --listen 127.0.0.1:0 it picks a free port; it prints "listening on ADDR:PORT" on stdout
+// once it serves. SIGTERM or SIGINT stop it cleanly: the running point ramps home, state is
+// persisted, DDS entities are deleted. Exit status: 0 after a clean stop, 2 bad configuration,
+// 1 a failure to start.
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <string>
+
+#include "conelab/v1/config.pb.h"
+#include "core/kinematics/envelope.h"
+#include "core/math/units.h"
+#include "proto/convert/campaign_convert.h"
+#include "proto/convert/geometry_convert.h"
+#include "proto/convert/json_message.h"
+#include "server/dds_publisher.h"
+#include "server/rig_service.h"
+#include "server/scheduler.h"
+#include "storage/campaign_store.h"
+
+#ifndef CONELAB_VERSION
+#define CONELAB_VERSION "0.0.0"
+#endif
+
+namespace conelab::server {
+namespace {
+
+int Fail(int code, const std::string& message) {
+  std::fprintf(stderr, "conelab-rigd: %s\n", message.c_str());
+  return code;
+}
+
+const char* kUsage =
+    "usage: conelab-rigd [--config FILE] [--listen ADDR] [--db PATH] [--rig-id ID]\n"
+    "                    [--dds-domain N] [--dds-config FILE] [--geometry FILE]\n"
+    "                    [--pacing realtime|fast] [--trace-decimation N]\n"
+    "  --config FILE          conelab.v1.RigConfig as JSON (flags override it)\n"
+    "  --listen ADDR          gRPC address, default 127.0.0.1:50051 (port 0: pick a free one)\n"
+    "  --db PATH              SQLite database, default conelab.db\n"
+    "  --rig-id ID            globally unique rig id, default rig-HOSTNAME\n"
+    "  --dds-domain N         DDS domain id, default 0\n"
+    "  --dds-config FILE      Cyclone DDS XML, default the built-in loopback configuration\n"
+    "  --geometry FILE        platform geometry (conelab.v1.StewartGeometry JSON)\n"
+    "  --pacing MODE          default pacing of campaigns: realtime (default) or fast\n"
+    "  --trace-decimation N   store every Nth servo cycle of the platform traces, default 10\n";
+
+// Parses the flags into the config; returns an error message or "".
+std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string* config_file) {
+  std::map<std::string, std::string> flags;
+  for (int i = 1; i < argc; ++i) {
+    std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") return "help";
+    if (arg.rfind("--", 0) != 0) return "unexpected argument '" + arg + "'";
+    std::string value;
+    if (const size_t eq = arg.find('='); eq != std::string::npos) {
+      value = arg.substr(eq + 1);
+      arg = arg.substr(0, eq);
+    } else if (i + 1 < argc) {
+      value = argv[++i];
+    } else {
+      return arg + " needs a value";
+    }
+    flags[arg.substr(2)] = value;
+  }
+  if (flags.count("config")) *config_file = flags["config"];
+  if (!config_file->empty()) {
+    const Status read = ReadJsonMessageFile(*config_file, config);
+    if (!read.ok()) return "--config: " + read.message();
+  }
+  auto integer = [&](const std::string& name, int lo, int hi, int* out) -> std::string {
+    const std::string& text = flags[name];
+    char* end = nullptr;
+    const long v = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || *end != '\0' || v < lo || v > hi) {
+      return "--" + name + " must be a whole number in [" + std::to_string(lo) + ", " +
+             std::to_string(hi) + "], got '" + text + "'";
+    }
+    *out = static_cast<int>(v);
+    return "";
+  };
+  for (const auto& [name, value] : flags) {
+    if (name == "config") continue;
+    if (name == "listen") {
+      config->set_listen(value);
+    } else if (name == "db") {
+      config->set_db_path(value);
+    } else if (name == "rig-id") {
+      config->set_rig_id(value);
+    } else if (name == "dds-domain") {
+      int v = 0;
+      if (std::string e = integer(name, 0, 232, &v); !e.empty()) return e;
+      config->set_dds_domain(v);
+    } else if (name == "dds-config") {
+      config->set_dds_config(value);
+    } else if (name == "geometry") {
+      config->set_geometry_file(value);
+    } else if (name == "pacing") {
+      if (value == "realtime") {
+        config->set_pacing(v1::PACING_REALTIME);
+      } else if (value == "fast") {
+        config->set_pacing(v1::PACING_FAST);
+      } else {
+        return "--pacing must be realtime or fast, got '" + value + "'";
+      }
+    } else if (name == "trace-decimation") {
+      int v = 0;
+      if (std::string e = integer(name, 1, 1000, &v); !e.empty()) return e;
+      config->set_trace_decimation(v);
+    } else {
+      return "unknown option --" + name + " (see --help)";
+    }
+  }
+  return "";
+}
+
+v1::RigInfo MakeInfo(const v1::RigConfig& config, const StewartGeometry& geometry,
+                     const v1::StewartGeometry& geometry_message) {
+  v1::RigInfo info;
+  info.set_rig_id(config.rig_id());
+  info.set_version(CONELAB_VERSION);
+  *info.mutable_geometry() = geometry_message;
+  info.set_servo_rate_hz(config.servo_rate_hz());
+  info.set_max_frequency_hz(kMaxMotionFrequency_hz);
+  for (const double f : {0.1, 0.2, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0, 8.0, 10.0}) {
+    const EnvelopeResult e =
+        CapabilityEnvelope(geometry, ClassicalCone{0.0, f}, Eigen::Vector3d(0, 0, 0.1));
+    v1::EnvelopeSample* s = info.add_envelope();
+    s->set_freq_hz(f);
+    s->set_max_cone_angle_deg(RadToDeg(e.max_amplitude_rad));
+    s->set_limiting(std::string(EnvelopeLimitName(e.limiting)));
+  }
+  for (const std::string& d : DeviceProfileNames()) info.add_device_profiles(d);
+  for (const std::string& p : PresetNames()) info.add_presets(p);
+  info.set_has_turntable(true);
+  info.set_default_pacing(config.pacing());
+  info.set_max_points_per_campaign(kMaxCampaignPoints);
+  return info;
+}
+
+int Run(int argc, char** argv) {
+  v1::RigConfig config;
+  std::string config_file;
+  const std::string flag_error = ApplyFlags(argc, argv, &config, &config_file);
+  if (flag_error == "help") {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  if (!flag_error.empty()) return Fail(2, flag_error);
+  if (config.rig_id().empty()) {
+    char host[256] = "localhost";
+    gethostname(host, sizeof host - 1);
+    config.set_rig_id(std::string("rig-") + host);
+  }
+  if (config.rig_id().size() > 63) return Fail(2, "rig_id is at most 63 characters");
+  if (config.listen().empty()) config.set_listen("127.0.0.1:50051");
+  if (config.db_path().empty()) config.set_db_path("conelab.db");
+  if (config.pacing() == v1::PACING_UNSPECIFIED) config.set_pacing(v1::PACING_REALTIME);
+  if (config.servo_rate_hz() == 0) config.set_servo_rate_hz(1000.0);
+  if (config.trace_decimation() == 0) config.set_trace_decimation(10);
+
+  StewartGeometry geometry = DefaultGeometry();
+  if (!config.geometry_file().empty()) {
+    StatusOr<StewartGeometry> g = LoadGeometryFile(config.geometry_file());
+    if (!g.ok()) return Fail(2, "geometry: " + g.status().message());
+    geometry = *g;
+  }
+  std::string dds_config;
+  if (!config.dds_config().empty()) dds_config = "file://" + config.dds_config();
+
+  // Signals are taken by one thread with sigwait; block them everywhere else first.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  StatusOr<std::unique_ptr<storage::CampaignStore>> store = storage::CampaignStore::Open(config.db_path());
+  if (!store.ok()) return Fail(1, "database " + config.db_path() + ": " + store.status().message());
+  StatusOr<std::unique_ptr<DdsPublisher>> dds = DdsPublisher::Create(
+      static_cast<uint32_t>(config.dds_domain()), dds_config, config.rig_id());
+  if (!dds.ok()) return Fail(1, dds.status().message());
+
+  SchedulerOptions options;
+  options.rig_id = config.rig_id();
+  options.geometry = geometry;
+  options.servo_rate_hz = config.servo_rate_hz();
+  options.default_pacing = config.pacing();
+  options.trace_decimation = config.trace_decimation();
+  Scheduler scheduler(options, store->get(), dds->get());
+  RigServiceImpl service(&scheduler, store->get(),
+                         MakeInfo(config, geometry, GeometryToProto(geometry, "platform")));
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  builder.SetMaxReceiveMessageSize(4 << 20);
+  int port = 0;
+  builder.AddListeningPort(config.listen(), grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (server == nullptr || port == 0) return Fail(1, "cannot listen on " + config.listen());
+  if (const Status s = scheduler.Start(); !s.ok()) return Fail(1, s.message());
+
+  const std::string host = config.listen().substr(0, config.listen().rfind(':'));
+  std::printf("listening on %s:%d\n", host.c_str(), port);
+  std::fflush(stdout);
+
+  int signal_number = 0;
+  sigwait(&signals, &signal_number);
+  std::fprintf(stderr, "conelab-rigd: %s, stopping\n", strsignal(signal_number));
+  service.Shutdown();
+  scheduler.Stop();  // ramps the running point home, persists its state
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  server->Wait();
+  return 0;
+}
+
+}  // namespace
+}  // namespace conelab::server
+
+int main(int argc, char** argv) { return conelab::server::Run(argc, argv); }

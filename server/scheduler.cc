@@ -1,0 +1,576 @@
+#include "server/scheduler.h"
+
+#include <chrono>
+#include <cmath>
+#include <random>
+
+#include "core/analysis/statistics.h"
+#include "core/math/rotation.h"
+#include "core/math/units.h"
+#include "proto/convert/campaign_convert.h"
+#include "rig/campaign.h"
+#include "rig/simulation.h"
+
+namespace conelab::server {
+namespace {
+
+double NowUnix() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+v1::AxisResult AxisMessage(const char* axis, int replicate, const rig::AxisResult& a) {
+  v1::AxisResult m;
+  m.set_axis(axis);
+  m.set_replicate(replicate);
+  m.set_freq_hz(a.frequency_hz);
+  m.set_platform_amplitude_deg(RadToDeg(a.platform_amplitude_rad));
+  m.set_sensor_amplitude_deg(RadToDeg(a.sensor_amplitude_rad));
+  m.set_sensitivity_db(a.sensitivity_db);
+  m.set_phase_deg(RadToDeg(a.phase_rad));
+  m.set_relative_drift_pct_s(a.relative_drift_pct_s);
+  m.set_residual_rms_deg(RadToDeg(a.residual_rms_rad));
+  m.set_command_amplitude_deg(RadToDeg(a.command_amplitude_rad));
+  m.set_tracking_gain(a.tracking_gain);
+  return m;
+}
+
+v1::PointResult PointHeader(int index, const MotionSpec& motion) {
+  v1::PointResult p;
+  p.set_point_index(index);
+  p.set_motion(MotionName(motion));
+  double fx = FastestFrequency(motion), fy = fx;
+  if (const auto* d = std::get_if<DualFrequencyCone>(&motion)) {
+    fx = d->frequency_x_hz;
+    fy = d->frequency_y_hz;
+  }
+  p.set_freq_hz(fx);
+  p.set_freq_x_hz(fx);
+  p.set_freq_y_hz(fy);
+  p.set_cone_angle_deg(RadToDeg(MotionAmplitude(motion)));
+  return p;
+}
+
+// Replicate statistics of one axis from the stored runs.
+v1::AxisStatistics Statistics(const std::string& axis, const std::vector<v1::AxisResult>& runs) {
+  auto column = [&](double (v1::AxisResult::*get)() const) {
+    std::vector<double> v;
+    for (const v1::AxisResult& r : runs) v.push_back((r.*get)());
+    return v;
+  };
+  v1::AxisStatistics s;
+  s.set_axis(axis);
+  s.set_replicates(static_cast<int>(runs.size()));
+  s.set_freq_hz(Mean(column(&v1::AxisResult::freq_hz)));
+  s.set_platform_amplitude_deg(Mean(column(&v1::AxisResult::platform_amplitude_deg)));
+  s.set_sensor_amplitude_deg(Mean(column(&v1::AxisResult::sensor_amplitude_deg)));
+  s.set_sensitivity_db(Mean(column(&v1::AxisResult::sensitivity_db)));
+  s.set_phase_deg(Mean(column(&v1::AxisResult::phase_deg)));
+  s.set_relative_drift_pct_s(Mean(column(&v1::AxisResult::relative_drift_pct_s)));
+  s.set_residual_rms_deg(Mean(column(&v1::AxisResult::residual_rms_deg)));
+  s.set_tracking_gain(Mean(column(&v1::AxisResult::tracking_gain)));
+  s.set_sensitivity_db_std(SampleStd(column(&v1::AxisResult::sensitivity_db)));
+  s.set_platform_amplitude_deg_std(SampleStd(column(&v1::AxisResult::platform_amplitude_deg)));
+  s.set_sensor_amplitude_deg_std(SampleStd(column(&v1::AxisResult::sensor_amplitude_deg)));
+  s.set_phase_deg_std(SampleStd(column(&v1::AxisResult::phase_deg)));
+  s.set_relative_drift_pct_s_std(SampleStd(column(&v1::AxisResult::relative_drift_pct_s)));
+  return s;
+}
+
+const std::vector<std::string> kPlatformColumns = {
+    "t_s", "cmd_roll_deg", "cmd_pitch_deg", "act_x_m", "act_y_m", "act_z_m", "act_roll_deg",
+    "act_pitch_deg", "act_yaw_deg", "cmd_leg1_m", "cmd_leg2_m", "cmd_leg3_m", "cmd_leg4_m",
+    "cmd_leg5_m", "cmd_leg6_m", "leg1_m", "leg2_m", "leg3_m", "leg4_m", "leg5_m", "leg6_m"};
+const std::vector<std::string> kTiltColumns = {"t_s", "roll_deg", "pitch_deg"};
+
+}  // namespace
+
+std::string NewCampaignId() {
+  static std::mutex mutex;
+  static std::mt19937_64 rng([] {
+    std::random_device device;
+    return (static_cast<uint64_t>(device()) << 32) ^ device() ^
+           static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
+  }());
+  std::lock_guard<std::mutex> lock(mutex);
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "cmp-%016llx%016llx",
+                static_cast<unsigned long long>(rng()), static_cast<unsigned long long>(rng()));
+  return buffer;
+}
+
+// ---- EventQueue ----
+
+void EventQueue::Push(const v1::CampaignEvent& event) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (closed_) return;
+    events_.push_back(event);
+  }
+  cv_.notify_all();
+}
+
+bool EventQueue::Pop(v1::CampaignEvent* event, int timeout_ms) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (!cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms),
+                    [&] { return !events_.empty() || closed_; })) {
+    return false;
+  }
+  if (events_.empty()) return false;
+  *event = std::move(events_.front());
+  events_.pop_front();
+  return true;
+}
+
+void EventQueue::Close() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closed_ = true;
+  }
+  cv_.notify_all();
+}
+
+bool EventQueue::closed() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return closed_ && events_.empty();
+}
+
+// ---- Scheduler ----
+
+Scheduler::Scheduler(SchedulerOptions options, storage::CampaignStore* store, DdsPublisher* dds)
+    : options_(std::move(options)), store_(store), dds_(dds) {}
+
+Scheduler::~Scheduler() { Stop(); }
+
+Status Scheduler::Start() {
+  StatusOr<int> requeued = store_->RequeueRunning(options_.rig_id);
+  if (!requeued.ok()) return requeued.status();
+  executor_ = std::thread([this] { Loop(); });
+  heartbeat_ = std::thread([this] { Heartbeat(); });
+  return Status::Ok();
+}
+
+void Scheduler::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stopping_ && !executor_.joinable()) return;
+    stopping_ = true;
+  }
+  point_stop_.store(true);
+  wake_.notify_all();
+  if (executor_.joinable()) executor_.join();
+  if (heartbeat_.joinable()) heartbeat_.join();
+}
+
+std::string Scheduler::running_campaign() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return running_;
+}
+
+int Scheduler::queued() const {
+  const StatusOr<std::vector<std::string>> q = store_->QueuedCampaigns(options_.rig_id);
+  return q.ok() ? static_cast<int>(q->size()) : 0;
+}
+
+StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignRequest& request,
+                                                      const std::string& submitter) {
+  if (request.request_id().size() > 128) {
+    return InvalidArgument("request_id must be at most 128 characters");
+  }
+  auto existing = [&](const std::string& id) -> StatusOr<v1::SubmitCampaignResponse> {
+    v1::SubmitCampaignResponse r;
+    r.set_campaign_id(id);
+    r.set_created(false);
+    return r;
+  };
+  if (!request.request_id().empty()) {
+    StatusOr<std::optional<std::string>> found =
+        store_->FindRequest(options_.rig_id, request.request_id());
+    if (!found.ok()) return found.status();
+    if (*found) return existing(**found);
+  }
+  v1::CampaignSpec spec;
+  switch (request.source_case()) {
+    case v1::SubmitCampaignRequest::kSpec:
+      spec = request.spec();
+      break;
+    case v1::SubmitCampaignRequest::kPreset: {
+      StatusOr<v1::CampaignSpec> preset = PresetCampaign(request.preset());
+      if (!preset.ok()) return InvalidArgument("preset: " + preset.status().message());
+      spec = *std::move(preset);
+      break;
+    }
+    case v1::SubmitCampaignRequest::SOURCE_NOT_SET:
+      return InvalidArgument("give a campaign: spec or preset");
+  }
+  if (request.replicates() != 0) spec.set_replicates(request.replicates());
+  if (request.freqs_hz_size() > 0) {
+    CONELAB_RETURN_IF_ERROR(FilterCampaignFrequencies(
+        std::vector<double>(request.freqs_hz().begin(), request.freqs_hz().end()), &spec));
+  }
+  if (!request.device().empty()) {
+    spec.set_device(request.device());
+    for (v1::TestPoint& p : *spec.mutable_points()) p.clear_device();
+  }
+  if (request.pacing() != v1::PACING_UNSPECIFIED) spec.set_pacing(request.pacing());
+  if (request.priority() != 0) spec.set_priority(request.priority());
+  if (!v1::Pacing_IsValid(spec.pacing())) return InvalidArgument("pacing: unknown value");
+  spec.set_submitter(submitter);
+  // Validate the whole campaign against this rig before storing anything.
+  StatusOr<rig::Campaign> plan = PlanCampaign(spec, options_.geometry);
+  if (!plan.ok()) return plan.status();
+
+  v1::Campaign c;
+  c.set_campaign_id(NewCampaignId());
+  c.set_rig_id(options_.rig_id);
+  c.set_request_id(request.request_id());
+  c.set_name(spec.name());
+  c.set_state(v1::CAMPAIGN_STATE_QUEUED);
+  c.set_submitter(submitter);
+  c.set_submitted_unix_s(NowUnix());
+  c.set_runs_total(static_cast<int>(plan->points.size()) * plan->replicates);
+  c.set_pacing(spec.pacing() == v1::PACING_UNSPECIFIED ? options_.default_pacing : spec.pacing());
+  c.set_priority(spec.priority());
+  *c.mutable_spec() = spec;
+  const Status inserted = store_->InsertCampaign(c);
+  if (inserted.code() == StatusCode::kAlreadyExists && !request.request_id().empty()) {
+    StatusOr<std::optional<std::string>> found =
+        store_->FindRequest(options_.rig_id, request.request_id());
+    if (found.ok() && *found) return existing(**found);
+  }
+  CONELAB_RETURN_IF_ERROR(inserted);
+  dds_->PublishEvent(c.campaign_id(), -1, "campaign_queued", "{}");
+  wake_.notify_all();
+  v1::SubmitCampaignResponse r;
+  r.set_campaign_id(c.campaign_id());
+  r.set_created(true);
+  StatusOr<std::vector<std::string>> queue = store_->QueuedCampaigns(options_.rig_id);
+  if (queue.ok()) {
+    for (size_t i = 0; i < queue->size(); ++i) {
+      if ((*queue)[i] == c.campaign_id()) r.set_queue_position(static_cast<int>(i));
+    }
+  }
+  return r;
+}
+
+StatusOr<v1::Campaign> Scheduler::Cancel(const std::string& campaign_id) {
+  StatusOr<v1::Campaign> c = store_->GetCampaign(campaign_id);
+  if (!c.ok()) return c.status();
+  if (c->state() != v1::CAMPAIGN_STATE_QUEUED && c->state() != v1::CAMPAIGN_STATE_RUNNING) {
+    return FailedPrecondition("campaign '" + campaign_id + "' has already ended (" +
+                              v1::CampaignState_Name(c->state()) + ")");
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (running_ == campaign_id) {
+      cancel_running_.store(true);
+      point_stop_.store(true);
+    }
+  }
+  if (c->state() == v1::CAMPAIGN_STATE_QUEUED && running_campaign() != campaign_id) {
+    c->set_state(v1::CAMPAIGN_STATE_CANCELLED);
+    c->set_finished_unix_s(NowUnix());
+    c->set_message("cancelled before it started");
+    CONELAB_RETURN_IF_ERROR(store_->UpdateCampaign(*c));
+    v1::CampaignEvent e;
+    *e.mutable_campaign_finished() = *c;
+    Broadcast(campaign_id, e);
+    return *c;
+  }
+  // The executor finishes the cancellation (ramps home, stores the state); wait for it.
+  for (int i = 0; i < 600; ++i) {
+    StatusOr<v1::Campaign> now = store_->GetCampaign(campaign_id);
+    if (!now.ok()) return now.status();
+    if (now->state() != v1::CAMPAIGN_STATE_RUNNING && now->state() != v1::CAMPAIGN_STATE_QUEUED) {
+      return *now;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return store_->GetCampaign(campaign_id);
+}
+
+StatusOr<std::shared_ptr<EventQueue>> Scheduler::Watch(const std::string& campaign_id) {
+  StatusOr<v1::Campaign> c = store_->GetCampaign(campaign_id);
+  if (!c.ok()) return c.status();
+  auto queue = std::make_shared<EventQueue>();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    watchers_.emplace(campaign_id, queue);
+  }
+  // Read again after registering so no transition between the read and the registration is lost.
+  c = store_->GetCampaign(campaign_id);
+  if (!c.ok()) return c.status();
+  v1::CampaignEvent snapshot;
+  snapshot.set_campaign_id(campaign_id);
+  snapshot.set_rig_id(options_.rig_id);
+  snapshot.set_runs_done(c->runs_done());
+  snapshot.set_runs_total(c->runs_total());
+  const bool ended = c->state() == v1::CAMPAIGN_STATE_FINISHED ||
+                     c->state() == v1::CAMPAIGN_STATE_CANCELLED ||
+                     c->state() == v1::CAMPAIGN_STATE_FAILED;
+  if (ended) {
+    *snapshot.mutable_campaign_finished() = *c;
+  } else {
+    *snapshot.mutable_snapshot() = *c;
+  }
+  queue->Push(snapshot);
+  if (ended) queue->Close();
+  return queue;
+}
+
+void Scheduler::Unwatch(const std::string& campaign_id, const std::shared_ptr<EventQueue>& queue) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto [begin, end] = watchers_.equal_range(campaign_id);
+  for (auto it = begin; it != end; ++it) {
+    if (it->second.lock() == queue) {
+      watchers_.erase(it);
+      return;
+    }
+  }
+}
+
+void Scheduler::Broadcast(const std::string& campaign_id, const v1::CampaignEvent& event_in) {
+  v1::CampaignEvent event = event_in;
+  event.set_campaign_id(campaign_id);
+  event.set_rig_id(options_.rig_id);
+  event.set_stamp_unix_s(NowUnix());
+  std::vector<std::shared_ptr<EventQueue>> targets;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto [begin, end] = watchers_.equal_range(campaign_id);
+    for (auto it = begin; it != end;) {
+      if (auto q = it->second.lock()) {
+        targets.push_back(std::move(q));
+        ++it;
+      } else {
+        it = watchers_.erase(it);
+      }
+    }
+  }
+  for (const auto& q : targets) {
+    q->Push(event);
+    if (event.has_campaign_finished()) q->Close();
+  }
+}
+
+void Scheduler::Heartbeat() {
+  while (true) {
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (wake_.wait_for(lock, std::chrono::seconds(1), [&] { return stopping_; })) return;
+    }
+    const std::string running = running_campaign();
+    dds_->PublishStatus(running.empty() ? "idle" : "running", running, point_index_.load(), 0);
+  }
+}
+
+void Scheduler::Loop() {
+  while (true) {
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (stopping_) return;
+    }
+    StatusOr<std::vector<std::string>> queue = store_->QueuedCampaigns(options_.rig_id);
+    if (queue.ok() && !queue->empty()) {
+      RunCampaign(queue->front());
+      continue;
+    }
+    std::unique_lock<std::mutex> lock(mutex_);
+    wake_.wait_for(lock, std::chrono::milliseconds(500), [&] { return stopping_; });
+  }
+}
+
+void Scheduler::RunCampaign(const std::string& id) {
+  StatusOr<v1::Campaign> loaded = store_->GetCampaign(id);
+  if (!loaded.ok()) return;
+  v1::Campaign c = *std::move(loaded);
+  if (c.state() != v1::CAMPAIGN_STATE_QUEUED) return;  // cancelled meanwhile
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stopping_) return;
+    running_ = id;
+    cancel_running_.store(false);
+    point_stop_.store(false);
+  }
+  auto finish = [&](v1::CampaignState state, const std::string& message) {
+    c.set_state(state);
+    c.set_message(message);
+    if (state != v1::CAMPAIGN_STATE_QUEUED) c.set_finished_unix_s(NowUnix());
+    (void)store_->UpdateCampaign(c);
+    dds_->PublishEvent(id, -1, state == v1::CAMPAIGN_STATE_QUEUED ? "campaign_interrupted"
+                                                                  : "campaign_finished",
+                       "{\"state\": \"" + v1::CampaignState_Name(state) + "\"}");
+    if (state != v1::CAMPAIGN_STATE_QUEUED) {
+      v1::CampaignEvent e;
+      e.set_runs_done(c.runs_done());
+      e.set_runs_total(c.runs_total());
+      *e.mutable_campaign_finished() = c;
+      Broadcast(id, e);
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    running_.clear();
+    point_index_.store(-1);
+  };
+
+  StatusOr<rig::Campaign> plan = PlanCampaign(c.spec(), options_.geometry);
+  if (!plan.ok()) {
+    finish(v1::CAMPAIGN_STATE_FAILED, plan.status().message());
+    return;
+  }
+  StatusOr<std::set<std::pair<int, int>>> done = store_->FinishedRuns(id);
+  if (!done.ok()) {
+    finish(v1::CAMPAIGN_STATE_FAILED, done.status().message());
+    return;
+  }
+  c.set_state(v1::CAMPAIGN_STATE_RUNNING);
+  if (c.started_unix_s() == 0) c.set_started_unix_s(NowUnix());
+  c.set_runs_done(static_cast<int>(done->size()));
+  if (const Status s = store_->UpdateCampaign(c); !s.ok()) {
+    finish(v1::CAMPAIGN_STATE_FAILED, s.message());
+    return;
+  }
+  dds_->PublishEvent(id, -1, "campaign_started", "{}");
+  const bool realtime = c.pacing() == v1::PACING_REALTIME;
+
+  for (size_t i = 0; i < plan->points.size(); ++i) {
+    for (int r = 0; r < plan->replicates; ++r) {
+      if (done->count({static_cast<int>(i), r})) continue;
+      if (point_stop_.load()) break;
+      const int index = static_cast<int>(i);
+      point_index_.store(index);
+      rig::SimulatedPoint spec = plan->points[i];
+      spec.servo_rate_hz = options_.servo_rate_hz;
+      spec.seed = rig::ReplicateSeed(spec.seed, r);
+      {
+        v1::CampaignEvent e;
+        e.set_runs_done(c.runs_done());
+        e.set_runs_total(c.runs_total());
+        e.mutable_point_started()->set_point_index(index);
+        e.mutable_point_started()->set_replicate(r);
+        Broadcast(id, e);
+        dds_->PublishEvent(id, index, "point_started", "{\"replicate\": " + std::to_string(r) + "}");
+      }
+      storage::TraceData platform{"platform", kPlatformColumns, {}};
+      storage::TraceData tilt{"tilt", kTiltColumns, {}};
+      long cycle = 0;
+      const auto wall_start = std::chrono::steady_clock::now();
+      rig::PointObserver observer;
+      observer.stop = &point_stop_;
+      observer.on_cycle = [&](const rig::CycleSample& s) {
+        if (cycle % options_.trace_decimation == 0) {
+          const TiltEstimate cmd = TiltOf(s.commanded.q_BP);
+          const EulerZyx act = EulerZyxFromQuaternion(s.actual.q_BP);
+          const double row[] = {s.t_s, RadToDeg(cmd.roll_rad), RadToDeg(cmd.pitch_rad),
+                                s.actual.p_BP_B.x(), s.actual.p_BP_B.y(), s.actual.p_BP_B.z(),
+                                RadToDeg(act.roll_rad), RadToDeg(act.pitch_rad), RadToDeg(act.yaw_rad)};
+          platform.row_major.insert(platform.row_major.end(), std::begin(row), std::end(row));
+          for (int k = 0; k < kLegCount; ++k) platform.row_major.push_back(s.commanded_legs_m[k]);
+          for (int k = 0; k < kLegCount; ++k) platform.row_major.push_back(s.measured_legs_m[k]);
+        }
+        if (cycle % options_.dds_decimation == 0) {
+          conelab_dds_PoseSample pose{};
+          dds::CopyString(pose.campaign_id, id);
+          pose.point_index = index;
+          pose.t_ns = static_cast<unsigned long long>(std::llround(s.t_s * 1e9));
+          for (int k = 0; k < 3; ++k) {
+            pose.commanded_position_m[k] = s.commanded.p_BP_B[k];
+            pose.actual_position_m[k] = s.actual.p_BP_B[k];
+          }
+          const double qc[4] = {s.commanded.q_BP.w(), s.commanded.q_BP.x(), s.commanded.q_BP.y(), s.commanded.q_BP.z()};
+          const double qa[4] = {s.actual.q_BP.w(), s.actual.q_BP.x(), s.actual.q_BP.y(), s.actual.q_BP.z()};
+          for (int k = 0; k < 4; ++k) {
+            pose.commanded_quaternion[k] = qc[k];
+            pose.actual_quaternion[k] = qa[k];
+          }
+          dds_->Publish(pose);
+          conelab_dds_LegSample legs{};
+          dds::CopyString(legs.campaign_id, id);
+          legs.point_index = index;
+          legs.t_ns = pose.t_ns;
+          for (int k = 0; k < kLegCount; ++k) {
+            legs.commanded_m[k] = s.commanded_legs_m[k];
+            legs.measured_m[k] = s.measured_legs_m[k];
+          }
+          dds_->Publish(legs);
+        }
+        ++cycle;
+        if (realtime) {
+          std::this_thread::sleep_until(wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                         std::chrono::duration<double>(s.t_s)));
+        }
+      };
+      observer.on_tilt = [&](const TiltReading& t) {
+        tilt.row_major.insert(tilt.row_major.end(), {t.t_s, RadToDeg(t.roll_rad), RadToDeg(t.pitch_rad)});
+        conelab_dds_TiltSample sample{};
+        dds::CopyString(sample.campaign_id, id);
+        sample.point_index = index;
+        sample.t_ns = static_cast<unsigned long long>(std::llround(t.t_s * 1e9));
+        sample.roll_rad = t.roll_rad;
+        sample.pitch_rad = t.pitch_rad;
+        dds_->Publish(sample);
+      };
+      const StatusOr<rig::PointResult> result = rig::RunSimulatedPoint(spec, &observer);
+      if (!result.ok()) {
+        if (result.status().code() == StatusCode::kCancelled) break;  // stopped: see below
+        finish(v1::CAMPAIGN_STATE_FAILED, "point " + std::to_string(index) + ", replicate " +
+                                              std::to_string(r) + ": " + result.status().message());
+        return;
+      }
+      storage::RunRecord run;
+      run.campaign_id = id;
+      run.point = PointHeader(index, spec.point.motion);
+      run.replicate = r;
+      run.seed = spec.seed;
+      run.simulated_s = result->simulated_s;
+      if (result->roll) run.axes.push_back(AxisMessage("roll", r, *result->roll));
+      if (result->pitch) run.axes.push_back(AxisMessage("pitch", r, *result->pitch));
+      run.traces = {std::move(platform), std::move(tilt)};
+      if (const Status s = store_->InsertRun(run); !s.ok()) {
+        finish(v1::CAMPAIGN_STATE_FAILED, "storing point " + std::to_string(index) + ": " + s.message());
+        return;
+      }
+      done->insert({index, r});
+      c.set_runs_done(c.runs_done() + 1);
+      (void)store_->UpdateCampaign(c);
+      // Replicate statistics once every replicate of the point is in.
+      bool all = true;
+      for (int k = 0; k < plan->replicates; ++k) all = all && done->count({index, k});
+      if (all) {
+        StatusOr<v1::CampaignResults> stored = store_->Results(id);
+        if (stored.ok()) {
+          for (const v1::PointResult& p : stored->points()) {
+            if (p.point_index() != index) continue;
+            std::vector<v1::AxisStatistics> stats;
+            for (const char* axis : {"roll", "pitch"}) {
+              std::vector<v1::AxisResult> runs;
+              for (const v1::AxisResult& a : p.runs()) {
+                if (a.axis() == axis) runs.push_back(a);
+              }
+              if (!runs.empty()) stats.push_back(Statistics(axis, runs));
+            }
+            (void)store_->InsertStatistics(id, index, stats);
+          }
+        }
+      }
+      v1::CampaignEvent e;
+      e.set_runs_done(c.runs_done());
+      e.set_runs_total(c.runs_total());
+      v1::PointFinished* f = e.mutable_point_finished();
+      f->set_point_index(index);
+      f->set_replicate(r);
+      for (const v1::AxisResult& a : run.axes) *f->add_axes() = a;
+      Broadcast(id, e);
+      dds_->PublishEvent(id, index, "point_finished", "{\"replicate\": " + std::to_string(r) + "}");
+    }
+    if (point_stop_.load()) break;
+  }
+  if (cancel_running_.load()) {
+    finish(v1::CAMPAIGN_STATE_CANCELLED, "cancelled; " + std::to_string(c.runs_done()) + " of " +
+                                             std::to_string(c.runs_total()) + " runs kept");
+  } else if (point_stop_.load()) {
+    finish(v1::CAMPAIGN_STATE_QUEUED, "interrupted by a server stop; resumes at the next start");
+  } else {
+    finish(v1::CAMPAIGN_STATE_FINISHED, "");
+  }
+}
+
+}  // namespace conelab::server

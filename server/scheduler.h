@@ -1,0 +1,103 @@
+// The rig's campaign scheduler: a persistent queue (in the store) and one executor thread that
+// runs one campaign on the platform at a time, highest priority first, then in submission order.
+// Each run of a point goes through the digital twin (rig/simulation.h); its samples stream live
+// on DDS, its results and traces go to the store atomically, and watchers get progress events.
+// Pacing: `realtime` keeps the rig's clock on the wall clock (as a physical rig), `fast` runs as
+// fast as the simulation goes.
+//
+// Stops: Cancel ramps the running point home and keeps the finished runs; Stop (server shutdown)
+// ramps home too and leaves the campaign queued, to resume at its first unfinished run.
+// Thread-safe.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "conelab/v1/rig_service.pb.h"
+#include "core/kinematics/stewart_geometry.h"
+#include "server/dds_publisher.h"
+#include "storage/campaign_store.h"
+
+namespace conelab::server {
+
+struct SchedulerOptions {
+  std::string rig_id;
+  StewartGeometry geometry = DefaultGeometry();
+  double servo_rate_hz = 1000.0;
+  v1::Pacing default_pacing = v1::PACING_REALTIME;
+  int trace_decimation = 10;     // platform trace: every Nth servo cycle
+  int dds_decimation = 1;        // pose/legs on DDS: every Nth servo cycle
+};
+
+// A watcher's mailbox of events for one campaign.
+class EventQueue {
+ public:
+  void Push(const v1::CampaignEvent& event);
+  // Waits up to `timeout_ms` for an event; false on timeout.
+  bool Pop(v1::CampaignEvent* event, int timeout_ms);
+  void Close();
+  bool closed() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<v1::CampaignEvent> events_;
+  bool closed_ = false;
+};
+
+class Scheduler {
+ public:
+  Scheduler(SchedulerOptions options, storage::CampaignStore* store, DdsPublisher* dds);
+  ~Scheduler();
+
+  // Starts the executor (after re-queueing campaigns a previous stop left running).
+  Status Start();
+  // Ramps the running point home, leaves its campaign queued, joins the executor.
+  void Stop();
+
+  // Validates and queues. INVALID_ARGUMENT / OUT_OF_RANGE name the field; nothing is stored on
+  // error. An already used request_id returns its campaign with created = false.
+  StatusOr<v1::SubmitCampaignResponse> Submit(const v1::SubmitCampaignRequest& request,
+                                              const std::string& submitter);
+  StatusOr<v1::Campaign> Cancel(const std::string& campaign_id);
+
+  // Registers a watcher; its queue first receives a snapshot of the campaign.
+  StatusOr<std::shared_ptr<EventQueue>> Watch(const std::string& campaign_id);
+  void Unwatch(const std::string& campaign_id, const std::shared_ptr<EventQueue>& queue);
+
+  const SchedulerOptions& options() const { return options_; }
+  std::string running_campaign() const;
+  int queued() const;
+
+ private:
+  void Loop();
+  void RunCampaign(const std::string& campaign_id);
+  void Broadcast(const std::string& campaign_id, const v1::CampaignEvent& event);
+  void Heartbeat();
+
+  SchedulerOptions options_;
+  storage::CampaignStore* store_;
+  DdsPublisher* dds_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stopping_ = false;
+  std::string running_;
+  std::atomic<bool> point_stop_{false};     // ramp the running point home
+  std::atomic<bool> cancel_running_{false}; // ... and cancel its campaign
+  std::multimap<std::string, std::weak_ptr<EventQueue>> watchers_;
+  std::atomic<int> point_index_{-1};
+  std::thread executor_;
+  std::thread heartbeat_;
+};
+
+// A globally unique campaign id: "cmp-" + 32 hex digits of randomness.
+std::string NewCampaignId();
+
+}  // namespace conelab::server

@@ -1,0 +1,108 @@
+// The rig server's SQLite store: campaigns (spec, state, timestamps, submitter, rig), points and
+// their runs, per-axis results, replicate statistics, and traces as compressed columnar chunks
+// (storage/trace_codec.h). Versioned schema with migrations (schema_version in the meta table).
+// The public view `point_results` is the documented interface for dashboards (docs/sql.md).
+//
+// Threads: all writes go through one writer thread (StoreWriter) that owns the write connection
+// and batches queued writes into transactions; reads use a separate connection (WAL lets them run
+// concurrently with the writer) behind a mutex. Every method is thread-safe.
+#pragma once
+
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "conelab/v1/rig_service.pb.h"
+#include "core/common/status.h"
+#include "storage/sqlite.h"
+
+namespace conelab::storage {
+
+inline constexpr int kSchemaVersion = 1;
+
+// Applies the migrations the database lacks, in order. FAILED_PRECONDITION for a database newer
+// than this program.
+Status Migrate(Database* db);
+
+// One recorded stream of a run: named columns and row-major samples.
+struct TraceData {
+  std::string stream;                // "platform" | "tilt"
+  std::vector<std::string> columns;
+  std::vector<double> row_major;
+  int samples() const { return columns.empty() ? 0 : static_cast<int>(row_major.size() / columns.size()); }
+};
+
+// A finished run of a point, written atomically with its traces.
+struct RunRecord {
+  std::string campaign_id;
+  v1::PointResult point;             // point header (index, motion, frequencies, angle)
+  int replicate = 0;
+  uint64_t seed = 0;
+  double simulated_s = 0.0;
+  std::vector<v1::AxisResult> axes;
+  std::vector<TraceData> traces;
+};
+
+class CampaignStore {
+ public:
+  static StatusOr<std::unique_ptr<CampaignStore>> Open(const std::string& path);
+  ~CampaignStore();
+
+  // ---- Writes (queued to the writer thread; each returns once durable in a transaction). ----
+  // ALREADY_EXISTS when (rig_id, request_id) is taken.
+  Status InsertCampaign(const v1::Campaign& campaign);
+  // Updates state, times, progress and message.
+  Status UpdateCampaign(const v1::Campaign& campaign);
+  Status InsertRun(const RunRecord& run);
+  Status InsertStatistics(const std::string& campaign_id, int point_index,
+                          const std::vector<v1::AxisStatistics>& stats);
+  // At start-up: campaigns left running by a stop go back to the queue (they resume at their
+  // first unfinished run). Returns how many.
+  StatusOr<int> RequeueRunning(const std::string& rig_id);
+
+  // ---- Reads. ----
+  StatusOr<v1::Campaign> GetCampaign(const std::string& campaign_id);
+  StatusOr<std::optional<std::string>> FindRequest(const std::string& rig_id,
+                                                   const std::string& request_id);
+  StatusOr<v1::ListCampaignsResponse> ListCampaigns(const v1::ListCampaignsRequest& request);
+  // Queued campaigns of a rig in run order: priority (high first), then submission time.
+  StatusOr<std::vector<std::string>> QueuedCampaigns(const std::string& rig_id);
+  // (point_index, replicate) of the runs already stored.
+  StatusOr<std::set<std::pair<int, int>>> FinishedRuns(const std::string& campaign_id);
+  StatusOr<v1::CampaignResults> Results(const std::string& campaign_id);
+  StatusOr<v1::PointTrace> Trace(const v1::GetPointTraceRequest& request);
+
+  const std::string& path() const { return path_; }
+
+ private:
+  CampaignStore() = default;
+  // Runs `task` on the writer thread inside a (batched) transaction.
+  Status Write(std::function<Status(Database*)> task);
+  void WriterLoop();
+
+  std::string path_;
+  std::unique_ptr<Database> writer_db_;
+  std::unique_ptr<Database> reader_db_;
+  std::mutex reader_mutex_;
+
+  struct Task {
+    std::function<Status(Database*)> run;
+    std::promise<Status> done;
+  };
+  std::mutex queue_mutex_;
+  std::condition_variable queue_cv_;
+  std::deque<Task> queue_;
+  bool stopping_ = false;
+  std::thread writer_;
+};
+
+}  // namespace conelab::storage
