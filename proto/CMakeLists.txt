@@ -50,7 +50,7 @@ target_link_libraries(conelab_dds PUBLIC conelab::dds_types conelab::core PRIVAT
 target_include_directories(conelab_dds PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 
 add_library(conelab_convert STATIC convert/geometry_convert.cc convert/json_message.cc
-  convert/campaign_convert.cc convert/json_locator.cc)
+  convert/campaign_convert.cc convert/json_locator.cc convert/results_convert.cc)
 add_library(conelab::convert ALIAS conelab_convert)
 target_link_libraries(conelab_convert PUBLIC conelab::core conelab::rig conelab::proto
   PRIVATE conelab::warnings)

@@ -4,10 +4,10 @@
 #include <cmath>
 #include <random>
 
-#include "core/analysis/statistics.h"
 #include "core/math/rotation.h"
 #include "core/math/units.h"
 #include "proto/convert/campaign_convert.h"
+#include "proto/convert/results_convert.h"
 #include "rig/campaign.h"
 #include "rig/simulation.h"
 
@@ -16,64 +16,6 @@ namespace {
 
 double NowUnix() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-v1::AxisResult AxisMessage(const char* axis, int replicate, const rig::AxisResult& a) {
-  v1::AxisResult m;
-  m.set_axis(axis);
-  m.set_replicate(replicate);
-  m.set_freq_hz(a.frequency_hz);
-  m.set_platform_amplitude_deg(RadToDeg(a.platform_amplitude_rad));
-  m.set_sensor_amplitude_deg(RadToDeg(a.sensor_amplitude_rad));
-  m.set_sensitivity_db(a.sensitivity_db);
-  m.set_phase_deg(RadToDeg(a.phase_rad));
-  m.set_relative_drift_pct_s(a.relative_drift_pct_s);
-  m.set_residual_rms_deg(RadToDeg(a.residual_rms_rad));
-  m.set_command_amplitude_deg(RadToDeg(a.command_amplitude_rad));
-  m.set_tracking_gain(a.tracking_gain);
-  return m;
-}
-
-v1::PointResult PointHeader(int index, const MotionSpec& motion) {
-  v1::PointResult p;
-  p.set_point_index(index);
-  p.set_motion(MotionName(motion));
-  double fx = FastestFrequency(motion), fy = fx;
-  if (const auto* d = std::get_if<DualFrequencyCone>(&motion)) {
-    fx = d->frequency_x_hz;
-    fy = d->frequency_y_hz;
-  }
-  p.set_freq_hz(fx);
-  p.set_freq_x_hz(fx);
-  p.set_freq_y_hz(fy);
-  p.set_cone_angle_deg(RadToDeg(MotionAmplitude(motion)));
-  return p;
-}
-
-// Replicate statistics of one axis from the stored runs.
-v1::AxisStatistics Statistics(const std::string& axis, const std::vector<v1::AxisResult>& runs) {
-  auto column = [&](double (v1::AxisResult::*get)() const) {
-    std::vector<double> v;
-    for (const v1::AxisResult& r : runs) v.push_back((r.*get)());
-    return v;
-  };
-  v1::AxisStatistics s;
-  s.set_axis(axis);
-  s.set_replicates(static_cast<int>(runs.size()));
-  s.set_freq_hz(Mean(column(&v1::AxisResult::freq_hz)));
-  s.set_platform_amplitude_deg(Mean(column(&v1::AxisResult::platform_amplitude_deg)));
-  s.set_sensor_amplitude_deg(Mean(column(&v1::AxisResult::sensor_amplitude_deg)));
-  s.set_sensitivity_db(Mean(column(&v1::AxisResult::sensitivity_db)));
-  s.set_phase_deg(Mean(column(&v1::AxisResult::phase_deg)));
-  s.set_relative_drift_pct_s(Mean(column(&v1::AxisResult::relative_drift_pct_s)));
-  s.set_residual_rms_deg(Mean(column(&v1::AxisResult::residual_rms_deg)));
-  s.set_tracking_gain(Mean(column(&v1::AxisResult::tracking_gain)));
-  s.set_sensitivity_db_std(SampleStd(column(&v1::AxisResult::sensitivity_db)));
-  s.set_platform_amplitude_deg_std(SampleStd(column(&v1::AxisResult::platform_amplitude_deg)));
-  s.set_sensor_amplitude_deg_std(SampleStd(column(&v1::AxisResult::sensor_amplitude_deg)));
-  s.set_phase_deg_std(SampleStd(column(&v1::AxisResult::phase_deg)));
-  s.set_relative_drift_pct_s_std(SampleStd(column(&v1::AxisResult::relative_drift_pct_s)));
-  return s;
 }
 
 const std::vector<std::string> kPlatformColumns = {
@@ -517,12 +459,12 @@ void Scheduler::RunCampaign(const std::string& id) {
       }
       storage::RunRecord run;
       run.campaign_id = id;
-      run.point = PointHeader(index, spec.point.motion);
+      run.point = PointHeaderMessage(index, spec.point.motion);
       run.replicate = r;
       run.seed = spec.seed;
       run.simulated_s = result->simulated_s;
-      if (result->roll) run.axes.push_back(AxisMessage("roll", r, *result->roll));
-      if (result->pitch) run.axes.push_back(AxisMessage("pitch", r, *result->pitch));
+      if (result->roll) run.axes.push_back(AxisResultMessage("roll", r, *result->roll));
+      if (result->pitch) run.axes.push_back(AxisResultMessage("pitch", r, *result->pitch));
       run.traces = {std::move(platform), std::move(tilt)};
       if (const Status s = store_->InsertRun(run); !s.ok()) {
         finish(v1::CAMPAIGN_STATE_FAILED, "storing point " + std::to_string(index) + ": " + s.message());
@@ -537,17 +479,10 @@ void Scheduler::RunCampaign(const std::string& id) {
       if (all) {
         StatusOr<v1::CampaignResults> stored = store_->Results(id);
         if (stored.ok()) {
-          for (const v1::PointResult& p : stored->points()) {
+          for (v1::PointResult p : stored->points()) {
             if (p.point_index() != index) continue;
-            std::vector<v1::AxisStatistics> stats;
-            for (const char* axis : {"roll", "pitch"}) {
-              std::vector<v1::AxisResult> runs;
-              for (const v1::AxisResult& a : p.runs()) {
-                if (a.axis() == axis) runs.push_back(a);
-              }
-              if (!runs.empty()) stats.push_back(Statistics(axis, runs));
-            }
-            (void)store_->InsertStatistics(id, index, stats);
+            SummarizePoint(&p);
+            (void)store_->InsertStatistics(id, index, {p.stats().begin(), p.stats().end()});
           }
         }
       }

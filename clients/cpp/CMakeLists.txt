@@ -1,5 +1,11 @@
-# clients/cpp: the `conelab` command-line client.
+# clients/cpp: the C++ client library of the rig server and the `conelab` command-line client.
+add_library(conelab_client STATIC client/rig_client.cc)
+add_library(conelab::client ALIAS conelab_client)
+target_link_libraries(conelab_client PUBLIC conelab::proto conelab::core PRIVATE conelab::warnings)
+
 add_library(conelab_cli_lib STATIC
+  cli/results_json.cc
+  cli/server_commands.cc
   cli/args.cc
   cli/json_value.cc
   cli/common_options.cc
@@ -8,7 +14,7 @@ add_library(conelab_cli_lib STATIC
   cli/simulate_commands.cc
   cli/sweep_commands.cc
 )
-target_link_libraries(conelab_cli_lib PUBLIC conelab::core conelab::rig conelab::convert
+target_link_libraries(conelab_cli_lib PUBLIC conelab::core conelab::rig conelab::convert conelab::client conelab::dds
   PRIVATE conelab::warnings)
 
 add_executable(conelab cli/main.cc)

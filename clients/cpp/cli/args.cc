@@ -132,6 +132,11 @@ ParsedArgs ParseOptions(const CommandSpec& spec, int argc, char** argv, int firs
   std::map<std::string, std::string> values;
   for (int i = first; i < argc; ++i) {
     std::string_view arg = argv[i];
+    if (!spec.positional.empty() && !values.count("_") &&
+        (arg.size() < 2 || arg.substr(0, 2) != "--")) {
+      values["_"] = std::string(arg);
+      continue;
+    }
     if (arg.size() < 3 || arg.substr(0, 2) != "--") {
       throw UsageError("unexpected argument '" + std::string(arg) + "' for '" + spec.path +
                        "' (options start with --; see conelab " + spec.path + " --help)");
@@ -164,11 +169,23 @@ ParsedArgs ParseOptions(const CommandSpec& spec, int argc, char** argv, int firs
                        option->help + ")");
     }
   }
+  if (!spec.positional.empty() && !values.count("_")) {
+    throw UsageError("'" + spec.path + "' needs " + spec.positional + " (conelab " + spec.path +
+                     " " + spec.positional + ")");
+  }
   return ParsedArgs(spec.path, std::move(values));
 }
 
+namespace {
+int g_exit_code = 0;
+}  // namespace
+
+void SetExitCode(int code) { g_exit_code = code; }
+int ExitCode() { return g_exit_code; }
+
 std::string CommandHelp(const CommandSpec& spec) {
-  std::string out = "conelab " + spec.path + " — " + spec.summary + "\n\nOptions:\n";
+  std::string out = "conelab " + spec.path + (spec.positional.empty() ? "" : " " + spec.positional) +
+                    " — " + spec.summary + "\n\nOptions:\n";
   size_t width = 0;
   for (const OptionSpec& o : spec.options) {
     width = std::max(width, o.name.size() + (o.metavar.empty() ? 0 : o.metavar.size() + 1));

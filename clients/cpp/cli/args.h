@@ -78,6 +78,9 @@ struct CommandSpec {
   std::string summary;  // one line
   std::vector<OptionSpec> options;
   std::function<JsonValue(const ParsedArgs&)> run;
+  // The name of the one positional argument ("ID"), or empty for none. Its value is the
+  // option "_" of ParsedArgs.
+  std::string positional = "";
   // The human-readable form of the result; default JsonValue::ToText.
   std::function<std::string(const JsonValue&)> text = nullptr;
 };
@@ -86,5 +89,10 @@ struct CommandSpec {
 ParsedArgs ParseOptions(const CommandSpec& spec, int argc, char** argv, int first);
 
 std::string CommandHelp(const CommandSpec& spec);
+
+// A command's exit status when it succeeds but has a verdict to give (e.g. `campaign wait` on a
+// failed campaign); 0 unless set.
+void SetExitCode(int code);
+int ExitCode();
 
 }  // namespace conelab::cli

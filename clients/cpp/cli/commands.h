@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "clients/cpp/cli/args.h"
+#include "conelab/v1/campaign.pb.h"
 #include "core/kinematics/stewart_geometry.h"
 #include "core/motion/motion.h"
 #include "core/sensor/inclinometer_model.h"
@@ -15,6 +16,15 @@ std::vector<CommandSpec> MotionCommands();
 std::vector<CommandSpec> KinematicsCommands();
 std::vector<CommandSpec> SimulateCommands();
 std::vector<CommandSpec> SweepCommands();
+std::vector<CommandSpec> ServerCommands();
+
+// Campaign building shared by `sweep` and `campaign submit`: --preset NAME | --spec FILE with
+// --replicates, --freqs, --device, --seed applied; the file's text and path are kept so errors
+// can name the line.
+v1::CampaignSpec CampaignFromArgs(const ParsedArgs& args, std::string* source_text,
+                                  std::string* source_path);
+void ApplyOverrides(const ParsedArgs& args, v1::CampaignSpec* spec);
+std::vector<double> ParseFrequencyList(const std::string& text);
 
 // Shared by the simulation commands.
 OptionSpec DeviceOption();

@@ -39,6 +39,7 @@ class JsonValue {
   std::string ToText() const;
 
   const Object* object() const { return std::get_if<Object>(&rep_); }
+  bool IsNull() const { return std::holds_alternative<std::monostate>(rep_); }
   const Array* array() const { return std::get_if<Array>(&rep_); }
   // The member `key` of an object (nullptr when absent or not an object).
   const JsonValue* Get(std::string_view key) const;

@@ -15,7 +15,7 @@ namespace {
 
 std::vector<CommandSpec> AllCommands() {
   std::vector<CommandSpec> all;
-  for (auto group : {MotionCommands(), KinematicsCommands(), SimulateCommands(), SweepCommands()}) {
+  for (auto group : {MotionCommands(), KinematicsCommands(), SimulateCommands(), SweepCommands(), ServerCommands()}) {
     for (auto& command : group) all.push_back(std::move(command));
   }
   return all;
@@ -78,6 +78,7 @@ int Run(int argc, char** argv) {
   }
   const ParsedArgs args = ParseOptions(*command, argc, argv, first_option);
   const JsonValue result = command->run(args);
+  if (result.IsNull()) return ExitCode();  // a streaming command printed as it went
   std::string text, error;
   if (args.Flag("json")) {
     if (!result.ToJson(&text, &error)) {
@@ -95,7 +96,7 @@ int Run(int argc, char** argv) {
     text = command->text ? command->text(result) : result.ToText();
   }
   std::fputs(text.c_str(), stdout);
-  return std::fflush(stdout) == 0 ? 0 : 1;
+  return std::fflush(stdout) == 0 ? ExitCode() : 1;
 }
 
 }  // namespace

@@ -6,37 +6,15 @@
 #include <thread>
 
 #include "clients/cpp/cli/commands.h"
+#include "clients/cpp/cli/progress_bar.h"
 #include "core/math/units.h"
 #include "proto/convert/campaign_convert.h"
 #include "proto/convert/json_message.h"
+#include "proto/convert/results_convert.h"
+#include "clients/cpp/cli/results_json.h"
 
 namespace conelab::cli {
 namespace {
-
-// A progress bar on stderr, only when stderr is a terminal.
-class ProgressBar {
- public:
-  explicit ProgressBar(std::string label) : label_(std::move(label)), tty_(isatty(2) == 1) {}
-  ~ProgressBar() {
-    if (tty_ && drawn_) std::fputs("\n", stderr);
-  }
-  void Update(int done, int total) {
-    if (!tty_) return;
-    std::lock_guard<std::mutex> lock(mutex_);
-    const int width = 40;
-    const int filled = total > 0 ? width * done / total : width;
-    std::fprintf(stderr, "\r%s [%.*s%*s] %d/%d runs", label_.c_str(), filled,
-                 "########################################", width - filled, "", done, total);
-    std::fflush(stderr);
-    drawn_ = true;
-  }
-
- private:
-  std::string label_;
-  bool tty_;
-  bool drawn_ = false;
-  std::mutex mutex_;
-};
 
 int ParseJobs(const ParsedArgs& args) {
   const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -45,6 +23,8 @@ int ParseJobs(const ParsedArgs& args) {
   if (jobs != std::floor(jobs)) throw UsageError("--jobs must be a whole number");
   return static_cast<int>(jobs);
 }
+
+}  // namespace
 
 std::vector<double> ParseFrequencyList(const std::string& text) {
   std::vector<double> freqs;
@@ -106,27 +86,6 @@ v1::CampaignSpec CampaignFromArgs(const ParsedArgs& args, std::string* source_te
   return spec;
 }
 
-JsonValue Stats(const rig::AxisStatistics& s) {
-  JsonValue out;
-  out.Set("freq_hz", s.mean.frequency_hz);
-  out.Set("platform_amplitude_deg", RadToDeg(s.mean.platform_amplitude_rad));
-  out.Set("sensor_amplitude_deg", RadToDeg(s.mean.sensor_amplitude_rad));
-  out.Set("sensitivity_db", s.mean.sensitivity_db);
-  out.Set("phase_deg", RadToDeg(s.mean.phase_rad));
-  out.Set("relative_drift_pct_s", s.mean.relative_drift_pct_s);
-  out.Set("residual_rms_deg", RadToDeg(s.mean.residual_rms_rad));
-  out.Set("sensitivity_db_std", s.std.sensitivity_db);
-  out.Set("platform_amplitude_deg_std", RadToDeg(s.std.platform_amplitude_rad));
-  out.Set("sensor_amplitude_deg_std", RadToDeg(s.std.sensor_amplitude_rad));
-  out.Set("phase_deg_std", RadToDeg(s.std.phase_rad));
-  out.Set("relative_drift_pct_s_std", s.std.relative_drift_pct_s);
-  out.Set("tracking_gain", s.mean.tracking_gain);
-  out.Set("replicates", s.replicates);
-  return out;
-}
-
-}  // namespace
-
 // Runs a campaign and returns its "points" array in the sweep JSON shape.
 JsonValue::Array RunCampaignPoints(const v1::CampaignSpec& spec, const StewartGeometry& geometry,
                                    int jobs, const std::string& label,
@@ -142,40 +101,18 @@ JsonValue::Array RunCampaignPoints(const v1::CampaignSpec& spec, const StewartGe
   const StatusOr<rig::CampaignResult> result = rig::RunCampaign(
       *campaign, jobs, [&](const rig::CampaignProgress& p) { bar.Update(p.runs_done, p.runs_total); });
   if (!result.ok()) throw std::runtime_error(result.status().ToString());
-  JsonValue::Array points;
+  std::vector<v1::PointResult> points;
   for (size_t i = 0; i < campaign->points.size(); ++i) {
-    const MotionSpec& motion = campaign->points[i].point.motion;
-    JsonValue p;
-    p.Set("motion", MotionName(motion));
-    double fx = FastestFrequency(motion), fy = fx;
-    if (const auto* d = std::get_if<DualFrequencyCone>(&motion)) {
-      fx = d->frequency_x_hz;
-      fy = d->frequency_y_hz;
+    v1::PointResult p = PointHeaderMessage(static_cast<int>(i), campaign->points[i].point.motion);
+    for (size_t r = 0; r < result->results[i].size(); ++r) {
+      const rig::PointResult& run = result->results[i][r];
+      if (run.roll) *p.add_runs() = AxisResultMessage("roll", static_cast<int>(r), *run.roll);
+      if (run.pitch) *p.add_runs() = AxisResultMessage("pitch", static_cast<int>(r), *run.pitch);
     }
-    p.Set("freq_hz", fx);
-    p.Set("freq_x_hz", fx);
-    p.Set("freq_y_hz", fy);
-    p.Set("cone_angle_deg", RadToDeg(MotionAmplitude(motion)));
-    if (const auto* a = std::get_if<AttitudeCone>(&motion)) {
-      const double d[3] = {RadToDeg(a->deflection.roll_rad), RadToDeg(a->deflection.pitch_rad),
-                           RadToDeg(a->deflection.yaw_rad)};
-      p.Set("deflection_deg", NumberArray(d, 3));
-    }
-    if (const auto* t = std::get_if<TurntableSwing>(&motion)) {
-      p.Set("axis", t->axis == SwingAxis::kRoll ? "roll" : "pitch");
-    }
-    std::vector<rig::AxisResult> roll, pitch;
-    for (const rig::PointResult& r : result->results[i]) {
-      if (r.roll) roll.push_back(*r.roll);
-      if (r.pitch) pitch.push_back(*r.pitch);
-    }
-    JsonValue axes = JsonValue::EmptyObject();
-    if (!roll.empty()) axes.Set("roll", Stats(rig::Summarize(roll)));
-    if (!pitch.empty()) axes.Set("pitch", Stats(rig::Summarize(pitch)));
-    p.Set("axes", std::move(axes));
+    SummarizePoint(&p);
     points.push_back(std::move(p));
   }
-  return points;
+  return PointsJson(points);
 }
 
 namespace {
@@ -186,40 +123,6 @@ JsonValue Sweep(const ParsedArgs& args) {
   const v1::CampaignSpec spec = CampaignFromArgs(args, &text, &path);
   JsonValue out;
   out.Set("points", RunCampaignPoints(spec, geometry, ParseJobs(args), "sweep", text, path));
-  return out;
-}
-
-std::string Cell(const JsonValue* axis, const char* key, const char* format) {
-  if (axis == nullptr || axis->Get(key) == nullptr) return "";
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, format, axis->Get(key)->Number());
-  return buffer;
-}
-
-std::string SweepTable(const JsonValue& result) {
-  std::string out;
-  char line[256];
-  std::snprintf(line, sizeof line, "%-10s %6s %6s %7s | %9s %7s %8s %9s | %9s %7s %8s %9s\n",
-                "motion", "fx Hz", "fy Hz", "cone°", "roll S dB", "std", "phase°", "drift%/s",
-                "pitch S", "std", "phase°", "drift%/s");
-  out += line;
-  for (const JsonValue& p : *result.Get("points")->array()) {
-    const JsonValue* axes = p.Get("axes");
-    const JsonValue* roll = axes->Get("roll");
-    const JsonValue* pitch = axes->Get("pitch");
-    std::snprintf(line, sizeof line, "%-10s %6.2f %6.2f %7.3f | %9s %7s %8s %9s | %9s %7s %8s %9s\n",
-                  p.Get("motion")->String()->c_str(), p.Get("freq_x_hz")->Number(),
-                  p.Get("freq_y_hz")->Number(), p.Get("cone_angle_deg")->Number(),
-                  Cell(roll, "sensitivity_db", "%.4f").c_str(),
-                  Cell(roll, "sensitivity_db_std", "%.4f").c_str(),
-                  Cell(roll, "phase_deg", "%.2f").c_str(),
-                  Cell(roll, "relative_drift_pct_s", "%.4f").c_str(),
-                  Cell(pitch, "sensitivity_db", "%.4f").c_str(),
-                  Cell(pitch, "sensitivity_db_std", "%.4f").c_str(),
-                  Cell(pitch, "phase_deg", "%.2f").c_str(),
-                  Cell(pitch, "relative_drift_pct_s", "%.4f").c_str());
-    out += line;
-  }
   return out;
 }
 
@@ -291,13 +194,13 @@ std::vector<CommandSpec> SweepCommands() {
        {{"preset", "NAME", "paper-classical | paper-attitude | paper-dual | paper-turntable"},
         {"spec", "FILE", "campaign file (JSON of conelab.v1.CampaignSpec)"},
         replicates, freqs, DeviceOption(), SeedOption(), jobs, GeometryOption(), JsonOption()},
-       Sweep, SweepTable});
+       Sweep, "", PointsTable});
   commands.push_back(
       {"compare",
        "the paper's comparison: classical cone and turntable swings at the same frequencies and "
        "amplitudes; deviation S_cone - S_turntable [dB] per axis",
        {freqs, DeviceOption(), replicates, SeedOption(), jobs, GeometryOption(), JsonOption()},
-       Compare, CompareTable});
+       Compare, "", CompareTable});
   return commands;
 }
 

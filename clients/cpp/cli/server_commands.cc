@@ -1,0 +1,392 @@
+// Commands that talk to a rig server (conelab-rigd) over gRPC, and `stream` (DDS).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <thread>
+
+#include "clients/cpp/cli/commands.h"
+#include "clients/cpp/cli/progress_bar.h"
+#include "clients/cpp/cli/results_json.h"
+#include "clients/cpp/client/rig_client.h"
+#include "core/math/units.h"
+#include "proto/convert/json_message.h"
+#include "proto/dds/dds_streams.h"
+
+namespace conelab::cli {
+namespace {
+
+constexpr const char* kDefaultServer = "127.0.0.1:50051";
+
+OptionSpec ServerOption() {
+  return {"server", "HOST:PORT", "the rig server (default 127.0.0.1:50051)"};
+}
+
+client::RigClient Client(const ParsedArgs& args) {
+  return client::RigClient(args.Optional("server").value_or(kDefaultServer));
+}
+
+// A server error: bad input (the server names the field) is exit 2, the rest exit 1.
+[[noreturn]] void Throw(const Status& s) {
+  if (s.code() == StatusCode::kInvalidArgument || s.code() == StatusCode::kOutOfRange ||
+      s.code() == StatusCode::kNotFound || s.code() == StatusCode::kFailedPrecondition ||
+      s.code() == StatusCode::kAlreadyExists) {
+    throw UsageError(s.message());
+  }
+  throw std::runtime_error(s.message());
+}
+
+template <typename T>
+T Check(StatusOr<T> result) {
+  if (!result.ok()) Throw(result.status());
+  return *std::move(result);
+}
+
+std::string StateName(v1::CampaignState s) {
+  std::string name = v1::CampaignState_Name(s);
+  const std::string prefix = "CAMPAIGN_STATE_";
+  if (name.rfind(prefix, 0) == 0) name = name.substr(prefix.size());
+  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return name;
+}
+
+std::string PacingName(v1::Pacing p) {
+  return p == v1::PACING_FAST ? "fast" : p == v1::PACING_REALTIME ? "realtime" : "default";
+}
+
+JsonValue CampaignJson(const v1::Campaign& c) {
+  JsonValue j;
+  j.Set("campaign_id", c.campaign_id());
+  j.Set("rig_id", c.rig_id());
+  j.Set("name", c.name());
+  j.Set("state", StateName(c.state()));
+  j.Set("runs_done", c.runs_done());
+  j.Set("runs_total", c.runs_total());
+  j.Set("pacing", PacingName(c.pacing()));
+  j.Set("priority", c.priority());
+  j.Set("submitter", c.submitter());
+  j.Set("request_id", c.request_id());
+  j.Set("submitted_unix_s", c.submitted_unix_s());
+  j.Set("started_unix_s", c.started_unix_s());
+  j.Set("finished_unix_s", c.finished_unix_s());
+  j.Set("message", c.message());
+  if (c.has_spec()) j.Set("points", c.spec().points_size());
+  return j;
+}
+
+JsonValue RigInfo(const ParsedArgs& args) {
+  const v1::RigInfo info = Check(Client(args).Info());
+  JsonValue j;
+  j.Set("rig_id", info.rig_id());
+  j.Set("version", info.version());
+  j.Set("servo_rate_hz", info.servo_rate_hz());
+  j.Set("max_frequency_hz", info.max_frequency_hz());
+  j.Set("home_height_m", info.geometry().home_height_m());
+  j.Set("leg_min_m", info.geometry().leg_min_m());
+  j.Set("leg_max_m", info.geometry().leg_max_m());
+  JsonValue::Array envelope;
+  for (const v1::EnvelopeSample& e : info.envelope()) {
+    JsonValue s;
+    s.Set("freq_hz", e.freq_hz());
+    s.Set("max_cone_angle_deg", e.max_cone_angle_deg());
+    s.Set("limiting", e.limiting());
+    envelope.push_back(std::move(s));
+  }
+  j.Set("envelope", std::move(envelope));
+  JsonValue::Array devices, presets;
+  for (const std::string& d : info.device_profiles()) devices.emplace_back(d);
+  for (const std::string& p : info.presets()) presets.emplace_back(p);
+  j.Set("device_profiles", std::move(devices));
+  j.Set("presets", std::move(presets));
+  j.Set("has_turntable", info.has_turntable());
+  j.Set("default_pacing", PacingName(info.default_pacing()));
+  j.Set("queued", info.queued());
+  j.Set("running_campaign_id", info.running_campaign_id());
+  return j;
+}
+
+JsonValue Submit(const ParsedArgs& args) {
+  std::string text, path;
+  v1::SubmitCampaignRequest request;
+  *request.mutable_spec() = CampaignFromArgs(args, &text, &path);
+  if (args.Has("pacing")) {
+    request.set_pacing(args.Choice("pacing", {"realtime", "fast"}, "pacing") == "fast"
+                           ? v1::PACING_FAST
+                           : v1::PACING_REALTIME);
+  }
+  if (args.Has("priority")) {
+    const double p = args.Number("priority", Range{-1000, 1000, false, false, ""}, "priority");
+    if (p != std::floor(p)) throw UsageError("--priority must be a whole number");
+    request.set_priority(static_cast<int>(p));
+  }
+  if (args.Has("request-id")) request.set_request_id(*args.Optional("request-id"));
+  StatusOr<v1::SubmitCampaignResponse> r = Client(args).Submit(request);
+  if (!r.ok() && !path.empty()) {
+    Throw(Status(r.status().code(), "--spec: " +
+                                        LocateFieldError(r.status(), text, path).message()));
+  }
+  const v1::SubmitCampaignResponse response = Check(std::move(r));
+  JsonValue j;
+  j.Set("campaign_id", response.campaign_id());
+  j.Set("created", response.created());
+  j.Set("queue_position", response.queue_position());
+  return j;
+}
+
+JsonValue List(const ParsedArgs& args) {
+  v1::ListCampaignsRequest request;
+  if (args.Has("state")) {
+    const std::string s = args.Choice("state", {"queued", "running", "finished", "cancelled", "failed"},
+                                      "campaign state");
+    v1::CampaignState state = v1::CAMPAIGN_STATE_UNSPECIFIED;
+    std::string upper = "CAMPAIGN_STATE_" + s;
+    for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    v1::CampaignState_Parse(upper, &state);
+    request.add_states(state);
+  }
+  if (args.Has("name")) request.set_name_contains(*args.Optional("name"));
+  if (args.Has("limit")) {
+    request.set_page_size(static_cast<int>(args.Number("limit", Range{1, 1000, false, false, ""}, "campaigns")));
+  }
+  if (args.Has("page-token")) request.set_page_token(*args.Optional("page-token"));
+  const v1::ListCampaignsResponse response = Check(Client(args).List(request));
+  JsonValue::Array campaigns;
+  for (const v1::Campaign& c : response.campaigns()) campaigns.push_back(CampaignJson(c));
+  JsonValue j;
+  j.Set("campaigns", std::move(campaigns));
+  j.Set("next_page_token", response.next_page_token());
+  return j;
+}
+
+std::string ListTable(const JsonValue& result) {
+  std::string out;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-36s %-10s %9s %-9s %s\n", "campaign_id", "state", "runs",
+                "pacing", "name");
+  out += line;
+  for (const JsonValue& c : *result.Get("campaigns")->array()) {
+    char runs[32];
+    std::snprintf(runs, sizeof runs, "%d/%d", static_cast<int>(c.Get("runs_done")->Number()),
+                  static_cast<int>(c.Get("runs_total")->Number()));
+    std::snprintf(line, sizeof line, "%-36s %-10s %9s %-9s %s\n", c.Get("campaign_id")->String()->c_str(),
+                  c.Get("state")->String()->c_str(), runs, c.Get("pacing")->String()->c_str(),
+                  c.Get("name")->String()->c_str());
+    out += line;
+  }
+  if (!result.Get("next_page_token")->String()->empty()) {
+    out += "(more: --page-token " + *result.Get("next_page_token")->String() + ")\n";
+  }
+  return out;
+}
+
+JsonValue Show(const ParsedArgs& args) { return CampaignJson(Check(Client(args).Get(*args.Optional("_")))); }
+
+JsonValue Cancel(const ParsedArgs& args) {
+  return CampaignJson(Check(Client(args).Cancel(*args.Optional("_"))));
+}
+
+JsonValue ResultsJson(const v1::CampaignResults& results) {
+  JsonValue j;
+  j.Set("campaign_id", results.campaign_id());
+  j.Set("rig_id", results.rig_id());
+  j.Set("state", StateName(results.state()));
+  j.Set("points", PointsJson({results.points().begin(), results.points().end()}));
+  return j;
+}
+
+JsonValue Results(const ParsedArgs& args) {
+  return ResultsJson(Check(Client(args).Results(*args.Optional("_"))));
+}
+
+JsonValue Wait(const ParsedArgs& args) {
+  client::RigClient c = Client(args);
+  const v1::Campaign ended = Check(c.Wait(*args.Optional("_")));
+  if (ended.state() != v1::CAMPAIGN_STATE_FINISHED) SetExitCode(1);
+  return CampaignJson(ended);
+}
+
+JsonValue Watch(const ParsedArgs& args) {
+  client::RigClient c = Client(args);
+  const std::string id = *args.Optional("_");
+  ProgressBar bar(id.substr(0, 12), /*lines=*/true);
+  v1::Campaign ended;
+  const Status s = c.Watch(id, [&](const v1::CampaignEvent& e) {
+    bar.Update(e.runs_done(), e.runs_total());
+    if (e.has_campaign_finished()) ended = e.campaign_finished();
+    return true;
+  });
+  if (!s.ok()) Throw(s);
+  if (ended.state() != v1::CAMPAIGN_STATE_FINISHED) SetExitCode(1);
+  JsonValue j = ResultsJson(Check(c.Results(id)));
+  j.Set("message", ended.message());
+  return j;
+}
+
+std::string ResultsText(const JsonValue& result) {
+  std::string out = "campaign " + *result.Get("campaign_id")->String() + ": " +
+                    *result.Get("state")->String() + "\n";
+  if (const JsonValue* m = result.Get("message"); m != nullptr && !m->String()->empty()) {
+    out += *m->String() + "\n";
+  }
+  return out + PointsTable(result);
+}
+
+// ---- stream ----
+
+JsonValue Vector(const double* v, int n) { return NumberArray(v, n); }
+
+JsonValue SampleJson(dds::Topic topic, const void* data) {
+  JsonValue j;
+  auto header = [&](const auto& s) {
+    j.Set("rig_id", s.rig_id);
+    j.Set("campaign_id", s.campaign_id);
+    j.Set("point_index", static_cast<int>(s.point_index));
+    j.Set("stamp_ns", static_cast<int64_t>(s.stamp_ns));
+  };
+  switch (topic) {
+    case dds::Topic::kPose: {
+      const auto& s = *static_cast<const conelab_dds_PoseSample*>(data);
+      header(s);
+      j.Set("t_s", static_cast<double>(s.t_ns) * 1e-9);
+      j.Set("commanded_position_m", Vector(s.commanded_position_m, 3));
+      j.Set("commanded_quaternion", Vector(s.commanded_quaternion, 4));
+      j.Set("actual_position_m", Vector(s.actual_position_m, 3));
+      j.Set("actual_quaternion", Vector(s.actual_quaternion, 4));
+      break;
+    }
+    case dds::Topic::kLegs: {
+      const auto& s = *static_cast<const conelab_dds_LegSample*>(data);
+      header(s);
+      j.Set("t_s", static_cast<double>(s.t_ns) * 1e-9);
+      j.Set("commanded_m", Vector(s.commanded_m, 6));
+      j.Set("measured_m", Vector(s.measured_m, 6));
+      break;
+    }
+    case dds::Topic::kTilt: {
+      const auto& s = *static_cast<const conelab_dds_TiltSample*>(data);
+      header(s);
+      j.Set("t_s", static_cast<double>(s.t_ns) * 1e-9);
+      j.Set("roll_deg", RadToDeg(s.roll_rad));
+      j.Set("pitch_deg", RadToDeg(s.pitch_rad));
+      break;
+    }
+    case dds::Topic::kEvents: {
+      const auto& s = *static_cast<const conelab_dds_Event*>(data);
+      header(s);
+      j.Set("kind", s.kind);
+      j.Set("detail", s.detail);
+      break;
+    }
+    case dds::Topic::kStatus: {
+      const auto& s = *static_cast<const conelab_dds_RigStatus*>(data);
+      j.Set("rig_id", s.rig_id);
+      j.Set("stamp_ns", static_cast<int64_t>(s.stamp_ns));
+      j.Set("state", s.state);
+      j.Set("campaign_id", s.campaign_id);
+      j.Set("point_index", static_cast<int>(s.point_index));
+      j.Set("faults", static_cast<int64_t>(s.faults));
+      j.Set("samples_dropped", static_cast<int64_t>(s.samples_dropped));
+      break;
+    }
+  }
+  return j;
+}
+
+JsonValue Stream(const ParsedArgs& args) {
+  StatusOr<dds::Topic> topic = dds::TopicFromShortName(args.Required("topic", "pose|legs|tilt|events|status"));
+  if (!topic.ok()) throw UsageError("--topic: " + topic.status().message());
+  const long count = args.Has("count")
+                         ? std::lround(args.Number("count", Range{1, 1e9, false, false, ""}, "samples"))
+                         : -1;
+  const double timeout_s = args.NumberOr("timeout", Range{0, 1e6, true, false, "s"}, 0.0);
+  const int domain = static_cast<int>(args.NumberOr("dds-domain", Range{0, 232, false, false, ""}, 0));
+  std::string config;
+  if (args.Has("dds-config")) config = "file://" + *args.Optional("dds-config");
+  StatusOr<std::unique_ptr<dds::Participant>> participant =
+      dds::Participant::Create(static_cast<uint32_t>(domain), config);
+  if (!participant.ok()) throw std::runtime_error(participant.status().message());
+  StatusOr<dds::Entity> reader = (*participant)->CreateReader(*topic);
+  if (!reader.ok()) throw std::runtime_error(reader.status().message());
+  const bool json = args.Flag("json");
+  const auto start = std::chrono::steady_clock::now();
+  long seen = 0;
+  void* samples[64] = {nullptr};
+  dds_sample_info_t infos[64];
+  while (count < 0 || seen < count) {
+    if (timeout_s > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > timeout_s) {
+      SetExitCode(seen > 0 || count < 0 ? 0 : 1);
+      break;
+    }
+    const int32_t n = dds_take(reader->get(), samples, infos, 64, 64);
+    if (n <= 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      continue;
+    }
+    for (int32_t i = 0; i < n && (count < 0 || seen < count); ++i) {
+      if (!infos[i].valid_data) continue;
+      const JsonValue sample = SampleJson(*topic, samples[i]);
+      std::string line, error;
+      if (json) {
+        (void)sample.ToJson(&line, &error);
+      } else {
+        line = sample.ToText();
+        for (char& c : line) c = c == '\n' ? ' ' : c;
+      }
+      std::fputs((line + "\n").c_str(), stdout);
+      ++seen;
+    }
+    std::fflush(stdout);
+    dds_return_loan(reader->get(), samples, n);
+  }
+  return JsonValue();  // printed as it went
+}
+
+}  // namespace
+
+std::vector<CommandSpec> ServerCommands() {
+  const OptionSpec server = ServerOption(), json = JsonOption();
+  std::vector<CommandSpec> c;
+  c.push_back({"rig info", "the rig server's identity, limits, envelope, device profiles and queue",
+               {server, json}, RigInfo});
+  c.push_back({"campaign submit",
+               "validate and queue a campaign on the rig server; prints its id",
+               {{"preset", "NAME", "paper-classical | paper-attitude | paper-dual | paper-turntable"},
+                {"spec", "FILE", "campaign file (JSON of conelab.v1.CampaignSpec)"},
+                {"replicates", "N", "replicates of every point, in [1, 100]"},
+                {"freqs", "LIST", "keep only the points at these frequencies [Hz]"},
+                DeviceOption(), SeedOption(),
+                {"pacing", "MODE", "realtime (wall-clock speed, as a physical rig) | fast"},
+                {"priority", "N", "higher runs first among queued campaigns, in [-1000, 1000]"},
+                {"request-id", "ID", "client-chosen id: resubmitting it returns the same campaign"},
+                server, json},
+               Submit, "", [](const JsonValue& r) { return *r.Get("campaign_id")->String() + "\n"; }});
+  c.push_back({"campaign list", "campaigns on the rig server, newest first",
+               {{"state", "STATE", "queued | running | finished | cancelled | failed"},
+                {"name", "TEXT", "only campaigns whose name contains TEXT"},
+                {"limit", "N", "campaigns per page, in [1, 1000] (default 50)"},
+                {"page-token", "TOKEN", "the next page, as a previous list printed"}, server, json},
+               List, "", ListTable});
+  c.push_back({"campaign show", "one campaign: state, progress, times, message", {server, json},
+               Show, "ID"});
+  c.push_back({"campaign watch", "follow a campaign with a progress bar on stderr, then print its "
+                                 "results (exit 1 unless it finished)",
+               {server, json}, Watch, "ID", ResultsText});
+  c.push_back({"campaign wait", "block until a campaign ends; exit 1 unless it finished",
+               {server, json}, Wait, "ID"});
+  c.push_back({"campaign cancel", "stop a queued or running campaign (the platform ramps home; "
+                                  "finished points are kept)",
+               {server, json}, Cancel, "ID"});
+  c.push_back({"campaign results", "per point and axis the replicate means and std, as `conelab "
+                                   "sweep --json` prints them",
+               {server, json}, Results, "ID", ResultsText});
+  c.push_back({"stream", "subscribe to a live DDS stream of the rig and print its samples, one a "
+                         "line (one JSON object a line with --json)",
+               {{"topic", "NAME", "pose | legs | tilt | events | status"},
+                {"count", "N", "stop after N samples (default: run until interrupted)"},
+                {"timeout", "S", "stop after S seconds [s]; exit 1 if --count was not reached"},
+                {"dds-domain", "N", "DDS domain id, in [0, 232] (default 0)"},
+                {"dds-config", "FILE", "Cyclone DDS XML (default: loopback only)"}, json},
+               Stream});
+  return c;
+}
+
+}  // namespace conelab::cli

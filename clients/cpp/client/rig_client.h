@@ -1,0 +1,48 @@
+// A small C++ client of conelab-rigd over the generated gRPC stubs. The `conelab` CLI is built
+// on it; a user's program can link conelab::client. Every call has a deadline and returns a
+// conelab::Status with the server's code and message. Thread-safe (gRPC stubs are).
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "conelab/v1/rig_service.grpc.pb.h"
+#include "core/common/status.h"
+
+namespace conelab::client {
+
+class RigClient {
+ public:
+  // target: "HOST:PORT" (plaintext; the server listens on loopback by default).
+  explicit RigClient(const std::string& target,
+                     std::chrono::milliseconds deadline = std::chrono::seconds(30));
+
+  StatusOr<v1::RigInfo> Info();
+  StatusOr<v1::SubmitCampaignResponse> Submit(const v1::SubmitCampaignRequest& request);
+  StatusOr<v1::Campaign> Get(const std::string& campaign_id);
+  StatusOr<v1::ListCampaignsResponse> List(const v1::ListCampaignsRequest& request);
+  StatusOr<v1::Campaign> Cancel(const std::string& campaign_id);
+  // Streams the campaign's events to `on_event` until it ends (or `on_event` returns false).
+  // No deadline: a campaign may run for hours.
+  Status Watch(const std::string& campaign_id,
+               const std::function<bool(const v1::CampaignEvent&)>& on_event);
+  // Waits for the campaign to end and returns it.
+  StatusOr<v1::Campaign> Wait(const std::string& campaign_id);
+  StatusOr<v1::CampaignResults> Results(const std::string& campaign_id);
+  StatusOr<v1::PointTrace> Trace(const v1::GetPointTraceRequest& request);
+
+  const std::string& target() const { return target_; }
+
+ private:
+  void Prepare(grpc::ClientContext* context) const;
+  std::string target_;
+  std::chrono::milliseconds deadline_;
+  std::unique_ptr<v1::RigService::Stub> stub_;
+};
+
+// The server's status as a conelab::Status (same codes).
+Status FromGrpc(const grpc::Status& status, const std::string& target);
+
+}  // namespace conelab::client

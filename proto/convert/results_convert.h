@@ -1,0 +1,23 @@
+// Results as wire messages: one run's axes (rig::AxisResult -> conelab.v1.AxisResult, degrees at
+// this edge), the point header, and replicate statistics (mean and Bessel std) over stored runs.
+// The server stores and serves these; the CLI prints `sweep` and `campaign results` from the
+// same messages, so both have one JSON shape.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "conelab/v1/rig_service.pb.h"
+#include "core/motion/motion.h"
+#include "rig/test_point.h"
+
+namespace conelab {
+
+v1::AxisResult AxisResultMessage(const std::string& axis, int replicate, const rig::AxisResult& a);
+v1::PointResult PointHeaderMessage(int point_index, const MotionSpec& motion);
+// The runs of one axis -> their statistics.
+v1::AxisStatistics AxisStatisticsOf(const std::string& axis, const std::vector<v1::AxisResult>& runs);
+// Statistics per axis of every run in `point` (replacing point->stats).
+void SummarizePoint(v1::PointResult* point);
+
+}  // namespace conelab
