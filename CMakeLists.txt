@@ -46,6 +46,7 @@ add_subdirectory(rig)
 add_subdirectory(storage)
 add_subdirectory(server)
 add_subdirectory(clients/cpp)
+add_subdirectory(clients/python)
 
 if(CONELAB_BUILD_TESTS)
   enable_testing()

@@ -59,3 +59,11 @@ add_test(NAME cli_test
 set_tests_properties(cli_test PROPERTIES
   ENVIRONMENT "CONELAB_BIN=$<TARGET_FILE:conelab>;CONELAB_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   TIMEOUT 300)
+
+# The rig server for real (Python unittest: CLI, Python client, DDS subscriber, SQLite).
+add_test(NAME server_integration_test
+  COMMAND ${CONELAB_PYTHON3} -m unittest -v test_server
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
+set_tests_properties(server_integration_test PROPERTIES
+  ENVIRONMENT "CONELAB_BIN=$<TARGET_FILE:conelab>;CONELAB_RIGD=$<TARGET_FILE:conelab-rigd>;CONELAB_PYTHONPATH=${PROJECT_BINARY_DIR}/python;CONELAB_DDS_DOMAIN=61"
+  TIMEOUT 600)

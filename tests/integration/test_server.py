@@ -1,0 +1,221 @@
+"""The rig server for real: conelab-rigd on an ephemeral loopback port with a real SQLite file and
+a DDS domain of its own, driven by the real `conelab` CLI, the Python client and a DDS subscriber.
+
+Run by CTest with CONELAB_BIN, CONELAB_RIGD, CONELAB_PYTHONPATH and CONELAB_DDS_DOMAIN set.
+"""
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+BIN = os.environ["CONELAB_BIN"]
+RIGD = os.environ["CONELAB_RIGD"]
+sys.path.insert(0, os.environ["CONELAB_PYTHONPATH"])
+DOMAIN = os.environ.get("CONELAB_DDS_DOMAIN", "61")
+
+from conelab_client import RigClient, RigError  # noqa: E402
+
+SHORT_SPEC = {"name": "short", "device": "bw-vg500", "points": [
+    {"motion": "MOTION_CLASSICAL", "freq_hz": 2.0, "cone_angle_deg": 3, "periods": 1,
+     "settle_s": 0}]}
+
+
+class Server:
+    def __init__(self, db, pacing="fast"):
+        self.db = db
+        self.log = tempfile.TemporaryFile("w+")
+        self.proc = subprocess.Popen(
+            [RIGD, "--listen", "127.0.0.1:0", "--db", db, "--dds-domain", DOMAIN,
+             "--pacing", pacing, "--rig-id", "rig-test"],
+            stdout=subprocess.PIPE, stderr=self.log, text=True)
+        line = self.proc.stdout.readline()
+        if not line.startswith("listening on 127.0.0.1:"):
+            self.log.seek(0)
+            raise AssertionError(line + self.log.read())
+        self.target = line.split()[-1]
+        self.client = RigClient(self.target)
+
+    def cli(self, *args, check=True):
+        proc = subprocess.run([BIN, *args, "--server", self.target], capture_output=True,
+                              text=True, timeout=300)
+        if check:
+            assert proc.returncode == 0, f"{args}: {proc.returncode}: {proc.stderr}"
+        return proc
+
+    def cli_json(self, *args):
+        return json.loads(self.cli(*args, "--json").stdout)
+
+    def stop(self):
+        self.client.close()
+        self.proc.send_signal(signal.SIGTERM)
+        self.proc.wait(timeout=30)
+        self.proc.stdout.close()
+        self.log.close()
+        return self.proc.returncode
+
+
+class ServerTest(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.TemporaryDirectory()
+        self.db = os.path.join(self.dir.name, "rig.db")
+        self.server = Server(self.db)
+
+    def tearDown(self):
+        if self.server.proc.poll() is None:
+            self.server.stop()
+        self.dir.cleanup()
+
+    def test_submit_watch_results_equal_a_local_sweep(self):
+        s = self.server
+        info = s.cli_json("rig", "info")
+        self.assertEqual(info["rig_id"], "rig-test")
+        self.assertIn("paper-classical", info["presets"])
+        args = ["--preset", "paper-classical", "--freqs", "0.5,4", "--replicates", "2"]
+        submitted = s.cli_json("campaign", "submit", *args)
+        cid = submitted["campaign_id"]
+        self.assertTrue(cid.startswith("cmp-"))
+        watch = s.cli("campaign", "watch", cid)
+        self.assertIn("finished", watch.stdout)
+        results = s.cli_json("campaign", "results", cid)
+        self.assertEqual(results["state"], "finished")
+        # The same campaign run locally gives the same numbers, bit for bit.
+        local = subprocess.run([BIN, "sweep", *args, "--json"], capture_output=True, text=True,
+                               check=True)
+        self.assertEqual(results["points"], json.loads(local.stdout)["points"])
+        shown = s.cli_json("campaign", "show", cid)
+        self.assertEqual((shown["runs_done"], shown["runs_total"]), (4, 4))
+
+    def test_python_client_and_idempotent_submission(self):
+        rig = self.server.client
+        cid = rig.submit(spec=SHORT_SPEC, replicates=2, request_id="req-1")
+        self.assertEqual(rig.submit(spec=SHORT_SPEC, replicates=2, request_id="req-1"), cid)
+        events = list(rig.watch(cid))
+        self.assertEqual(events[-1]["kind"], "campaign_finished")
+        self.assertEqual(events[-1]["state"], "finished")
+        self.assertIn("point_finished", [e["kind"] for e in events])
+        points = rig.results(cid)
+        self.assertEqual(len(points), 1)
+        self.assertEqual(points[0]["axes"]["roll"]["replicates"], 2)
+        self.assertLess(points[0]["axes"]["roll"]["sensitivity_db"], 0.0)
+        trace = rig.trace(cid, 0, replicate=1, stream="tilt")
+        self.assertEqual(trace["columns"], ["t_s", "roll_deg", "pitch_deg"])
+        self.assertGreater(len(trace["rows"]), 200)
+        platform = rig.trace(cid, 0, stream="platform", decimation=5)
+        self.assertIn("act_roll_deg", platform["columns"])
+        self.assertEqual(self.server.client.get(cid)["state"], "finished")
+
+    def test_queue_priority_and_cancel(self):
+        self.server.stop()
+        self.server = Server(self.db, pacing="realtime")
+        rig = self.server.client
+        long_spec = dict(SHORT_SPEC, name="long", points=SHORT_SPEC["points"] * 4)
+        first = rig.submit(spec=long_spec)
+        for _ in range(100):
+            if rig.get(first)["state"] == "running":
+                break
+            time.sleep(0.05)
+        self.assertEqual(rig.get(first)["state"], "running")
+        low = rig.submit(spec=dict(SHORT_SPEC, name="low"), priority=1)
+        high = rig.submit(spec=dict(SHORT_SPEC, name="high"), priority=5)
+        self.assertEqual(rig.get(low)["state"], "queued")
+        self.assertEqual(rig.get(high)["state"], "queued")
+        # Cancel the running one mid-run: the platform ramps home, finished runs are kept.
+        for _ in range(200):
+            if rig.get(first)["runs_done"] >= 1:
+                break
+            time.sleep(0.05)
+        time.sleep(0.5)
+        cancelled = rig.cancel(first)
+        self.assertEqual(cancelled["state"], "cancelled")
+        self.assertGreaterEqual(cancelled["runs_done"], 1)
+        self.assertLess(cancelled["runs_done"], 4)
+        self.assertEqual(len(rig.results(first)), cancelled["runs_done"])
+        # Priority: high runs before low.
+        rig.wait(low)
+        self.assertLess(rig.get(high)["finished_unix_s"], rig.get(low)["started_unix_s"] + 1e-6)
+        with self.assertRaises(RigError) as e:
+            rig.cancel(first)
+        self.assertEqual(e.exception.code, "FAILED_PRECONDITION")
+
+    def test_restart_finds_everything_and_resumes(self):
+        s = self.server
+        done = s.client.submit(spec=SHORT_SPEC)
+        s.client.wait(done)
+        before = s.client.results(done)
+        # Stop in the middle of a realtime campaign, then restart: it resumes and finishes.
+        s.stop()
+        self.server = s = Server(self.db, pacing="realtime")
+        interrupted = s.client.submit(spec=dict(SHORT_SPEC, points=SHORT_SPEC["points"] * 3))
+        time.sleep(4.0)
+        self.assertEqual(s.stop(), 0)
+        self.server = s = Server(self.db)
+        self.assertEqual(s.client.results(done), before)
+        final = s.client.wait(interrupted)
+        self.assertEqual(final["state"], "finished")
+        self.assertEqual(final["runs_done"], 3)
+        listed = [c["campaign_id"] for c in s.client.list()]
+        self.assertIn(done, listed)
+        self.assertIn(interrupted, listed)
+        # The public SQL view, as a dashboard reads it.
+        db = sqlite3.connect(self.db)
+        rows = db.execute("SELECT campaign_id, rig_id, motion, freq_hz, freq_x_hz, freq_y_hz, "
+                          "cone_angle_deg, axis, replicate, sensitivity_db, phase_deg, "
+                          "relative_drift_pct_s, platform_amplitude_deg, sensor_amplitude_deg "
+                          "FROM point_results WHERE campaign_id = ?", (interrupted,)).fetchall()
+        self.assertEqual(len(rows), 3 * 2)
+        self.assertEqual({r[1] for r in rows}, {"rig-test"})
+        self.assertEqual(db.execute("PRAGMA integrity_check").fetchone()[0], "ok")
+
+    def test_invalid_input_is_refused_with_the_field(self):
+        s = self.server
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            json.dump({"points": [{"motion": "MOTION_CLASSICAL", "freq_hz": 4,
+                                   "cone_angle_deg": 12}]}, f)
+        try:
+            bad = s.cli("campaign", "submit", "--spec", f.name, check=False)
+        finally:
+            os.unlink(f.name)
+        self.assertEqual(bad.returncode, 2)
+        self.assertIn("points[0].cone_angle_deg", bad.stderr)
+        self.assertIn("leg_speed", bad.stderr)
+        with self.assertRaises(RigError) as e:
+            s.client.submit(spec={"points": [{"motion": "MOTION_DUAL", "freq_x_hz": 1}]})
+        self.assertEqual(e.exception.code, "INVALID_ARGUMENT")
+        self.assertIn("freq_y_hz", str(e.exception))
+        self.assertEqual(s.client.list(), [])  # nothing stored when rejected
+        missing = s.cli("campaign", "show", "cmp-nope", check=False)
+        self.assertEqual(missing.returncode, 2)
+        self.assertIn("not found", missing.stderr)
+        with self.assertRaises(RigError) as e:
+            s.client.results("x" * 100)
+        self.assertEqual(e.exception.code, "INVALID_ARGUMENT")
+
+    def test_dds_streams_carry_the_run(self):
+        s = self.server
+        sub = subprocess.Popen([BIN, "stream", "--topic", "pose", "--count", "200", "--json",  # noqa
+                                "--dds-domain", DOMAIN, "--timeout", "60"],
+                               stdout=subprocess.PIPE, text=True)
+        events = subprocess.Popen([BIN, "stream", "--topic", "events", "--count", "3", "--json",
+                                   "--dds-domain", DOMAIN, "--timeout", "60"],
+                                  stdout=subprocess.PIPE, text=True)
+        time.sleep(1.5)  # discovery
+        cid = s.client.submit(spec=SHORT_SPEC, pacing="realtime")
+        out, _ = sub.communicate(timeout=90)
+        lines = [json.loads(line) for line in out.splitlines()]
+        self.assertEqual(len(lines), 200)
+        self.assertTrue(all(p["rig_id"] == "rig-test" and p["campaign_id"] == cid for p in lines))
+        self.assertEqual(len(lines[0]["actual_quaternion"]), 4)
+        ev, _ = events.communicate(timeout=90)
+        kinds = [json.loads(line)["kind"] for line in ev.splitlines()]
+        self.assertEqual(len(kinds), 3)
+        self.assertIn("campaign_queued", kinds)
+        s.client.wait(cid)
+
+
+if __name__ == "__main__":
+    unittest.main()
