@@ -372,6 +372,7 @@ void Scheduler::RunCampaign(const std::string& id) {
   }
   dds_->PublishEvent(id, -1, "campaign_started", "{}");
   const bool realtime = c.pacing() == v1::PACING_REALTIME;
+  const int dds_every = realtime ? options_.dds_decimation : options_.fast_dds_decimation;
 
   for (size_t i = 0; i < plan->points.size(); ++i) {
     for (int r = 0; r < plan->replicates; ++r) {
@@ -408,7 +409,7 @@ void Scheduler::RunCampaign(const std::string& id) {
           for (int k = 0; k < kLegCount; ++k) platform.row_major.push_back(s.commanded_legs_m[k]);
           for (int k = 0; k < kLegCount; ++k) platform.row_major.push_back(s.measured_legs_m[k]);
         }
-        if (cycle % options_.dds_decimation == 0) {
+        if (cycle % dds_every == 0) {
           conelab_dds_PoseSample pose{};
           dds::CopyString(pose.campaign_id, id);
           pose.point_index = index;

@@ -32,7 +32,8 @@ struct SchedulerOptions {
   double servo_rate_hz = 1000.0;
   v1::Pacing default_pacing = v1::PACING_REALTIME;
   int trace_decimation = 10;     // platform trace: every Nth servo cycle
-  int dds_decimation = 1;        // pose/legs on DDS: every Nth servo cycle
+  int dds_decimation = 1;        // pose/legs on DDS in realtime pacing: every Nth servo cycle
+  int fast_dds_decimation = 10;  // ... in fast pacing (hundreds of times real time)
 };
 
 // A watcher's mailbox of events for one campaign.

@@ -113,7 +113,14 @@ std::string JsonValue::ToText() const {
 }
 
 void JsonValue::WriteText(std::string* out, int indent) const {
-  if (const Object* o = std::get_if<Object>(&rep_)) {
+  const Object* o = std::get_if<Object>(&rep_);
+  if (o != nullptr && indent < 0) {
+    // An object inside an array: compact JSON on the line.
+    std::string json, error;
+    if (Write(&json, &error, "")) out->append(json);
+    return;
+  }
+  if (o != nullptr) {
     size_t width = 0;
     for (const auto& [key, value] : *o) width = std::max(width, key.size());
     for (const auto& [key, value] : *o) {
