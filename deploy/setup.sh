@@ -8,9 +8,9 @@ PACKAGES=(
   cmake ninja-build g++ pkg-config ccache
   # gRPC and Protobuf (C++ and the Python client)
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler grpc-proto
-  python3 python3-grpcio python3-protobuf
+  python3 python3-grpcio python3-protobuf python3-matplotlib
   # math, DDS, storage
-  libeigen3-dev cyclonedds-dev cyclonedds-tools libsqlite3-dev sqlite3
+  libeigen3-dev cyclonedds-dev cyclonedds-tools libsqlite3-dev sqlite3 zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
 )

@@ -195,6 +195,18 @@ class ServerTest(unittest.TestCase):
             s.client.results("x" * 100)
         self.assertEqual(e.exception.code, "INVALID_ARGUMENT")
 
+    def test_python_example_plots_the_sensitivity_curve(self):
+        example = os.path.join(os.path.dirname(__file__), "..", "..", "clients", "python",
+                               "examples", "sensitivity_curve.py")
+        png = os.path.join(self.dir.name, "s.png")
+        env = dict(os.environ, PYTHONPATH=os.environ["CONELAB_PYTHONPATH"])
+        proc = subprocess.run(["/usr/bin/python3", example, "--server", self.server.target,
+                               "--replicates", "1", "--out", png], capture_output=True,
+                              text=True, env=env, timeout=300)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        with open(png, "rb") as f:
+            self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
+
     def test_dds_streams_carry_the_run(self):
         s = self.server
         sub = subprocess.Popen([BIN, "stream", "--topic", "pose", "--count", "200", "--json",  # noqa
