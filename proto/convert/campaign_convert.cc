@@ -95,8 +95,12 @@ StatusOr<double> AmplitudeOf(const v1::TestPoint& p, const MotionSpec& motion,
         const Status capable = rig::CheckEnvelope(geometry, WithAmplitude(motion, amplitude), pivot);
         if (!capable.ok()) return capable.WithPrefix(e.path() + "cone_angle_deg");
       } else {
-        const EnvelopeResult env = CapabilityEnvelope(geometry, motion, pivot);
-        if (amplitude > env.max_amplitude_rad) {
+        // One check at the requested amplitude; the whole envelope only to explain a refusal.
+        const LimitCheck quick = CheckSteadyStateLimits(geometry, WithAmplitude(motion, amplitude), pivot);
+        const bool feasible = quick.stroke_ok && quick.speed_ok && quick.acceleration_ok;
+        const EnvelopeResult env =
+            feasible ? EnvelopeResult{} : CapabilityEnvelope(geometry, motion, pivot);
+        if (!feasible) {
           return OutOfRange(e.path() + "cone_angle_deg " + FormatNumber(p.cone_angle_deg()) +
                             " is beyond the platform's envelope at " +
                             FormatNumber(FastestFrequency(motion)) + " Hz: at most " +
