@@ -48,6 +48,13 @@ class Inclinometer : public Lifecycle {
   virtual std::string_view device() const = 0;
   // Appends the readings received since the last call (receive time on the rig's clock).
   virtual Status Read(std::vector<TiltReading>* out) = 0;
+  // Raw sensor samples, for devices that expose them: asks for them from now on (UNIMPLEMENTED
+  // for a device without raw output), then appends those since the last call.
+  virtual Status EnableRaw() { return Status(StatusCode::kUnimplemented, "no raw IMU output"); }
+  virtual Status ReadRaw(std::vector<ImuSample>* out) {
+    (void)out;
+    return Status(StatusCode::kUnimplemented, "no raw IMU output");
+  }
 };
 
 }  // namespace conelab::rig

@@ -78,6 +78,16 @@ class SimInclinometer final : public Inclinometer {
     model_.Drain(now_s_, out);
     return Status::Ok();
   }
+  Status EnableRaw() override {
+    if (model_.profile().kind != DeviceKind::kMems) return Inclinometer::EnableRaw();
+    model_.set_keep_raw(true);
+    return Status::Ok();
+  }
+  Status ReadRaw(std::vector<ImuSample>* out) override {
+    CONELAB_RETURN_IF_ERROR(RequireActive("inclinometer raw read"));
+    model_.DrainRaw(out);
+    return Status::Ok();
+  }
   InclinometerModel& model() { return model_; }
   void set_now(double t_s) { now_s_ = t_s; }
 

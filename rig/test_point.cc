@@ -140,13 +140,21 @@ void Progress(const PointObserver* observer, long cycle, long cycles) {
   }
 }
 
+bool WantsRaw(const PointObserver* observer) { return observer != nullptr && observer->on_imu; }
+
 Status DrainTilt(Inclinometer& inclinometer, std::vector<TiltReading>* buffer,
-                 PointAnalysis* analysis, const PointObserver* observer) {
+                 PointAnalysis* analysis, const PointObserver* observer, bool raw) {
   buffer->clear();
   CONELAB_RETURN_IF_ERROR(inclinometer.Read(buffer));
   for (const TiltReading& r : *buffer) {
     analysis->AddSensor(r);
     if (observer != nullptr && observer->on_tilt) observer->on_tilt(r);
+  }
+  if (raw) {
+    thread_local std::vector<ImuSample> samples;
+    samples.clear();
+    CONELAB_RETURN_IF_ERROR(inclinometer.ReadRaw(&samples));
+    for (const ImuSample& s : samples) observer->on_imu(s);
   }
   return Status::Ok();
 }
@@ -189,6 +197,7 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
   CONELAB_RETURN_IF_ERROR(ValidateTestPoint(spec));
   CONELAB_RETURN_IF_ERROR(platform.BringUp());
   CONELAB_RETURN_IF_ERROR(inclinometer.BringUp());
+  const bool raw = WantsRaw(observer) && inclinometer.EnableRaw().ok();
   const StewartGeometry& g = platform.geometry();
   const double dt = platform.servo_period_s();
   const Timeline timeline = TimelineOf(spec);
@@ -257,7 +266,7 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
     if (observer != nullptr && observer->on_cycle) {
       observer->on_cycle({t_measured, command, actual, legs, measured});
     }
-    result = DrainTilt(inclinometer, &readings, &analysis, observer);
+    result = DrainTilt(inclinometer, &readings, &analysis, observer, raw);
     Progress(observer, k + 1, cycles);
   }
   (void)platform.Deactivate();
@@ -274,6 +283,7 @@ StatusOr<PointResult> RunTurntablePoint(Turntable& table, Inclinometer& inclinom
   if (swing == nullptr) return InvalidArgument("a turntable runs turntable swings only");
   CONELAB_RETURN_IF_ERROR(table.BringUp());
   CONELAB_RETURN_IF_ERROR(inclinometer.BringUp());
+  const bool raw = WantsRaw(observer) && inclinometer.EnableRaw().ok();
   const double dt = table.servo_period_s();
   const Timeline timeline = TimelineOf(spec);
   MotionProgram program(spec.motion,
@@ -314,7 +324,7 @@ StatusOr<PointResult> RunTurntablePoint(Turntable& table, Inclinometer& inclinom
     if (observer != nullptr && observer->on_cycle) {
       observer->on_cycle({t_measured, command, actual, LegVector::Zero(), LegVector::Zero()});
     }
-    result = DrainTilt(inclinometer, &readings, &analysis, observer);
+    result = DrainTilt(inclinometer, &readings, &analysis, observer, raw);
     Progress(observer, k + 1, cycles);
   }
   (void)table.Deactivate();

@@ -78,6 +78,8 @@ struct CycleSample {
 struct PointObserver {
   std::function<void(const CycleSample&)> on_cycle;
   std::function<void(const TiltReading&)> on_tilt;
+  // Raw accelerometer/gyro samples, when set and the device has them.
+  std::function<void(const ImuSample&)> on_imu;
   std::function<void(double fraction)> on_progress;  // called about every 1 % of the point
   // When set, the point stops early: the platform ramps home smoothly and the run returns
   // CANCELLED (nothing is analysed).

@@ -21,7 +21,7 @@ StatusOr<std::unique_ptr<DdsPublisher>> DdsPublisher::Create(uint32_t domain,
   if (!participant.ok()) return participant.status();
   p->participant_ = std::move(*participant);
   for (const dds::Topic t : {dds::Topic::kPose, dds::Topic::kLegs, dds::Topic::kTilt,
-                             dds::Topic::kEvents, dds::Topic::kStatus}) {
+                             dds::Topic::kEvents, dds::Topic::kStatus, dds::Topic::kImu}) {
     StatusOr<dds::Entity> w = p->participant_->CreateWriter(t);
     if (!w.ok()) return w.status();
     p->writers_[static_cast<size_t>(t)] = std::move(*w);
@@ -57,6 +57,7 @@ void DdsPublisher::Enqueue(Sample sample, bool reliable) {
 void DdsPublisher::Publish(const conelab_dds_PoseSample& s) { Enqueue(s, false); }
 void DdsPublisher::Publish(const conelab_dds_LegSample& s) { Enqueue(s, false); }
 void DdsPublisher::Publish(const conelab_dds_TiltSample& s) { Enqueue(s, false); }
+void DdsPublisher::Publish(const conelab_dds_ImuSample& s) { Enqueue(s, false); }
 
 void DdsPublisher::PublishEvent(const std::string& campaign_id, int point_index,
                                 const std::string& kind, const std::string& detail_json) {
@@ -106,6 +107,7 @@ void DdsPublisher::Loop() {
       if (auto* p = std::get_if<conelab_dds_PoseSample>(&s)) write(*p, dds::Topic::kPose);
       if (auto* l = std::get_if<conelab_dds_LegSample>(&s)) write(*l, dds::Topic::kLegs);
       if (auto* t = std::get_if<conelab_dds_TiltSample>(&s)) write(*t, dds::Topic::kTilt);
+      if (auto* m = std::get_if<conelab_dds_ImuSample>(&s)) write(*m, dds::Topic::kImu);
     }
     fast.clear();
     reliable.clear();

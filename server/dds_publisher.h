@@ -32,6 +32,7 @@ class DdsPublisher {
   void Publish(const conelab_dds_PoseSample& sample);
   void Publish(const conelab_dds_LegSample& sample);
   void Publish(const conelab_dds_TiltSample& sample);
+  void Publish(const conelab_dds_ImuSample& sample);
   void PublishEvent(const std::string& campaign_id, int point_index, const std::string& kind,
                     const std::string& detail_json);
   void PublishStatus(const std::string& state, const std::string& campaign_id, int point_index,
@@ -43,13 +44,13 @@ class DdsPublisher {
  private:
   DdsPublisher() = default;
   using Sample = std::variant<conelab_dds_PoseSample, conelab_dds_LegSample, conelab_dds_TiltSample,
-                              conelab_dds_Event, conelab_dds_RigStatus>;
+                              conelab_dds_Event, conelab_dds_RigStatus, conelab_dds_ImuSample>;
   void Enqueue(Sample sample, bool reliable);
   void Loop();
 
   std::string rig_id_;
   std::unique_ptr<dds::Participant> participant_;
-  dds::Entity writers_[5];
+  dds::Entity writers_[6];
   size_t capacity_ = 0;
   std::mutex mutex_;
   std::condition_variable cv_;

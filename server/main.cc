@@ -2,7 +2,7 @@
 //
 //   conelab-rigd [--config FILE] [--listen ADDR] [--db PATH] [--rig-id ID] [--dds-domain N]
 //                [--dds-config FILE] [--geometry FILE] [--pacing realtime|fast]
-//                [--trace-decimation N]
+//                [--trace-decimation N] [--raw-imu on|off]
 //
 // Flags override the config file (conelab.v1.RigConfig in JSON, deploy/rigd.example.json).
 // With --listen 127.0.0.1:0 it picks a free port; it prints "listening on ADDR:PORT" on stdout
@@ -55,7 +55,8 @@ const char* kUsage =
     "  --dds-config FILE      Cyclone DDS XML, default the built-in loopback configuration\n"
     "  --geometry FILE        platform geometry (conelab.v1.StewartGeometry JSON)\n"
     "  --pacing MODE          default pacing of campaigns: realtime (default) or fast\n"
-    "  --trace-decimation N   store every Nth servo cycle of the platform traces, default 10\n";
+    "  --trace-decimation N   store every Nth servo cycle of the platform traces, default 10\n"
+    "  --raw-imu on|off       publish raw accelerometer/gyro samples on conelab_imu (default off)\n";
 
 // Parses the flags into the config; returns an error message or "".
 std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string* config_file) {
@@ -115,6 +116,9 @@ std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string
       } else {
         return "--pacing must be realtime or fast, got '" + value + "'";
       }
+    } else if (name == "raw-imu") {
+      if (value != "on" && value != "off") return "--raw-imu must be on or off, got '" + value + "'";
+      config->set_publish_raw_imu(value == "on");
     } else if (name == "trace-decimation") {
       int v = 0;
       if (std::string e = integer(name, 1, 1000, &v); !e.empty()) return e;
@@ -199,6 +203,7 @@ int Run(int argc, char** argv) {
   options.servo_rate_hz = config.servo_rate_hz();
   options.default_pacing = config.pacing();
   options.trace_decimation = config.trace_decimation();
+  options.publish_raw_imu = config.publish_raw_imu();
   Scheduler scheduler(options, store->get(), dds->get());
   RigServiceImpl service(&scheduler, store->get(),
                          MakeInfo(config, geometry, GeometryToProto(geometry, "platform")));

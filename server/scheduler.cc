@@ -451,6 +451,19 @@ void Scheduler::RunCampaign(const std::string& id) {
         sample.pitch_rad = t.pitch_rad;
         dds_->Publish(sample);
       };
+      if (options_.publish_raw_imu) {
+        observer.on_imu = [&](const ImuSample& m) {
+          conelab_dds_ImuSample sample{};
+          dds::CopyString(sample.campaign_id, id);
+          sample.point_index = index;
+          sample.t_ns = static_cast<unsigned long long>(std::llround(m.t_s * 1e9));
+          for (int k = 0; k < 3; ++k) {
+            sample.specific_force_m_s2[k] = m.specific_force_m_s2[k];
+            sample.angular_rate_rad_s[k] = m.angular_rate_rad_s[k];
+          }
+          dds_->Publish(sample);
+        };
+      }
       const StatusOr<rig::PointResult> result = rig::RunSimulatedPoint(spec, &observer);
       if (!result.ok()) {
         if (result.status().code() == StatusCode::kCancelled) break;  // stopped: see below

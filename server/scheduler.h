@@ -34,6 +34,7 @@ struct SchedulerOptions {
   int trace_decimation = 10;     // platform trace: every Nth servo cycle
   int dds_decimation = 1;        // pose/legs on DDS in realtime pacing: every Nth servo cycle
   int fast_dds_decimation = 10;  // ... in fast pacing (hundreds of times real time)
+  bool publish_raw_imu = false;  // raw accelerometer/gyro samples on conelab_imu
 };
 
 // A watcher's mailbox of events for one campaign.

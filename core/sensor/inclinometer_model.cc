@@ -230,6 +230,7 @@ void InclinometerModel::Step(const SensorTruth& truth) {
       last_imu_t_s_ = sample.t_s;
       have_imu_sample_ = true;
       filter_->Update(sample, dt);
+      if (keep_raw_) raw_.push_back(sample);
       if (++imu_counter_ < imu_per_output_) return;
       imu_counter_ = 0;
       const TiltEstimate t = filter_->Tilt();
@@ -237,6 +238,11 @@ void InclinometerModel::Step(const SensorTruth& truth) {
       return;
     }
   }
+}
+
+void InclinometerModel::DrainRaw(std::vector<ImuSample>* out) {
+  out->insert(out->end(), raw_.begin(), raw_.end());
+  raw_.clear();
 }
 
 void InclinometerModel::Drain(double now_s, std::vector<TiltReading>* out) {

@@ -75,6 +75,10 @@ class InclinometerModel {
   void Step(const SensorTruth& truth);
   // Moves the readings received by now_s to `out` (appends).
   void Drain(double now_s, std::vector<TiltReading>* out);
+  // Keeps the raw accelerometer/gyro samples (MEMS profiles) for DrainRaw; off by default.
+  void set_keep_raw(bool keep) { keep_raw_ = keep; }
+  // Moves the raw samples kept so far to `out` (appends); none for ideal and lowpass profiles.
+  void DrainRaw(std::vector<ImuSample>* out);
 
   const DeviceProfile& profile() const { return profile_; }
 
@@ -93,6 +97,8 @@ class InclinometerModel {
   int imu_per_output_ = 1;
   int imu_counter_ = 0;
   std::deque<TiltReading> pending_;
+  bool keep_raw_ = false;
+  std::vector<ImuSample> raw_;
 };
 
 // Roll and pitch of a sensor orientation [rad].

@@ -37,6 +37,7 @@ std::string_view TopicName(Topic t) {
     case Topic::kTilt: return "conelab_tilt";
     case Topic::kEvents: return "conelab_events";
     case Topic::kStatus: return "conelab_status";
+    case Topic::kImu: return "conelab_imu";
   }
   return "";
 }
@@ -47,7 +48,9 @@ StatusOr<Topic> TopicFromShortName(std::string_view name) {
   if (name == "tilt") return Topic::kTilt;
   if (name == "events") return Topic::kEvents;
   if (name == "status") return Topic::kStatus;
-  return NotFound("unknown topic '" + std::string(name) + "' (topics: pose, legs, tilt, events, status)");
+  if (name == "imu") return Topic::kImu;
+  return NotFound("unknown topic '" + std::string(name) +
+                  "' (topics: pose, legs, tilt, events, status, imu)");
 }
 
 const dds_topic_descriptor_t* TopicDescriptor(Topic t) {
@@ -57,6 +60,7 @@ const dds_topic_descriptor_t* TopicDescriptor(Topic t) {
     case Topic::kTilt: return &conelab_dds_TiltSample_desc;
     case Topic::kEvents: return &conelab_dds_Event_desc;
     case Topic::kStatus: return &conelab_dds_RigStatus_desc;
+    case Topic::kImu: return &conelab_dds_ImuSample_desc;
   }
   return nullptr;
 }

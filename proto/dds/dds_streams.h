@@ -8,6 +8,7 @@
 //   conelab_tilt    TiltSample   best-effort, keep-last 64     device output, 100 Hz
 //   conelab_events  Event        reliable, transient-local, keep-last 256
 //   conelab_status  RigStatus    reliable, transient-local, keep-last 1   heartbeat, 1 Hz
+//   conelab_imu     ImuSample    best-effort, keep-last 64     raw sensor samples, when enabled
 //
 // The domain is created with the loopback configuration shipped in deploy/ (embedded at build
 // time) unless a configuration is given or CYCLONEDDS_URI is set.
@@ -25,10 +26,10 @@
 
 namespace conelab::dds {
 
-enum class Topic { kPose, kLegs, kTilt, kEvents, kStatus };
+enum class Topic { kPose, kLegs, kTilt, kEvents, kStatus, kImu };
 
 std::string_view TopicName(Topic topic);
-// "pose" | "legs" | "tilt" | "events" | "status" -> Topic; NOT_FOUND otherwise.
+// "pose" | "legs" | "tilt" | "events" | "status" | "imu" -> Topic; NOT_FOUND otherwise.
 StatusOr<Topic> TopicFromShortName(std::string_view name);
 const dds_topic_descriptor_t* TopicDescriptor(Topic topic);
 
@@ -64,7 +65,7 @@ class Participant {
   StatusOr<dds_entity_t> TopicHandle(Topic topic);
   Entity domain_;
   Entity participant_;
-  dds_entity_t topics_[5] = {0, 0, 0, 0, 0};
+  dds_entity_t topics_[6] = {0, 0, 0, 0, 0, 0};
 };
 
 // The loopback configuration embedded from deploy/cyclonedds-loopback.xml.

@@ -195,6 +195,42 @@ class ServerTest(unittest.TestCase):
             s.client.results("x" * 100)
         self.assertEqual(e.exception.code, "INVALID_ARGUMENT")
 
+    def test_a_watcher_that_goes_away_changes_nothing(self):
+        s = self.server
+        s.stop()
+        self.server = s = Server(self.db, pacing="realtime")
+        cid = s.client.submit(spec=dict(SHORT_SPEC, points=SHORT_SPEC["points"] * 2))
+        watcher = subprocess.Popen([BIN, "campaign", "watch", cid, "--server", s.target],
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(1.0)
+        watcher.kill()
+        watcher.wait()
+        final = s.client.wait(cid)
+        self.assertEqual((final["state"], final["runs_done"]), ("finished", 2))
+
+    def test_raw_imu_stream_when_enabled(self):
+        self.server.stop()
+        self.server = s = Server(self.db)
+        s.proc.send_signal(signal.SIGTERM)
+        s.proc.wait(timeout=30)
+        s.proc = subprocess.Popen(
+            [RIGD, "--listen", "127.0.0.1:0", "--db", self.db, "--dds-domain", DOMAIN,
+             "--pacing", "realtime", "--rig-id", "rig-test", "--raw-imu", "on"],
+            stdout=subprocess.PIPE, stderr=s.log, text=True)
+        s.target = s.proc.stdout.readline().split()[-1]
+        s.client = RigClient(s.target)
+        sub = subprocess.Popen([BIN, "stream", "--topic", "imu", "--count", "20", "--json",
+                                "--dds-domain", DOMAIN, "--timeout", "60"],
+                               stdout=subprocess.PIPE, text=True)
+        time.sleep(2.0)
+        cid = s.client.submit(spec=SHORT_SPEC)
+        out, _ = sub.communicate(timeout=90)
+        samples = [json.loads(line) for line in out.splitlines()]
+        self.assertEqual(len(samples), 20)
+        force = samples[0]["specific_force_m_s2"]
+        self.assertAlmostEqual(sum(f * f for f in force) ** 0.5, 9.80665, delta=0.1)
+        s.client.wait(cid)
+
     def test_python_example_plots_the_sensitivity_curve(self):
         example = os.path.join(os.path.dirname(__file__), "..", "..", "clients", "python",
                                "examples", "sensitivity_curve.py")

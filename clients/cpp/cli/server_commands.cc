@@ -276,6 +276,14 @@ JsonValue SampleJson(dds::Topic topic, const void* data) {
       j.Set("detail", s.detail);
       break;
     }
+    case dds::Topic::kImu: {
+      const auto& s = *static_cast<const conelab_dds_ImuSample*>(data);
+      header(s);
+      j.Set("t_s", static_cast<double>(s.t_ns) * 1e-9);
+      j.Set("specific_force_m_s2", Vector(s.specific_force_m_s2, 3));
+      j.Set("angular_rate_rad_s", Vector(s.angular_rate_rad_s, 3));
+      break;
+    }
     case dds::Topic::kStatus: {
       const auto& s = *static_cast<const conelab_dds_RigStatus*>(data);
       j.Set("rig_id", s.rig_id);
@@ -292,7 +300,7 @@ JsonValue SampleJson(dds::Topic topic, const void* data) {
 }
 
 JsonValue Stream(const ParsedArgs& args) {
-  StatusOr<dds::Topic> topic = dds::TopicFromShortName(args.Required("topic", "pose|legs|tilt|events|status"));
+  StatusOr<dds::Topic> topic = dds::TopicFromShortName(args.Required("topic", "pose|legs|tilt|events|status|imu"));
   if (!topic.ok()) throw UsageError("--topic: " + topic.status().message());
   const long count = args.Has("count")
                          ? std::lround(args.Number("count", Range{1, 1e9, false, false, ""}, "samples"))

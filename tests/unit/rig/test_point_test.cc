@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/math/rotation.h"
 #include "core/math/units.h"
 #include "rig/campaign.h"
 #include "rig/simulation.h"
@@ -49,6 +50,41 @@ TEST(RunSimulatedPoint, LowPassDeviceMatchesTheFirstOrderResponse) {
       EXPECT_NEAR(a.phase_rad, -std::atan(f / fc), DegToRad(0.2)) << f;
     }
   }
+}
+
+TEST(RunSimulatedPoint, RawImuSamplesReachTheObserverForMemsDevicesOnly) {
+  // GIVEN a MEMS device and an observer that asks for raw samples
+  std::vector<ImuSample> samples;
+  PointObserver observer;
+  observer.on_imu = [&](const ImuSample& s) { samples.push_back(s); };
+  const SimulatedPoint p = Point(ClassicalCone{DegToRad(3.0), 2.0}, "bw-vg500");
+  ASSERT_TRUE(RunSimulatedPoint(p, &observer).ok());
+  // THEN they come at the device's 200 Hz, and at rest the accelerometer reads 1 g
+  ASSERT_GT(samples.size(), 500u);
+  EXPECT_NEAR(samples[1].t_s - samples[0].t_s, 0.005, 1e-9);
+  EXPECT_NEAR(samples.front().specific_force_m_s2.norm(), kStandardGravity_m_s2, 0.05);
+  // AND an ideal device has none (it has no sensors)
+  samples.clear();
+  ASSERT_TRUE(RunSimulatedPoint(Point(ClassicalCone{DegToRad(3.0), 2.0}, "ideal"), &observer).ok());
+  EXPECT_TRUE(samples.empty());
+}
+
+TEST(RunSimulatedPoint, StopRampsHomeAndReportsCancelled) {
+  std::atomic<bool> stop{false};
+  PointObserver observer;
+  observer.stop = &stop;
+  std::vector<CycleSample> cycles;
+  observer.on_cycle = [&](const CycleSample& c) {
+    cycles.push_back(c);
+    if (c.t_s > 2.0) stop.store(true);
+  };
+  SimulatedPoint p = Point(ClassicalCone{DegToRad(5.0), 1.0}, "ideal");
+  p.point.periods = 20;
+  const StatusOr<PointResult> r = RunSimulatedPoint(p, &observer);
+  EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
+  // The run ended about one ramp (1 s) after the stop, far before its 25 s, back at home.
+  EXPECT_LT(cycles.back().t_s, 3.5);
+  EXPECT_LT(TiltAngle(cycles.back().commanded.q_BP), 1e-7);  // the smoothstep tail, ~10 u^3
 }
 
 TEST(RunSimulatedPoint, TurntableSwingHasOneAxis) {
