@@ -159,6 +159,28 @@ Status DrainTilt(Inclinometer& inclinometer, std::vector<TiltReading>* buffer,
   return Status::Ok();
 }
 
+// The common end of a servo cycle: analysis, observer, the device's readings, progress.
+Status EndCycle(const CycleSample& sample, double t_command_s, Inclinometer& inclinometer,
+                std::vector<TiltReading>* readings, PointAnalysis* analysis,
+                const PointObserver* observer, bool raw, long cycle, long cycles) {
+  analysis->AddPlatform(t_command_s, TiltOfPose(sample.commanded), sample.t_s,
+                        TiltOfPose(sample.actual));
+  if (observer != nullptr && observer->on_cycle) observer->on_cycle(sample);
+  CONELAB_RETURN_IF_ERROR(DrainTilt(inclinometer, readings, analysis, observer, raw));
+  Progress(observer, cycle, cycles);
+  return Status::Ok();
+}
+
+// The common end of a point: the rig and the device deactivated, then the verdict.
+StatusOr<PointResult> EndPoint(Lifecycle& rig, Inclinometer& inclinometer, const Status& result,
+                               bool stopped, const PointAnalysis& analysis, long cycles, double dt) {
+  (void)rig.Deactivate();
+  (void)inclinometer.Deactivate();
+  if (!result.ok()) return result;
+  if (stopped) return Status(StatusCode::kCancelled, "point stopped; the rig is home");
+  return analysis.Finish(static_cast<double>(cycles) * dt, cycles);
+}
+
 }  // namespace
 
 Timeline TimelineOf(const TestPointSpec& spec) {
@@ -262,18 +284,10 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
     }
     actual = fk.pose;
     predictor.Push(actual);
-    analysis.AddPlatform(t, TiltOfPose(command), t_measured, TiltOfPose(actual));
-    if (observer != nullptr && observer->on_cycle) {
-      observer->on_cycle({t_measured, command, actual, legs, measured});
-    }
-    result = DrainTilt(inclinometer, &readings, &analysis, observer, raw);
-    Progress(observer, k + 1, cycles);
+    result = EndCycle({t_measured, command, actual, legs, measured}, t, inclinometer, &readings,
+                      &analysis, observer, raw, k + 1, cycles);
   }
-  (void)platform.Deactivate();
-  (void)inclinometer.Deactivate();
-  if (!result.ok()) return result;
-  if (stopped) return Status(StatusCode::kCancelled, "point stopped; the platform is home");
-  return analysis.Finish(static_cast<double>(cycles) * dt, cycles);
+  return EndPoint(platform, inclinometer, result, stopped, analysis, cycles, dt);
 }
 
 StatusOr<PointResult> RunTurntablePoint(Turntable& table, Inclinometer& inclinometer,
@@ -320,18 +334,10 @@ StatusOr<PointResult> RunTurntablePoint(Turntable& table, Inclinometer& inclinom
     Pose command, actual;
     command.q_BP = QuaternionFromEulerZyx({setpoint[1], setpoint[0], 0.0});
     actual.q_BP = QuaternionFromEulerZyx({measured[1], measured[0], 0.0});
-    analysis.AddPlatform(t, TiltOfPose(command), t_measured, TiltOfPose(actual));
-    if (observer != nullptr && observer->on_cycle) {
-      observer->on_cycle({t_measured, command, actual, LegVector::Zero(), LegVector::Zero()});
-    }
-    result = DrainTilt(inclinometer, &readings, &analysis, observer, raw);
-    Progress(observer, k + 1, cycles);
+    result = EndCycle({t_measured, command, actual, LegVector::Zero(), LegVector::Zero()}, t,
+                      inclinometer, &readings, &analysis, observer, raw, k + 1, cycles);
   }
-  (void)table.Deactivate();
-  (void)inclinometer.Deactivate();
-  if (!result.ok()) return result;
-  if (stopped) return Status(StatusCode::kCancelled, "point stopped; the turntable is home");
-  return analysis.Finish(static_cast<double>(cycles) * dt, cycles);
+  return EndPoint(table, inclinometer, result, stopped, analysis, cycles, dt);
 }
 
 }  // namespace conelab::rig
