@@ -518,6 +518,15 @@ void Scheduler::RunCampaign(const std::string& id) {
   } else if (point_stop_.load()) {
     finish(v1::CAMPAIGN_STATE_QUEUED, "interrupted by a server stop; resumes at the next start");
   } else {
+    // Statistics of every point (again): a crash between a point's last run and its statistics
+    // must not leave them missing after the resume.
+    StatusOr<v1::CampaignResults> stored = store_->Results(id);
+    if (stored.ok()) {
+      for (v1::PointResult p : stored->points()) {
+        SummarizePoint(&p);
+        (void)store_->InsertStatistics(id, p.point_index(), {p.stats().begin(), p.stats().end()});
+      }
+    }
     finish(v1::CAMPAIGN_STATE_FINISHED, "");
   }
 }

@@ -222,12 +222,12 @@ CampaignStore::~CampaignStore() {
   if (writer_.joinable()) writer_.join();
 }
 
-Status CampaignStore::Write(std::function<Status(Database*)> task) {
+Status CampaignStore::Write(std::function<Status(Database*)> task, bool durable) {
   std::future<Status> done;
   {
     std::lock_guard<std::mutex> lock(queue_mutex_);
     if (stopping_) return Status(StatusCode::kUnavailable, "store is closing");
-    queue_.push_back({std::move(task), {}});
+    queue_.push_back({std::move(task), {}, durable});
     done = queue_.back().done.get_future();
   }
   queue_cv_.notify_one();
@@ -246,6 +246,9 @@ void CampaignStore::WriterLoop() {
       if (queue_.empty() && stopping_) return;
       batch.swap(queue_);
     }
+    bool durable = false;
+    for (const Task& task : batch) durable = durable || task.durable;
+    if (durable) (void)db->Execute("PRAGMA synchronous=FULL");
     Transaction transaction(db);
     Status begin = transaction.Begin();
     std::vector<Status> results;
@@ -265,6 +268,7 @@ void CampaignStore::WriterLoop() {
       results.push_back(s);
     }
     Status commit = begin.ok() ? transaction.Commit() : begin;
+    if (durable) (void)db->Execute("PRAGMA synchronous=NORMAL");
     for (size_t i = 0; i < batch.size(); ++i) {
       batch[i].done.set_value(commit.ok() ? results[i] : commit);
     }
@@ -379,7 +383,7 @@ Status CampaignStore::InsertStatistics(const std::string& campaign_id, int point
       CONELAB_RETURN_IF_ERROR(s->Run());
     }
     return Status::Ok();
-  });
+  }, /*durable=*/false);  // derived from the runs: recomputable
 }
 
 StatusOr<int> CampaignStore::RequeueRunning(const std::string& rig_id) {

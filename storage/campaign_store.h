@@ -85,8 +85,10 @@ class CampaignStore {
 
  private:
   CampaignStore() = default;
-  // Runs `task` on the writer thread inside a (batched) transaction.
-  Status Write(std::function<Status(Database*)> task);
+  // Runs `task` on the writer thread inside a (batched) transaction. A durable task's batch
+  // commits with synchronous=FULL (acknowledged state transitions survive a power cut); others
+  // with NORMAL (durable against a crash of the process).
+  Status Write(std::function<Status(Database*)> task, bool durable = true);
   void WriterLoop();
 
   std::string path_;
@@ -97,6 +99,7 @@ class CampaignStore {
   struct Task {
     std::function<Status(Database*)> run;
     std::promise<Status> done;
+    bool durable = true;
   };
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;

@@ -171,6 +171,35 @@ class ServerTest(unittest.TestCase):
         self.assertEqual({r[1] for r in rows}, {"rig-test"})
         self.assertEqual(db.execute("PRAGMA integrity_check").fetchone()[0], "ok")
 
+    def test_kill_9_at_seeded_moments_loses_nothing(self):
+        import random
+        rng = random.Random(5)
+        args = ["--preset", "paper-classical", "--freqs", "0.2,1,3", "--replicates", "2"]
+        cid = self.server.cli_json("campaign", "submit", *args)["campaign_id"]
+        kills = 0
+        for _ in range(6):
+            time.sleep(rng.uniform(0.02, 0.4))
+            if self.server.client.get(cid)["state"] == "finished":
+                break
+            self.server.proc.kill()  # SIGKILL: no clean-up at all
+            self.server.proc.wait()
+            self.server.proc.stdout.close()
+            self.server.log.close()
+            kills += 1
+            self.server = Server(self.db)
+        final = self.server.client.wait(cid)
+        self.assertEqual((final["state"], final["runs_done"]), ("finished", 6))
+        db = sqlite3.connect(self.db)
+        self.assertEqual(db.execute("PRAGMA integrity_check").fetchone()[0], "ok")
+        self.assertEqual(db.execute("SELECT count(*) FROM runs WHERE campaign_id = ?",
+                                    (cid,)).fetchone()[0], 6)
+        # The same results as an uninterrupted run with the same seed.
+        local = subprocess.run([BIN, "sweep", *args, "--json"], capture_output=True, text=True,
+                               check=True)
+        self.assertEqual(self.server.cli_json("campaign", "results", cid)["points"],
+                         json.loads(local.stdout)["points"])
+        self.assertGreater(kills, 0)
+
     def test_invalid_input_is_refused_with_the_field(self):
         s = self.server
         with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
@@ -194,6 +223,14 @@ class ServerTest(unittest.TestCase):
         with self.assertRaises(RigError) as e:
             s.client.results("x" * 100)
         self.assertEqual(e.exception.code, "INVALID_ARGUMENT")
+        with self.assertRaises(RigError) as e:  # over the 4 MiB request limit
+            s.client.submit(spec=dict(SHORT_SPEC, name="x" * (5 << 20)))
+        self.assertEqual(e.exception.code, "RESOURCE_EXHAUSTED")
+        too_many = dict(SHORT_SPEC, points=SHORT_SPEC["points"] * 2001)
+        with self.assertRaises(RigError) as e:
+            s.client.submit(spec=too_many)
+        self.assertIn("at most 2000 points", str(e.exception))
+        self.assertEqual(s.client.list(), [])
 
     def test_a_watcher_that_goes_away_changes_nothing(self):
         s = self.server
