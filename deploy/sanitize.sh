@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# The test suite under sanitizers (a long check, not part of the quick start):
+#   deploy/sanitize.sh            AddressSanitizer + UndefinedBehaviorSanitizer, whole suite
+#   deploy/sanitize.sh thread     ThreadSanitizer, the rig, campaign and server tests
+# Builds into build-asan / build-tsan (RelWithDebInfo) and runs CTest there.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mode="${1:-address}"
+deploy/setup.sh
+export CYCLONEDDS_URI="file://$PWD/deploy/cyclonedds-loopback.xml"
+case "$mode" in
+  address)
+    dir=build-asan
+    cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      -DCONELAB_SANITIZE=address,undefined -DCONELAB_BUILD_BENCHMARKS=OFF >/dev/null
+    cmake --build "$dir" -j "$(nproc)"
+    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+      ctest --test-dir "$dir" --output-on-failure -j "$(nproc)"
+    ;;
+  thread)
+    dir=build-tsan
+    cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      -DCONELAB_SANITIZE=thread -DCONELAB_BUILD_BENCHMARKS=OFF >/dev/null
+    cmake --build "$dir" -j "$(nproc)"
+    TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+      ctest --test-dir "$dir" --output-on-failure -R 'RunCampaign|SimulatedStewartRig|server_integration'
+    ;;
+  *) echo "usage: deploy/sanitize.sh [address|thread]" >&2; exit 2 ;;
+esac
