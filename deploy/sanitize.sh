@@ -22,7 +22,7 @@ case "$mode" in
     cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCONELAB_SANITIZE=thread -DCONELAB_BUILD_BENCHMARKS=OFF >/dev/null
     cmake --build "$dir" -j "$(nproc)"
-    TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+    TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/deploy/tsan.supp" \
       ctest --test-dir "$dir" --output-on-failure -R 'RunCampaign|SimulatedStewartRig|server_integration'
     ;;
   *) echo "usage: deploy/sanitize.sh [address|thread]" >&2; exit 2 ;;

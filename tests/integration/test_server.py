@@ -226,6 +226,9 @@ class ServerTest(unittest.TestCase):
         with self.assertRaises(RigError) as e:  # over the 4 MiB request limit
             s.client.submit(spec=dict(SHORT_SPEC, name="x" * (5 << 20)))
         self.assertEqual(e.exception.code, "RESOURCE_EXHAUSTED")
+        # The server may close that connection: carry on over a new one.
+        s.client.close()
+        s.client = RigClient(s.target)
         too_many = dict(SHORT_SPEC, points=SHORT_SPEC["points"] * 2001)
         with self.assertRaises(RigError) as e:
             s.client.submit(spec=too_many)
@@ -250,6 +253,7 @@ class ServerTest(unittest.TestCase):
         self.server = s = Server(self.db)
         s.proc.send_signal(signal.SIGTERM)
         s.proc.wait(timeout=30)
+        s.proc.stdout.close()
         s.proc = subprocess.Popen(
             [RIGD, "--listen", "127.0.0.1:0", "--db", self.db, "--dds-domain", DOMAIN,
              "--pacing", "realtime", "--rig-id", "rig-test", "--raw-imu", "on"],
