@@ -1,6 +1,7 @@
 #include "rig/test_point.h"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -208,6 +209,10 @@ Status ValidateTestPoint(const TestPointSpec& spec) {
     return InvalidArgument("ramp_s must be in (0, 600] s, got " + FormatNumber(*spec.ramp_s));
   }
   if (!spec.pivot_P.allFinite()) return InvalidArgument("pivot must be finite");
+  if (!(spec.max_tracking_error_m > 0.0 && spec.max_tracking_error_m <= 1.0)) {
+    return InvalidArgument("max_tracking_error_m must be in (0, 1] m, got " +
+                           FormatNumber(spec.max_tracking_error_m));
+  }
   if (!(spec.coarse_period_s > 0.0 && spec.coarse_period_s <= 0.05)) {
     return InvalidArgument("coarse_period_s must be in (0, 0.05] s");
   }
@@ -242,6 +247,8 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
 
   Pose actual = g.HomePose();
   PosePredictor predictor(actual);
+  std::string watchdog_fault;
+  double last_measured_s = -std::numeric_limits<double>::infinity();
   LegVector previous_command = InverseKinematics(g, actual);
   LegVector measured;
   std::vector<TiltReading> readings;
@@ -274,18 +281,48 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
     result = platform.Command(legs, rates);
     if (!result.ok()) break;
     double t_measured = 0.0;
-    result = platform.ReadLegs(&measured, &t_measured);
-    if (!result.ok()) break;
-    const FkResult fk = ForwardKinematics(g, measured, predictor.Predict());
-    if (!fk.ok()) {
-      result = Internal("actual pose lost at t = " + FormatNumber(t_measured) + " s: " +
-                        FkFailureStatus(fk).message());
-      break;
+    const Status read = platform.ReadLegs(&measured, &t_measured);
+    // The watchdog: any fault stops the motion; the platform is commanded home along the ramp
+    // (the commands come from the motion program, not from the measurements).
+    std::string fault;
+    if (!read.ok()) {
+      fault = "leg measurements lost: " + read.message();
+    } else if (!(t_measured > last_measured_s)) {
+      fault = "leg measurements stopped arriving (time stamp " + FormatNumber(t_measured) + " s)";
+    } else {
+      const LegVector error = (measured - legs).cwiseAbs();
+      int worst = 0;
+      error.maxCoeff(&worst);
+      if (!(error[worst] <= spec.max_tracking_error_m)) {
+        fault = "leg " + std::to_string(worst + 1) + " tracking error " +
+                FormatNumber(error[worst]) + " m exceeds " +
+                FormatNumber(spec.max_tracking_error_m) + " m";
+      }
     }
+    FkResult fk;
+    if (fault.empty()) {
+      fk = ForwardKinematics(g, measured, predictor.Predict());
+      if (!fk.ok()) fault = "actual pose lost: " + FkFailureStatus(fk).message();
+    }
+    if (!fault.empty()) {
+      if (watchdog_fault.empty()) {
+        watchdog_fault = fault + " at t = " + FormatNumber(t) + " s";
+        stopped = true;
+        cycles = std::min(cycles, std::lround(program.BeginRampOut(t + 2 * spec.coarse_period_s) / dt) + 1);
+      }
+      Progress(observer, k + 1, cycles);
+      continue;  // no analysis without a trustworthy actual pose
+    }
+    last_measured_s = t_measured;
     actual = fk.pose;
     predictor.Push(actual);
     result = EndCycle({t_measured, command, actual, legs, measured}, t, inclinometer, &readings,
                       &analysis, observer, raw, k + 1, cycles);
+  }
+  if (result.ok() && !watchdog_fault.empty()) {
+    (void)platform.Deactivate();
+    (void)inclinometer.Deactivate();
+    return Status(StatusCode::kAborted, "watchdog: " + watchdog_fault + "; the platform ramped home");
   }
   return EndPoint(platform, inclinometer, result, stopped, analysis, cycles, dt);
 }

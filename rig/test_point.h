@@ -38,6 +38,10 @@ struct TestPointSpec {
   std::optional<double> settle_s;            // default max(1 s, one period)
   std::optional<double> ramp_s;              // default one period, clamped to [1, 10] s
   double coarse_period_s = 0.004;            // motion program segment points
+  // Runtime watchdog (Stewart platform): the motion stops and ramps home when a leg's measured
+  // length departs from its command by more than this [m], when forward kinematics fails, or
+  // when the legs stop being measured (a read fails or its time stamp does not advance).
+  double max_tracking_error_m = 0.03;
 };
 
 struct Timeline {
@@ -90,8 +94,10 @@ struct PointObserver {
 Status ValidateTestPoint(const TestPointSpec& spec);
 
 // Runs the point on a Stewart platform. Configures and activates platform and inclinometer if
-// needed and deactivates them at the end. Errors: the platform's or inclinometer's failures,
-// forward kinematics lost (INTERNAL), a setpoint outside the stroke (OUT_OF_RANGE).
+// needed and deactivates them at the end. Errors: a setpoint outside the stroke (OUT_OF_RANGE,
+// before it is sent); a watchdog fault — tracking error, forward kinematics lost, measurements
+// stopped — ABORTED naming the fault, after the platform has ramped home; the platform's or
+// inclinometer's own failures.
 StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinometer,
                                       const TestPointSpec& spec,
                                       const PointObserver* observer = nullptr);
