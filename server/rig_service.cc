@@ -27,7 +27,14 @@ grpc::Status RigServiceImpl::GetRigInfo(grpc::ServerContext*, const v1::GetRigIn
   *response = info_;
   response->set_queued(scheduler_->queued());
   response->set_running_campaign_id(scheduler_->running_campaign());
+  response->set_fault(scheduler_->fault());
   return grpc::Status::OK;
+}
+
+grpc::Status RigServiceImpl::ResetFaults(grpc::ServerContext* context, const v1::ResetFaultsRequest*,
+                                         v1::RigInfo* response) {
+  scheduler_->ResetFaults();
+  return GetRigInfo(context, nullptr, response);
 }
 
 grpc::Status RigServiceImpl::SubmitCampaign(grpc::ServerContext* context,

@@ -34,6 +34,8 @@ class RigServiceImpl final : public v1::RigService::Service {
                                   v1::CampaignResults* response) override;
   grpc::Status GetPointTrace(grpc::ServerContext*, const v1::GetPointTraceRequest* request,
                              v1::PointTrace* response) override;
+  grpc::Status ResetFaults(grpc::ServerContext*, const v1::ResetFaultsRequest* request,
+                           v1::RigInfo* response) override;
 
  private:
   Scheduler* scheduler_;

@@ -103,6 +103,20 @@ void Scheduler::Stop() {
   if (heartbeat_.joinable()) heartbeat_.join();
 }
 
+std::string Scheduler::fault() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return fault_;
+}
+
+void Scheduler::ResetFaults() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fault_.clear();
+  }
+  dds_->PublishEvent("", -1, "faults_reset", "{}");
+  wake_.notify_all();
+}
+
 std::string Scheduler::running_campaign() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return running_;
@@ -301,7 +315,9 @@ void Scheduler::Heartbeat() {
       if (wake_.wait_for(lock, std::chrono::seconds(1), [&] { return stopping_; })) return;
     }
     const std::string running = running_campaign();
-    dds_->PublishStatus(running.empty() ? "idle" : "running", running, point_index_.load(), 0);
+    const bool faulted = !fault().empty();
+    dds_->PublishStatus(faulted ? "fault" : running.empty() ? "idle" : "running", running,
+                        point_index_.load(), faulted ? 1u : 0u);
   }
 }
 
@@ -312,7 +328,7 @@ void Scheduler::Loop() {
       if (stopping_) return;
     }
     StatusOr<std::vector<std::string>> queue = store_->QueuedCampaigns(options_.rig_id);
-    if (queue.ok() && !queue->empty()) {
+    if (fault().empty() && queue.ok() && !queue->empty()) {  // a latched fault holds the queue
       RunCampaign(queue->front());
       continue;
     }
@@ -467,6 +483,15 @@ void Scheduler::RunCampaign(const std::string& id) {
       const StatusOr<rig::PointResult> result = rig::RunSimulatedPoint(spec, &observer);
       if (!result.ok()) {
         if (result.status().code() == StatusCode::kCancelled) break;  // stopped: see below
+        if (result.status().code() == StatusCode::kAborted) {
+          // The watchdog stopped the platform: latch the fault until an operator resets it.
+          {
+            std::lock_guard<std::mutex> lock(mutex_);
+            fault_ = result.status().message();
+          }
+          dds_->PublishEvent(id, index, "fault", "{}");
+          dds_->PublishStatus("fault", id, index, 1u);
+        }
         finish(v1::CAMPAIGN_STATE_FAILED, "point " + std::to_string(index) + ", replicate " +
                                               std::to_string(r) + ": " + result.status().message());
         return;

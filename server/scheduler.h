@@ -73,6 +73,10 @@ class Scheduler {
   StatusOr<std::shared_ptr<EventQueue>> Watch(const std::string& campaign_id);
   void Unwatch(const std::string& campaign_id, const std::shared_ptr<EventQueue>& queue);
 
+  // The latched fault ("" when none) and its reset.
+  std::string fault() const;
+  void ResetFaults();
+
   const SchedulerOptions& options() const { return options_; }
   std::string running_campaign() const;
   int queued() const;
@@ -95,6 +99,7 @@ class Scheduler {
   std::atomic<bool> cancel_running_{false}; // ... and cancel its campaign
   std::multimap<std::string, std::weak_ptr<EventQueue>> watchers_;
   std::atomic<int> point_index_{-1};
+  std::string fault_;  // guarded by mutex_
   std::thread executor_;
   std::thread heartbeat_;
 };

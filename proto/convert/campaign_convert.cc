@@ -201,6 +201,11 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
       CONELAB_RETURN_IF_ERROR(e.Range("settle_s", p.settle_s(), 0, false, 3600, false, "s"));
       sim.point.settle_s = p.settle_s();
     }
+    if (p.has_max_tracking_error_m()) {
+      CONELAB_RETURN_IF_ERROR(
+          e.Range("max_tracking_error_m", p.max_tracking_error_m(), 0, true, 1, false, "m"));
+      sim.point.max_tracking_error_m = p.max_tracking_error_m();
+    }
     const std::string point_device = p.device().empty() ? device : p.device();
     if (!p.device().empty()) CONELAB_RETURN_IF_ERROR(CheckDevice(point_device, e.path() + "device"));
     sim.device = *ParseDeviceProfile(point_device);

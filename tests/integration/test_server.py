@@ -248,6 +248,22 @@ class ServerTest(unittest.TestCase):
         final = s.client.wait(cid)
         self.assertEqual((final["state"], final["runs_done"]), ("finished", 2))
 
+    def test_watchdog_fault_latches_until_reset(self):
+        rig = self.server.client
+        tight = {"points": [dict(SHORT_SPEC["points"][0], max_tracking_error_m=0.0001)]}
+        bad = rig.submit(spec=tight)
+        final = rig.wait(bad)
+        self.assertEqual(final["state"], "failed")
+        self.assertIn("watchdog", final["message"])
+        self.assertIn("tracking error", final["message"])
+        info = self.server.cli_json("rig", "info")
+        self.assertIn("tracking error", info["fault"])
+        held = rig.submit(spec=SHORT_SPEC)
+        time.sleep(1.5)
+        self.assertEqual(rig.get(held)["state"], "queued")  # the fault holds the queue
+        self.assertEqual(self.server.cli_json("rig", "reset")["fault"], "")
+        self.assertEqual(rig.wait(held)["state"], "finished")
+
     def test_raw_imu_stream_when_enabled(self):
         self.server.stop()
         self.server = s = Server(self.db)
@@ -286,24 +302,41 @@ class ServerTest(unittest.TestCase):
 
     def test_dds_streams_carry_the_run(self):
         s = self.server
-        sub = subprocess.Popen([BIN, "stream", "--topic", "pose", "--count", "200", "--json",  # noqa
-                                "--dds-domain", DOMAIN, "--timeout", "60"],
-                               stdout=subprocess.PIPE, text=True)
-        events = subprocess.Popen([BIN, "stream", "--topic", "events", "--count", "3", "--json",
-                                   "--dds-domain", DOMAIN, "--timeout", "60"],
-                                  stdout=subprocess.PIPE, text=True)
-        time.sleep(1.5)  # discovery
+        # Subscribers count only this campaign's samples (another run on the same machine may
+        # share the domain).
+        sink = tempfile.TemporaryFile("w+")
+        sub = subprocess.Popen([BIN, "stream", "--topic", "pose", "--json", "--dds-domain",
+                                DOMAIN, "--timeout", "30"], stdout=sink, text=True)
+        events_sink = tempfile.TemporaryFile("w+")
+        events = subprocess.Popen([BIN, "stream", "--topic", "events", "--json", "--dds-domain",
+                                   DOMAIN, "--timeout", "30"], stdout=events_sink, text=True)
+        time.sleep(2.0)  # discovery
         cid = s.client.submit(spec=SHORT_SPEC, pacing="realtime")
-        out, _ = sub.communicate(timeout=90)
-        lines = [json.loads(line) for line in out.splitlines()]
-        self.assertEqual(len(lines), 200)
-        self.assertTrue(all(p["rig_id"] == "rig-test" and p["campaign_id"] == cid for p in lines))
-        self.assertEqual(len(lines[0]["actual_quaternion"]), 4)
-        ev, _ = events.communicate(timeout=90)
-        kinds = [json.loads(line)["kind"] for line in ev.splitlines()]
-        self.assertEqual(len(kinds), 3)
-        self.assertIn("campaign_queued", kinds)
         s.client.wait(cid)
+        time.sleep(0.5)
+        for proc in (sub, events):
+            proc.terminate()
+            proc.wait()
+        def read(f):
+            f.seek(0)
+            out = []
+            for line in f.read().splitlines():
+                try:
+                    out.append(json.loads(line))
+                except ValueError:  # the line cut by the termination
+                    pass
+            return out
+        mine = [p for p in read(sink) if p["campaign_id"] == cid]
+        # Realtime pacing publishes every servo cycle: ~2700 samples for this short point.
+        self.assertGreater(len(mine), 2000)
+        self.assertTrue(all(p["rig_id"] == "rig-test" for p in mine))
+        self.assertEqual(len(mine[0]["actual_quaternion"]), 4)
+        kinds = [e["kind"] for e in read(events_sink) if e["campaign_id"] == cid]
+        for kind in ("campaign_queued", "campaign_started", "point_started", "point_finished",
+                     "campaign_finished"):
+            self.assertIn(kind, kinds)
+        sink.close()
+        events_sink.close()
 
 
 if __name__ == "__main__":

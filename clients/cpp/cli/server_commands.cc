@@ -73,8 +73,13 @@ JsonValue CampaignJson(const v1::Campaign& c) {
   return j;
 }
 
-JsonValue RigInfo(const ParsedArgs& args) {
-  const v1::RigInfo info = Check(Client(args).Info());
+JsonValue InfoJson(const v1::RigInfo& info);
+
+JsonValue RigInfo(const ParsedArgs& args) { return InfoJson(Check(Client(args).Info())); }
+
+JsonValue RigReset(const ParsedArgs& args) { return InfoJson(Check(Client(args).ResetFaults())); }
+
+JsonValue InfoJson(const v1::RigInfo& info) {
   JsonValue j;
   j.Set("rig_id", info.rig_id());
   j.Set("version", info.version());
@@ -101,6 +106,7 @@ JsonValue RigInfo(const ParsedArgs& args) {
   j.Set("default_pacing", PacingName(info.default_pacing()));
   j.Set("queued", info.queued());
   j.Set("running_campaign_id", info.running_campaign_id());
+  j.Set("fault", info.fault());
   return j;
 }
 
@@ -353,8 +359,12 @@ JsonValue Stream(const ParsedArgs& args) {
 std::vector<CommandSpec> ServerCommands() {
   const OptionSpec server = ServerOption(), json = JsonOption();
   std::vector<CommandSpec> c;
-  c.push_back({"rig info", "the rig server's identity, limits, envelope, device profiles and queue",
+  c.push_back({"rig info", "the rig server's identity, limits, envelope, device profiles, queue "
+                           "and latched fault",
                {server, json}, RigInfo});
+  c.push_back({"rig reset", "clear a latched fault (the watchdog stopped a run) so queued "
+                            "campaigns resume",
+               {server, json}, RigReset});
   c.push_back({"campaign submit",
                "validate and queue a campaign on the rig server; prints its id",
                {{"preset", "NAME", "paper-classical | paper-attitude | paper-dual | paper-turntable"},

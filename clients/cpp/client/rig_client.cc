@@ -45,6 +45,14 @@ StatusOr<v1::RigInfo> RigClient::Info() {
   });
 }
 
+StatusOr<v1::RigInfo> RigClient::ResetFaults() {
+  return Unary<v1::RigInfo>(target_, [&](v1::RigInfo* r) {
+    grpc::ClientContext c;
+    Prepare(&c);
+    return stub_->ResetFaults(&c, v1::ResetFaultsRequest(), r);
+  });
+}
+
 StatusOr<v1::SubmitCampaignResponse> RigClient::Submit(const v1::SubmitCampaignRequest& request) {
   return Unary<v1::SubmitCampaignResponse>(target_, [&](v1::SubmitCampaignResponse* r) {
     grpc::ClientContext c;

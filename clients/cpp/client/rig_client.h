@@ -20,6 +20,8 @@ class RigClient {
                      std::chrono::milliseconds deadline = std::chrono::seconds(30));
 
   StatusOr<v1::RigInfo> Info();
+  // Clears a latched fault; returns the rig's info after.
+  StatusOr<v1::RigInfo> ResetFaults();
   StatusOr<v1::SubmitCampaignResponse> Submit(const v1::SubmitCampaignRequest& request);
   StatusOr<v1::Campaign> Get(const std::string& campaign_id);
   StatusOr<v1::ListCampaignsResponse> List(const v1::ListCampaignsRequest& request);

@@ -82,6 +82,11 @@ class RigClient:
         info = self._call(self._stub.GetRigInfo, rig_service_pb2.GetRigInfoRequest())
         return json_format.MessageToDict(info, preserving_proto_field_name=True)
 
+    def reset_faults(self):
+        """Clears a latched fault (the watchdog stopped a run); returns the rig's info."""
+        info = self._call(self._stub.ResetFaults, rig_service_pb2.ResetFaultsRequest())
+        return json_format.MessageToDict(info, preserving_proto_field_name=True)
+
     def submit(self, preset=None, spec=None, replicates=0, freqs=None, device="", pacing=None,
                priority=0, request_id=None):
         """Queues a campaign and returns its id. Give a preset name or a spec (a dict in the
