@@ -74,6 +74,9 @@ CREATE TABLE axis_results (
   residual_rms_deg REAL NOT NULL,
   command_amplitude_deg REAL NOT NULL,
   tracking_gain REAL NOT NULL,
+  tracking_phase_deg REAL NOT NULL,
+  platform_drift_deg_s REAL NOT NULL,
+  sensor_drift_deg_s REAL NOT NULL,
   PRIMARY KEY (campaign_id, point_index, replicate, axis),
   FOREIGN KEY (campaign_id, point_index, replicate)
     REFERENCES runs (campaign_id, point_index, replicate) ON DELETE CASCADE
@@ -333,7 +336,7 @@ Status CampaignStore::InsertRun(const RunRecord& run) {
         .Bind(4, static_cast<int64_t>(run.seed)).Bind(5, run.simulated_s);
     CONELAB_RETURN_IF_ERROR(r->Run());
     StatusOr<Statement> a = db->Prepare(
-        "INSERT INTO axis_results VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+        "INSERT INTO axis_results VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     if (!a.ok()) return a.status();
     for (const v1::AxisResult& x : run.axes) {
       a->Reset();
@@ -341,7 +344,8 @@ Status CampaignStore::InsertRun(const RunRecord& run) {
           .Bind(5, x.freq_hz()).Bind(6, x.platform_amplitude_deg()).Bind(7, x.sensor_amplitude_deg())
           .Bind(8, x.sensitivity_db()).Bind(9, x.phase_deg()).Bind(10, x.relative_drift_pct_s())
           .Bind(11, x.residual_rms_deg()).Bind(12, x.command_amplitude_deg())
-          .Bind(13, x.tracking_gain());
+          .Bind(13, x.tracking_gain()).Bind(14, x.tracking_phase_deg())
+          .Bind(15, x.platform_drift_deg_s()).Bind(16, x.sensor_drift_deg_s());
       CONELAB_RETURN_IF_ERROR(a->Run());
     }
     StatusOr<Statement> t = db->Prepare("INSERT INTO trace_chunks VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
@@ -531,7 +535,8 @@ StatusOr<v1::CampaignResults> CampaignStore::Results(const std::string& id) {
   StatusOr<Statement> axes = reader_db_->Prepare(
       "SELECT point_index, replicate, axis, freq_hz, platform_amplitude_deg, sensor_amplitude_deg, "
       "sensitivity_db, phase_deg, relative_drift_pct_s, residual_rms_deg, command_amplitude_deg, "
-      "tracking_gain FROM axis_results WHERE campaign_id = ? ORDER BY point_index, replicate, axis DESC");
+      "tracking_gain, tracking_phase_deg, platform_drift_deg_s, sensor_drift_deg_s "
+      "FROM axis_results WHERE campaign_id = ? ORDER BY point_index, replicate, axis DESC");
   if (!axes.ok()) return axes.status();
   axes->Bind(1, id);
   while (true) {
@@ -552,6 +557,9 @@ StatusOr<v1::CampaignResults> CampaignStore::Results(const std::string& id) {
     a->set_residual_rms_deg(axes->ColumnDouble(9));
     a->set_command_amplitude_deg(axes->ColumnDouble(10));
     a->set_tracking_gain(axes->ColumnDouble(11));
+    a->set_tracking_phase_deg(axes->ColumnDouble(12));
+    a->set_platform_drift_deg_s(axes->ColumnDouble(13));
+    a->set_sensor_drift_deg_s(axes->ColumnDouble(14));
   }
   StatusOr<Statement> stats = reader_db_->Prepare(
       "SELECT point_index, stats FROM replicate_stats WHERE campaign_id = ? "

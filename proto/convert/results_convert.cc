@@ -19,6 +19,9 @@ v1::AxisResult AxisResultMessage(const std::string& axis, int replicate, const r
   m.set_residual_rms_deg(RadToDeg(a.residual_rms_rad));
   m.set_command_amplitude_deg(RadToDeg(a.command_amplitude_rad));
   m.set_tracking_gain(a.tracking_gain);
+  m.set_tracking_phase_deg(RadToDeg(a.tracking_phase_rad));
+  m.set_platform_drift_deg_s(RadToDeg(a.platform_drift_rad_s));
+  m.set_sensor_drift_deg_s(RadToDeg(a.sensor_drift_rad_s));
   return m;
 }
 

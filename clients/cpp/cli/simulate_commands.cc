@@ -5,25 +5,27 @@
 #include "clients/cpp/cli/commands.h"
 #include "core/math/rotation.h"
 #include "core/math/units.h"
+#include "proto/convert/results_convert.h"
 #include "rig/simulation.h"
 
 namespace conelab::cli {
 namespace {
 
-JsonValue AxisJson(const rig::AxisResult& a) {
+// One run's axis, converted to degrees at the same edge the server uses (AxisResultMessage).
+JsonValue AxisJson(const v1::AxisResult& a) {
   JsonValue out;
-  out.Set("freq_hz", a.frequency_hz);
-  out.Set("platform_amplitude_deg", RadToDeg(a.platform_amplitude_rad));
-  out.Set("sensor_amplitude_deg", RadToDeg(a.sensor_amplitude_rad));
-  out.Set("sensitivity_db", a.sensitivity_db);
-  out.Set("phase_deg", RadToDeg(a.phase_rad));
-  out.Set("relative_drift_pct_s", a.relative_drift_pct_s);
-  out.Set("residual_rms_deg", RadToDeg(a.residual_rms_rad));
-  out.Set("command_amplitude_deg", RadToDeg(a.command_amplitude_rad));
-  out.Set("tracking_gain", a.tracking_gain);
-  out.Set("tracking_phase_deg", RadToDeg(a.tracking_phase_rad));
-  out.Set("platform_drift_deg_s", RadToDeg(a.platform_drift_rad_s));
-  out.Set("sensor_drift_deg_s", RadToDeg(a.sensor_drift_rad_s));
+  out.Set("freq_hz", a.freq_hz());
+  out.Set("platform_amplitude_deg", a.platform_amplitude_deg());
+  out.Set("sensor_amplitude_deg", a.sensor_amplitude_deg());
+  out.Set("sensitivity_db", a.sensitivity_db());
+  out.Set("phase_deg", a.phase_deg());
+  out.Set("relative_drift_pct_s", a.relative_drift_pct_s());
+  out.Set("residual_rms_deg", a.residual_rms_deg());
+  out.Set("command_amplitude_deg", a.command_amplitude_deg());
+  out.Set("tracking_gain", a.tracking_gain());
+  out.Set("tracking_phase_deg", a.tracking_phase_deg());
+  out.Set("platform_drift_deg_s", a.platform_drift_deg_s());
+  out.Set("sensor_drift_deg_s", a.sensor_drift_deg_s());
   return out;
 }
 
@@ -31,8 +33,8 @@ JsonValue AxisJson(const rig::AxisResult& a) {
 
 JsonValue AxesJson(const rig::PointResult& r) {
   JsonValue axes = JsonValue::EmptyObject();
-  if (r.roll) axes.Set("roll", AxisJson(*r.roll));
-  if (r.pitch) axes.Set("pitch", AxisJson(*r.pitch));
+  if (r.roll) axes.Set("roll", AxisJson(AxisResultMessage("roll", 0, *r.roll)));
+  if (r.pitch) axes.Set("pitch", AxisJson(AxisResultMessage("pitch", 0, *r.pitch)));
   return axes;
 }
 
