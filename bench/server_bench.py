@@ -30,7 +30,7 @@ def percentile(values, p):
 
 
 with tempfile.TemporaryDirectory() as tmp:
-    server = subprocess.Popen([RIGD, "--listen", "127.0.0.1:0", "--db", os.path.join(tmp, "b.db"),
+    server = subprocess.Popen([RIGD, "--plaintext", "--listen", "127.0.0.1:0", "--db", os.path.join(tmp, "b.db"),
                                "--dds-domain", DOMAIN, "--pacing", "fast"],
                               stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     target = server.stdout.readline().split()[-1]

@@ -14,7 +14,7 @@ data="${CONELAB_DEMO_DIR:-$build/demo}"
 mkdir -p "$data"
 out="$(mktemp -d)"
 
-"$rigd" --listen 127.0.0.1:0 --db "$data/conelab.db" --rig-id demo-rig --pacing fast \
+"$rigd" --plaintext --listen 127.0.0.1:0 --db "$data/conelab.db" --rig-id demo-rig --pacing fast \
   --dds-domain "${CONELAB_DDS_DOMAIN:-7}" > "$out/rigd.out" 2> "$data/rigd.log" &
 rigd_pid=$!
 cleanup() {

@@ -1,10 +1,12 @@
 #include "rig/simulation.h"
 
+#include <cstdlib>
 #include <string>
 
 #include "core/common/format.h"
 #include "core/math/units.h"
 #include "core/servo/servo_axis.h"
+#include "rig/fault_injection.h"
 #include "rig/simulated_rig.h"
 
 namespace conelab::rig {
@@ -57,7 +59,42 @@ StatusOr<PointResult> RunSimulatedPoint(const SimulatedPoint& s, const PointObse
   config.seed = s.seed;
   CONELAB_RETURN_IF_ERROR(ValidateStewartTwin(config));
   SimulatedStewartRig rig(config);
-  return RunStewartPoint(rig.platform(), rig.inclinometer(), s.point, observer);
+  if (!s.platform_fault) return RunStewartPoint(rig.platform(), rig.inclinometer(), s.point, observer);
+  FaultInjectingPlatform faulty(&rig.platform());
+  const double t = s.platform_fault->from_t_s;
+  switch (s.platform_fault->kind) {
+    case InjectedPlatformFault::Kind::kLegOffset: faulty.InjectLegOffset(0, 0.05, t); break;
+    case InjectedPlatformFault::Kind::kReadFailure: faulty.FailReadsFrom(t); break;
+    case InjectedPlatformFault::Kind::kFrozen: faulty.FreezeFrom(t); break;
+    case InjectedPlatformFault::Kind::kCorrupt: faulty.CorruptFrom(t); break;
+  }
+  return RunStewartPoint(faulty, rig.inclinometer(), s.point, observer);
+}
+
+StatusOr<InjectedPlatformFault> ParsePlatformFault(std::string_view text) {
+  const size_t at = text.find('@');
+  const std::string_view kind = text.substr(0, at);
+  InjectedPlatformFault f;
+  if (kind == "leg-offset") {
+    f.kind = InjectedPlatformFault::Kind::kLegOffset;
+  } else if (kind == "read-failure") {
+    f.kind = InjectedPlatformFault::Kind::kReadFailure;
+  } else if (kind == "frozen") {
+    f.kind = InjectedPlatformFault::Kind::kFrozen;
+  } else if (kind == "corrupt") {
+    f.kind = InjectedPlatformFault::Kind::kCorrupt;
+  } else {
+    return InvalidArgument("platform fault must be leg-offset, read-failure, frozen or corrupt, got '" +
+                           std::string(kind) + "'");
+  }
+  if (at == std::string_view::npos) return InvalidArgument("platform fault needs @T (seconds)");
+  const std::string time(text.substr(at + 1));
+  char* end = nullptr;
+  f.from_t_s = std::strtod(time.c_str(), &end);
+  if (time.empty() || *end != '\0' || !(f.from_t_s >= 0.0 && f.from_t_s < 1e6)) {
+    return InvalidArgument("platform fault time must be seconds >= 0, got '" + time + "'");
+  }
+  return f;
 }
 
 }  // namespace conelab::rig

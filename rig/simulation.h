@@ -5,6 +5,8 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <string_view>
 
 #include "core/kinematics/envelope.h"
 #include "core/kinematics/stewart_geometry.h"
@@ -12,6 +14,16 @@
 #include "rig/test_point.h"
 
 namespace conelab::rig {
+
+// A fault the twin's platform develops during a run (rig/fault_injection.h): a test hook that
+// drives the watchdog paths through the whole stack, e.g. `conelab-rigd --inject-platform-fault`.
+struct InjectedPlatformFault {
+  enum class Kind { kLegOffset, kReadFailure, kFrozen, kCorrupt };
+  Kind kind = Kind::kReadFailure;
+  double from_t_s = 0.0;  // rig time of the point's run
+};
+// "KIND@T": KIND = leg-offset (5 cm on leg 1) | read-failure | frozen | corrupt, T seconds.
+StatusOr<InjectedPlatformFault> ParsePlatformFault(std::string_view text);
 
 struct SimulatedPoint {
   TestPointSpec point;
@@ -23,6 +35,7 @@ struct SimulatedPoint {
   // Check the amplitude against the capability envelope before running (a campaign that has
   // validated its points already turns this off).
   bool check_envelope = true;
+  std::optional<InjectedPlatformFault> platform_fault;  // Stewart points only
 };
 
 // OK when the motion's amplitude is within the platform's capability envelope at its frequency;

@@ -182,6 +182,80 @@ StatusOr<PointResult> EndPoint(Lifecycle& rig, Inclinometer& inclinometer, const
   return analysis.Finish(static_cast<double>(cycles) * dt, cycles);
 }
 
+// Checks each planned leg command against the platform's stroke, speed and acceleration limits
+// (speed and acceleration as backward differences of the plan; the tolerance covers the fine
+// interpolation's error against the analytic capability envelope), and after a violation
+// limits the commands actually sent.
+class CommandLimits {
+ public:
+  static constexpr double kTolerance = 1.02;
+
+  CommandLimits(const StewartGeometry& g, double dt, const LegVector& home)
+      : g_(g), dt_(dt), planned_(home), rate_(LegVector::Zero()), sent_(home),
+        sent_rate_(LegVector::Zero()) {}
+
+  // "" when the planned `legs` may be sent, otherwise which limit they break.
+  std::string Check(const LegVector& legs, double t_s) {
+    const LegVector rate = (legs - planned_) / dt_;
+    const LegVector acceleration = (rate - rate_) / dt_;
+    planned_ = legs;
+    rate_ = rate;
+    const std::string at = " at t = " + FormatNumber(t_s) + " s";
+    for (int i = 0; i < kLegCount; ++i) {
+      const std::string leg = "leg " + std::to_string(i + 1);
+      if (!(legs[i] >= g_.leg_min_m && legs[i] <= g_.leg_max_m)) {
+        return "command limit: " + leg + " length " + FormatNumber(legs[i]) +
+               " m is outside its stroke [" + FormatNumber(g_.leg_min_m) + ", " +
+               FormatNumber(g_.leg_max_m) + "] m" + at;
+      }
+      if (!(std::abs(rate[i]) <= kTolerance * g_.leg_speed_max_m_s)) {
+        return "command limit: " + leg + " speed " + FormatNumber(std::abs(rate[i])) +
+               " m/s exceeds " + FormatNumber(g_.leg_speed_max_m_s) + " m/s" + at;
+      }
+      if (!(std::abs(acceleration[i]) <= kTolerance * g_.leg_acceleration_max_m_s2)) {
+        return "command limit: " + leg + " acceleration " +
+               FormatNumber(std::abs(acceleration[i])) + " m/s^2 exceeds " +
+               FormatNumber(g_.leg_acceleration_max_m_s2) + " m/s^2" + at;
+      }
+    }
+    return "";
+  }
+
+  void StartLimiting() { limiting_ = true; }
+  bool limiting() const { return limiting_; }
+
+  // The next command towards `target` within speed and acceleration (braking in time to stop
+  // at the target) and within the stroke.
+  LegVector Track(const LegVector& target) const {
+    const double v_max = g_.leg_speed_max_m_s;
+    const double a_max = g_.leg_acceleration_max_m_s2;
+    LegVector out;
+    for (int i = 0; i < kLegCount; ++i) {
+      const double error = std::clamp(target[i], g_.leg_min_m, g_.leg_max_m) - sent_[i];
+      const double reach = std::min({v_max, std::sqrt(2.0 * a_max * std::abs(error)),
+                                     std::abs(error) / dt_});
+      const double wanted = std::copysign(reach, error);
+      const double rate = sent_rate_[i] + std::clamp(wanted - sent_rate_[i], -a_max * dt_, a_max * dt_);
+      out[i] = std::clamp(sent_[i] + std::clamp(rate, -v_max, v_max) * dt_, g_.leg_min_m, g_.leg_max_m);
+    }
+    return out;
+  }
+
+  void Sent(const LegVector& legs, const LegVector& rates) {
+    sent_ = legs;
+    sent_rate_ = rates;
+  }
+
+ private:
+  const StewartGeometry& g_;
+  double dt_;
+  LegVector planned_;
+  LegVector rate_;
+  LegVector sent_;
+  LegVector sent_rate_;
+  bool limiting_ = false;
+};
+
 }  // namespace
 
 Timeline TimelineOf(const TestPointSpec& spec) {
@@ -250,6 +324,7 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
   std::string watchdog_fault;
   double last_measured_s = -std::numeric_limits<double>::infinity();
   LegVector previous_command = InverseKinematics(g, actual);
+  CommandLimits limits(g, dt, previous_command);
   LegVector measured;
   std::vector<TiltReading> readings;
   readings.reserve(64);
@@ -265,19 +340,25 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
     Pose command;
     command.p_BP_B = v.head<3>();
     command.q_BP = Eigen::Quaterniond(v[3], v[4], v[5], v[6]).normalized();
-    const LegVector legs = InverseKinematics(g, command);
-    for (int i = 0; i < kLegCount; ++i) {
-      if (!(legs[i] >= g.leg_min_m && legs[i] <= g.leg_max_m)) {
-        result = OutOfRange("setpoint at t = " + FormatNumber(t) + " s puts leg " +
-                            std::to_string(i + 1) + " at " + FormatNumber(legs[i]) +
-                            " m, outside its stroke [" + FormatNumber(g.leg_min_m) + ", " +
-                            FormatNumber(g.leg_max_m) + "] m");
-        break;
+    LegVector legs = InverseKinematics(g, command);
+    // Every command is checked before it is sent: stroke, speed and acceleration of each leg.
+    // After a violation the motion ramps home as after a watchdog stop, and every command from
+    // then on goes through a speed- and acceleration-limited tracker of the plan.
+    if (!limits.limiting()) {
+      const std::string limit = limits.Check(legs, t);
+      if (!limit.empty()) {
+        limits.StartLimiting();
+        if (watchdog_fault.empty()) {
+          watchdog_fault = limit;
+          stopped = true;
+          cycles = std::min(cycles, std::lround(program.BeginRampOut(t + 2 * spec.coarse_period_s) / dt) + 1);
+        }
       }
     }
-    if (!result.ok()) break;
+    if (limits.limiting()) legs = limits.Track(legs);
     const LegVector rates = (legs - previous_command) / dt;
     previous_command = legs;
+    limits.Sent(legs, rates);
     result = platform.Command(legs, rates);
     if (!result.ok()) break;
     double t_measured = 0.0;

@@ -1,8 +1,16 @@
 # conelab-rigd: the rig server (gRPC service, scheduler, DDS publisher) over rig/ and storage/.
-add_library(conelab_server STATIC dds_publisher.cc scheduler.cc rig_service.cc)
+find_package(OpenSSL REQUIRED)
+
+# Bearer tokens (generation, SHA-256, roles): shared by the server and the CLI's `token` command.
+add_library(conelab_token STATIC token.cc)
+add_library(conelab::token ALIAS conelab_token)
+target_link_libraries(conelab_token PUBLIC conelab::proto conelab::core PRIVATE OpenSSL::Crypto
+  conelab::warnings)
+
+add_library(conelab_server STATIC dds_publisher.cc scheduler.cc rig_service.cc auth.cc)
 add_library(conelab::server ALIAS conelab_server)
 target_link_libraries(conelab_server PUBLIC conelab::rig conelab::storage conelab::convert
-  conelab::dds conelab::proto gRPC::grpc++ PRIVATE conelab::warnings)
+  conelab::dds conelab::proto conelab::token gRPC::grpc++ PRIVATE conelab::warnings)
 
 add_executable(conelab-rigd main.cc)
 target_compile_definitions(conelab-rigd PRIVATE CONELAB_VERSION="${PROJECT_VERSION}")

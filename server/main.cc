@@ -2,7 +2,8 @@
 //
 //   conelab-rigd [--config FILE] [--listen ADDR] [--db PATH] [--rig-id ID] [--dds-domain N]
 //                [--dds-config FILE] [--geometry FILE] [--pacing realtime|fast]
-//                [--trace-decimation N] [--raw-imu on|off]
+//                [--trace-decimation N] [--raw-imu on|off] [--plaintext]
+//                [--tls-cert FILE --tls-key FILE [--tls-client-ca FILE]]
 //
 // Flags override the config file (conelab.v1.RigConfig in JSON, deploy/rigd.example.json).
 // With --listen 127.0.0.1:0 it picks a free port; it prints "listening on ADDR:PORT" on stdout
@@ -17,7 +18,10 @@
 
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <map>
+#include <optional>
+#include <sstream>
 #include <string>
 
 #include "conelab/v1/config.pb.h"
@@ -26,10 +30,13 @@
 #include "proto/convert/campaign_convert.h"
 #include "proto/convert/geometry_convert.h"
 #include "proto/convert/json_message.h"
+#include "server/auth.h"
 #include "server/dds_publisher.h"
 #include "server/rig_service.h"
 #include "server/scheduler.h"
+#include "rig/simulation.h"
 #include "storage/campaign_store.h"
+#include "storage/fault_vfs.h"
 
 #ifndef CONELAB_VERSION
 #define CONELAB_VERSION "0.0.0"
@@ -56,15 +63,35 @@ const char* kUsage =
     "  --geometry FILE        platform geometry (conelab.v1.StewartGeometry JSON)\n"
     "  --pacing MODE          default pacing of campaigns: realtime (default) or fast\n"
     "  --trace-decimation N   store every Nth servo cycle of the platform traces, default 10\n"
-    "  --raw-imu on|off       publish raw accelerometer/gyro samples on conelab_imu (default off)\n";
+    "  --raw-imu on|off       publish raw accelerometer/gyro samples on conelab_imu (default off)\n"
+    "  --plaintext            serve without TLS (allowed on a loopback --listen address only)\n"
+    "  --tls-cert FILE        PEM server certificate chain (TLS)\n"
+    "  --tls-key FILE         PEM private key of the certificate\n"
+    "  --tls-client-ca FILE   PEM CA bundle: require client certificates it signed (mutual TLS)\n"
+    "Test hooks (not for production):\n"
+    "  --storage-fault-file F while F exists, database writes fail (its first word: full | ioerr)\n"
+    "  --inject-platform-fault KIND@T  every Stewart run's platform develops the fault T s in:\n"
+    "                         leg-offset | read-failure | frozen | corrupt\n"
+    "Transport: give TLS (config `tls` or the --tls-* flags) or --plaintext on loopback.\n"
+    "Tokens (config `tokens`) are required with TLS; without them every local caller is admin.\n";
 
 // Parses the flags into the config; returns an error message or "".
-std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string* config_file) {
+struct TestHooks {
+  std::string storage_fault_file;
+  std::optional<rig::InjectedPlatformFault> platform_fault;
+};
+
+std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string* config_file,
+                       TestHooks* hooks) {
   std::map<std::string, std::string> flags;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") return "help";
     if (arg.rfind("--", 0) != 0) return "unexpected argument '" + arg + "'";
+    if (arg == "--plaintext") {  // the one flag without a value
+      flags["plaintext"] = "on";
+      continue;
+    }
     std::string value;
     if (const size_t eq = arg.find('='); eq != std::string::npos) {
       value = arg.substr(eq + 1);
@@ -119,6 +146,20 @@ std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string
     } else if (name == "raw-imu") {
       if (value != "on" && value != "off") return "--raw-imu must be on or off, got '" + value + "'";
       config->set_publish_raw_imu(value == "on");
+    } else if (name == "storage-fault-file") {
+      hooks->storage_fault_file = value;
+    } else if (name == "inject-platform-fault") {
+      StatusOr<rig::InjectedPlatformFault> f = rig::ParsePlatformFault(value);
+      if (!f.ok()) return "--inject-platform-fault: " + f.status().message();
+      hooks->platform_fault = *f;
+    } else if (name == "plaintext") {
+      config->set_plaintext(true);
+    } else if (name == "tls-cert") {
+      config->mutable_tls()->set_cert_file(value);
+    } else if (name == "tls-key") {
+      config->mutable_tls()->set_key_file(value);
+    } else if (name == "tls-client-ca") {
+      config->mutable_tls()->set_client_ca_file(value);
     } else if (name == "trace-decimation") {
       int v = 0;
       if (std::string e = integer(name, 1, 1000, &v); !e.empty()) return e;
@@ -129,6 +170,65 @@ std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string
   }
   return "";
 }
+
+bool IsLoopbackHost(const std::string& listen) {
+  std::string host = listen.substr(0, listen.rfind(':'));
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+}
+
+StatusOr<std::string> ReadPem(const std::string& path, const std::string& field) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return InvalidArgument(field + ": cannot read '" + path + "'");
+  std::stringstream text;
+  text << in.rdbuf();
+  if (text.str().find("-----BEGIN ") == std::string::npos) {
+    return InvalidArgument(field + ": '" + path + "' is not a PEM file");
+  }
+  return text.str();
+}
+
+// The server's transport from the config: TLS (optionally mutual) or plaintext on loopback.
+StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentials(const v1::RigConfig& config) {
+  const v1::TlsConfig& tls = config.tls();
+  const bool want_tls = !tls.cert_file().empty() || !tls.key_file().empty() ||
+                        !tls.client_ca_file().empty();
+  if (want_tls && config.plaintext()) return InvalidArgument("give either tls or plaintext, not both");
+  if (!want_tls) {
+    if (!config.plaintext()) {
+      return InvalidArgument(
+          "no transport security configured: set tls.cert_file and tls.key_file (--tls-cert, "
+          "--tls-key), or plaintext: true (--plaintext) on a loopback address");
+    }
+    if (!IsLoopbackHost(config.listen())) {
+      return InvalidArgument("plaintext is allowed on a loopback listen address only (127.0.0.1, "
+                             "::1, localhost), not '" + config.listen() + "'; configure tls");
+    }
+    return grpc::InsecureServerCredentials();
+  }
+  if (tls.cert_file().empty() || tls.key_file().empty()) {
+    return InvalidArgument("tls needs both cert_file and key_file");
+  }
+  if (config.tokens_size() == 0) {
+    return InvalidArgument("tls needs bearer tokens (config `tokens`; conelab token new)");
+  }
+  StatusOr<std::string> cert = ReadPem(tls.cert_file(), "tls.cert_file");
+  if (!cert.ok()) return cert.status();
+  StatusOr<std::string> key = ReadPem(tls.key_file(), "tls.key_file");
+  if (!key.ok()) return key.status();
+  grpc::SslServerCredentialsOptions options;
+  options.pem_key_cert_pairs.push_back({*key, *cert});
+  if (!tls.client_ca_file().empty()) {
+    StatusOr<std::string> ca = ReadPem(tls.client_ca_file(), "tls.client_ca_file");
+    if (!ca.ok()) return ca.status();
+    options.pem_root_certs = *ca;
+    options.client_certificate_request =
+        GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
+  }
+  return grpc::SslServerCredentials(options);
+}
+
+int OrDefault(int value, int fallback) { return value > 0 ? value : fallback; }
 
 v1::RigInfo MakeInfo(const v1::RigConfig& config, const StewartGeometry& geometry,
                      const v1::StewartGeometry& geometry_message) {
@@ -157,7 +257,8 @@ v1::RigInfo MakeInfo(const v1::RigConfig& config, const StewartGeometry& geometr
 int Run(int argc, char** argv) {
   v1::RigConfig config;
   std::string config_file;
-  const std::string flag_error = ApplyFlags(argc, argv, &config, &config_file);
+  TestHooks hooks;
+  const std::string flag_error = ApplyFlags(argc, argv, &config, &config_file, &hooks);
   if (flag_error == "help") {
     std::fputs(kUsage, stdout);
     return 0;
@@ -175,6 +276,21 @@ int Run(int argc, char** argv) {
   if (config.servo_rate_hz() == 0) config.set_servo_rate_hz(1000.0);
   if (config.trace_decimation() == 0) config.set_trace_decimation(10);
 
+  if (const Status t = ValidateTokens(config.tokens()); !t.ok()) return Fail(2, t.message());
+  StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials = ServerCredentials(config);
+  if (!credentials.ok()) return Fail(2, credentials.status().message());
+  if (config.tokens_size() == 0) {
+    std::fprintf(stderr, "conelab-rigd: no tokens configured: every local caller is admin "
+                         "(development mode)\n");
+  }
+  const v1::ServerLimits& l = config.limits();
+  ServiceLimits limits;
+  limits.max_queued_per_submitter = OrDefault(l.max_queued_per_submitter(), 20);
+  limits.max_watch_streams = OrDefault(l.max_watch_streams(), 64);
+  limits.max_watch_backlog = OrDefault(l.max_watch_backlog(), 1000);
+  const int keepalive_time_ms = 1000 * OrDefault(l.keepalive_time_s(), 30);
+  const int keepalive_timeout_ms = 1000 * OrDefault(l.keepalive_timeout_s(), 10);
+
   StewartGeometry geometry = DefaultGeometry();
   if (!config.geometry_file().empty()) {
     StatusOr<StewartGeometry> g = LoadGeometryFile(config.geometry_file());
@@ -191,7 +307,17 @@ int Run(int argc, char** argv) {
   sigaddset(&signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  StatusOr<std::unique_ptr<storage::CampaignStore>> store = storage::CampaignStore::Open(config.db_path());
+  std::string vfs;
+  if (!hooks.storage_fault_file.empty()) {
+    if (const Status s = storage::RegisterFaultVfs(hooks.storage_fault_file); !s.ok()) {
+      return Fail(1, s.message());
+    }
+    vfs = storage::kFaultVfsName;
+    std::fprintf(stderr, "conelab-rigd: test hook: storage faults while %s exists\n",
+                 hooks.storage_fault_file.c_str());
+  }
+  StatusOr<std::unique_ptr<storage::CampaignStore>> store =
+      storage::CampaignStore::Open(config.db_path(), vfs);
   if (!store.ok()) return Fail(1, "database " + config.db_path() + ": " + store.status().message());
   StatusOr<std::unique_ptr<DdsPublisher>> dds = DdsPublisher::Create(
       static_cast<uint32_t>(config.dds_domain()), dds_config, config.rig_id());
@@ -204,17 +330,26 @@ int Run(int argc, char** argv) {
   options.default_pacing = config.pacing();
   options.trace_decimation = config.trace_decimation();
   options.publish_raw_imu = config.publish_raw_imu();
+  options.platform_fault = hooks.platform_fault;
   Scheduler scheduler(options, store->get(), dds->get());
   RigServiceImpl service(&scheduler, store->get(),
-                         MakeInfo(config, geometry, GeometryToProto(geometry, "platform")));
+                         MakeInfo(config, geometry, GeometryToProto(geometry, "platform")),
+                         Authorizer({config.tokens().begin(), config.tokens().end()}), limits);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.SetMaxReceiveMessageSize(4 << 20);
+  // Keepalive: ping idle connections, drop the dead ones; accept the clients' pings (every 10 s
+  // at most, also without calls in flight).
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, keepalive_time_ms);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, keepalive_timeout_ms);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 10000);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 0);
   int port = 0;
-  builder.AddListeningPort(config.listen(), grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(config.listen(), *credentials, &port);
   builder.RegisterService(&service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (server == nullptr || port == 0) return Fail(1, "cannot listen on " + config.listen());

@@ -5,15 +5,24 @@
 #include <atomic>
 
 #include "conelab/v1/rig_service.grpc.pb.h"
+#include "server/auth.h"
 #include "server/scheduler.h"
 #include "storage/campaign_store.h"
 
 namespace conelab::server {
 
+struct ServiceLimits {
+  int max_queued_per_submitter = 20;  // admins are exempt
+  int max_watch_streams = 64;
+  int max_watch_backlog = 1000;       // events
+};
+
 class RigServiceImpl final : public v1::RigService::Service {
  public:
-  RigServiceImpl(Scheduler* scheduler, storage::CampaignStore* store, v1::RigInfo info)
-      : scheduler_(scheduler), store_(store), info_(std::move(info)) {}
+  RigServiceImpl(Scheduler* scheduler, storage::CampaignStore* store, v1::RigInfo info,
+                 Authorizer authorizer = Authorizer({}), ServiceLimits limits = {})
+      : scheduler_(scheduler), store_(store), info_(std::move(info)),
+        authorizer_(std::move(authorizer)), limits_(limits) {}
 
   // Ends open watch streams (at shutdown).
   void Shutdown() { shutting_down_.store(true); }
@@ -36,12 +45,19 @@ class RigServiceImpl final : public v1::RigService::Service {
                              v1::PointTrace* response) override;
   grpc::Status ResetFaults(grpc::ServerContext*, const v1::ResetFaultsRequest* request,
                            v1::RigInfo* response) override;
+  grpc::Status WhoAmI(grpc::ServerContext*, const v1::WhoAmIRequest* request,
+                      v1::WhoAmIResponse* response) override;
+
+  int watch_streams() const { return watch_streams_.load(); }
 
  private:
   Scheduler* scheduler_;
   storage::CampaignStore* store_;
   v1::RigInfo info_;
+  Authorizer authorizer_;
+  ServiceLimits limits_;
   std::atomic<bool> shutting_down_{false};
+  std::atomic<int> watch_streams_{0};
 };
 
 }  // namespace conelab::server

@@ -46,9 +46,20 @@ void EventQueue::Push(const v1::CampaignEvent& event) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (closed_) return;
-    events_.push_back(event);
+    if (events_.size() >= capacity_) {
+      overflowed_ = true;  // the watcher is cut off; what it has not read is dropped
+      closed_ = true;
+      events_.clear();
+    } else {
+      events_.push_back(event);
+    }
   }
   cv_.notify_all();
+}
+
+bool EventQueue::overflowed() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return overflowed_;
 }
 
 bool EventQueue::Pop(v1::CampaignEvent* event, int timeout_ms) {
@@ -117,6 +128,43 @@ void Scheduler::ResetFaults() {
   wake_.notify_all();
 }
 
+std::string Scheduler::storage_error() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return storage_error_;
+}
+
+std::optional<v1::Campaign> Scheduler::Unpersisted(const std::string& campaign_id) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (pending_ && pending_->campaign_id() == campaign_id) return pending_;
+  return std::nullopt;
+}
+
+void Scheduler::Persist(const v1::Campaign& c) {
+  const Status s = store_->UpdateCampaign(c);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (s.ok()) {
+    if (pending_ && pending_->campaign_id() == c.campaign_id()) pending_.reset();
+    return;
+  }
+  storage_error_ = "storage: " + s.message();
+  pending_ = c;
+}
+
+bool Scheduler::RetryPending() {
+  std::optional<v1::Campaign> pending;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (storage_error_.empty()) return true;
+    pending = pending_;
+  }
+  const Status s = pending ? store_->UpdateCampaign(*pending) : store_->Ping();
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!s.ok()) return false;
+  storage_error_.clear();
+  pending_.reset();
+  return true;
+}
+
 std::string Scheduler::running_campaign() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return running_;
@@ -128,7 +176,8 @@ int Scheduler::queued() const {
 }
 
 StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignRequest& request,
-                                                      const std::string& submitter) {
+                                                      const std::string& submitter,
+                                                      int max_active) {
   if (request.request_id().size() > 128) {
     return InvalidArgument("request_id must be at most 128 characters");
   }
@@ -171,6 +220,18 @@ StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignR
   if (request.priority() != 0) spec.set_priority(request.priority());
   if (!v1::Pacing_IsValid(spec.pacing())) return InvalidArgument("pacing: unknown value");
   spec.set_submitter(submitter);
+  if (!v1::InterruptPolicy_IsValid(spec.on_interrupt())) {
+    return InvalidArgument("on_interrupt: unknown value");
+  }
+  if (max_active > 0) {
+    StatusOr<int> active = store_->CountActive(options_.rig_id, submitter);
+    if (!active.ok()) return active.status();
+    if (*active >= max_active) {
+      return ResourceExhausted("'" + submitter + "' already has " + std::to_string(*active) +
+                               " campaigns queued or running (limit " +
+                               std::to_string(max_active) + "); wait for one to end");
+    }
+  }
   // Validate the whole campaign against this rig before storing anything.
   StatusOr<rig::Campaign> plan = PlanCampaign(spec, options_.geometry);
   if (!plan.ok()) return plan.status();
@@ -208,7 +269,8 @@ StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignR
   return r;
 }
 
-StatusOr<v1::Campaign> Scheduler::Cancel(const std::string& campaign_id) {
+StatusOr<v1::Campaign> Scheduler::Cancel(const std::string& campaign_id,
+                                         std::chrono::system_clock::time_point deadline) {
   StatusOr<v1::Campaign> c = store_->GetCampaign(campaign_id);
   if (!c.ok()) return c.status();
   if (c->state() != v1::CAMPAIGN_STATE_QUEUED && c->state() != v1::CAMPAIGN_STATE_RUNNING) {
@@ -233,7 +295,7 @@ StatusOr<v1::Campaign> Scheduler::Cancel(const std::string& campaign_id) {
     return *c;
   }
   // The executor finishes the cancellation (ramps home, stores the state); wait for it.
-  for (int i = 0; i < 600; ++i) {
+  while (std::chrono::system_clock::now() < deadline) {
     StatusOr<v1::Campaign> now = store_->GetCampaign(campaign_id);
     if (!now.ok()) return now.status();
     if (now->state() != v1::CAMPAIGN_STATE_RUNNING && now->state() != v1::CAMPAIGN_STATE_QUEUED) {
@@ -244,10 +306,11 @@ StatusOr<v1::Campaign> Scheduler::Cancel(const std::string& campaign_id) {
   return store_->GetCampaign(campaign_id);
 }
 
-StatusOr<std::shared_ptr<EventQueue>> Scheduler::Watch(const std::string& campaign_id) {
+StatusOr<std::shared_ptr<EventQueue>> Scheduler::Watch(const std::string& campaign_id,
+                                                       size_t max_backlog) {
   StatusOr<v1::Campaign> c = store_->GetCampaign(campaign_id);
   if (!c.ok()) return c.status();
-  auto queue = std::make_shared<EventQueue>();
+  auto queue = std::make_shared<EventQueue>(max_backlog);
   {
     std::lock_guard<std::mutex> lock(mutex_);
     watchers_.emplace(campaign_id, queue);
@@ -260,9 +323,8 @@ StatusOr<std::shared_ptr<EventQueue>> Scheduler::Watch(const std::string& campai
   snapshot.set_rig_id(options_.rig_id);
   snapshot.set_runs_done(c->runs_done());
   snapshot.set_runs_total(c->runs_total());
-  const bool ended = c->state() == v1::CAMPAIGN_STATE_FINISHED ||
-                     c->state() == v1::CAMPAIGN_STATE_CANCELLED ||
-                     c->state() == v1::CAMPAIGN_STATE_FAILED;
+  const bool ended = c->state() != v1::CAMPAIGN_STATE_QUEUED &&
+                     c->state() != v1::CAMPAIGN_STATE_RUNNING;
   if (ended) {
     *snapshot.mutable_campaign_finished() = *c;
   } else {
@@ -315,7 +377,7 @@ void Scheduler::Heartbeat() {
       if (wake_.wait_for(lock, std::chrono::seconds(1), [&] { return stopping_; })) return;
     }
     const std::string running = running_campaign();
-    const bool faulted = !fault().empty();
+    const bool faulted = !fault().empty() || !storage_error().empty();
     dds_->PublishStatus(faulted ? "fault" : running.empty() ? "idle" : "running", running,
                         point_index_.load(), faulted ? 1u : 0u);
   }
@@ -327,8 +389,10 @@ void Scheduler::Loop() {
       std::unique_lock<std::mutex> lock(mutex_);
       if (stopping_) return;
     }
+    // A storage failure holds the queue until the store takes writes again.
+    const bool storage_ok = RetryPending();
     StatusOr<std::vector<std::string>> queue = store_->QueuedCampaigns(options_.rig_id);
-    if (fault().empty() && queue.ok() && !queue->empty()) {  // a latched fault holds the queue
+    if (storage_ok && fault().empty() && queue.ok() && !queue->empty()) {  // a latched fault holds the queue
       RunCampaign(queue->front());
       continue;
     }
@@ -353,7 +417,7 @@ void Scheduler::RunCampaign(const std::string& id) {
     c.set_state(state);
     c.set_message(message);
     if (state != v1::CAMPAIGN_STATE_QUEUED) c.set_finished_unix_s(NowUnix());
-    (void)store_->UpdateCampaign(c);
+    Persist(c);
     dds_->PublishEvent(id, -1, state == v1::CAMPAIGN_STATE_QUEUED ? "campaign_interrupted"
                                                                   : "campaign_finished",
                        "{\"state\": \"" + v1::CampaignState_Name(state) + "\"}");
@@ -383,7 +447,11 @@ void Scheduler::RunCampaign(const std::string& id) {
   if (c.started_unix_s() == 0) c.set_started_unix_s(NowUnix());
   c.set_runs_done(static_cast<int>(done->size()));
   if (const Status s = store_->UpdateCampaign(c); !s.ok()) {
-    finish(v1::CAMPAIGN_STATE_FAILED, s.message());
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      storage_error_ = "storage: " + s.message();
+    }
+    finish(v1::CAMPAIGN_STATE_FAILED, "starting failed: " + s.message());
     return;
   }
   dds_->PublishEvent(id, -1, "campaign_started", "{}");
@@ -399,6 +467,7 @@ void Scheduler::RunCampaign(const std::string& id) {
       rig::SimulatedPoint spec = plan->points[i];
       spec.servo_rate_hz = options_.servo_rate_hz;
       spec.seed = rig::ReplicateSeed(spec.seed, r);
+      spec.platform_fault = options_.platform_fault;
       {
         v1::CampaignEvent e;
         e.set_runs_done(c.runs_done());
@@ -506,7 +575,14 @@ void Scheduler::RunCampaign(const std::string& id) {
       if (result->pitch) run.axes.push_back(AxisResultMessage("pitch", r, *result->pitch));
       run.traces = {std::move(platform), std::move(tilt)};
       if (const Status s = store_->InsertRun(run); !s.ok()) {
-        finish(v1::CAMPAIGN_STATE_FAILED, "storing point " + std::to_string(index) + ": " + s.message());
+        // Nothing of the run was written (one transaction); the campaign ends FAILED.
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          storage_error_ = "storage: " + s.message();
+        }
+        dds_->PublishEvent(id, index, "storage_error", "{}");
+        finish(v1::CAMPAIGN_STATE_FAILED, "storing point " + std::to_string(index) + ", replicate " +
+                                              std::to_string(r) + " failed: " + s.message());
         return;
       }
       done->insert({index, r});
@@ -541,7 +617,13 @@ void Scheduler::RunCampaign(const std::string& id) {
     finish(v1::CAMPAIGN_STATE_CANCELLED, "cancelled; " + std::to_string(c.runs_done()) + " of " +
                                              std::to_string(c.runs_total()) + " runs kept");
   } else if (point_stop_.load()) {
-    finish(v1::CAMPAIGN_STATE_QUEUED, "interrupted by a server stop; resumes at the next start");
+    if (c.spec().on_interrupt() == v1::INTERRUPT_POLICY_MARK_INTERRUPTED) {
+      finish(v1::CAMPAIGN_STATE_INTERRUPTED, "interrupted by a server stop; on_interrupt asks not "
+                                             "to resume (" + std::to_string(c.runs_done()) +
+                                             " runs kept)");
+    } else {
+      finish(v1::CAMPAIGN_STATE_QUEUED, "interrupted by a server stop; resumes at the next start");
+    }
   } else {
     // Statistics of every point (again): a crash between a point's last run and its statistics
     // must not leave them missing after the resume.

@@ -11,16 +11,19 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
 #include "conelab/v1/rig_service.pb.h"
 #include "core/kinematics/stewart_geometry.h"
+#include "rig/simulation.h"
 #include "server/dds_publisher.h"
 #include "storage/campaign_store.h"
 
@@ -35,22 +38,28 @@ struct SchedulerOptions {
   int dds_decimation = 1;        // pose/legs on DDS in realtime pacing: every Nth servo cycle
   int fast_dds_decimation = 10;  // ... in fast pacing (hundreds of times real time)
   bool publish_raw_imu = false;  // raw accelerometer/gyro samples on conelab_imu
+  std::optional<rig::InjectedPlatformFault> platform_fault;  // test hook: every Stewart run
 };
 
-// A watcher's mailbox of events for one campaign.
+// A watcher's mailbox of events for one campaign, bounded: a watcher that falls `capacity`
+// events behind is cut off (overflowed) rather than let the server's memory grow.
 class EventQueue {
  public:
+  explicit EventQueue(size_t capacity = 1000) : capacity_(capacity) {}
   void Push(const v1::CampaignEvent& event);
   // Waits up to `timeout_ms` for an event; false on timeout.
   bool Pop(v1::CampaignEvent* event, int timeout_ms);
   void Close();
   bool closed() const;
+  bool overflowed() const;
 
  private:
+  const size_t capacity_;
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::deque<v1::CampaignEvent> events_;
   bool closed_ = false;
+  bool overflowed_ = false;
 };
 
 class Scheduler {
@@ -65,17 +74,29 @@ class Scheduler {
 
   // Validates and queues. INVALID_ARGUMENT / OUT_OF_RANGE name the field; nothing is stored on
   // error. An already used request_id returns its campaign with created = false.
+  // RESOURCE_EXHAUSTED when the submitter already has `max_active` campaigns queued or running
+  // (0: no limit).
   StatusOr<v1::SubmitCampaignResponse> Submit(const v1::SubmitCampaignRequest& request,
-                                              const std::string& submitter);
-  StatusOr<v1::Campaign> Cancel(const std::string& campaign_id);
+                                              const std::string& submitter, int max_active = 0);
+  // Waits for a running campaign's point to ramp home, until `deadline` at most.
+  StatusOr<v1::Campaign> Cancel(const std::string& campaign_id,
+                                std::chrono::system_clock::time_point deadline =
+                                    std::chrono::system_clock::now() + std::chrono::seconds(30));
 
   // Registers a watcher; its queue first receives a snapshot of the campaign.
-  StatusOr<std::shared_ptr<EventQueue>> Watch(const std::string& campaign_id);
+  StatusOr<std::shared_ptr<EventQueue>> Watch(const std::string& campaign_id,
+                                              size_t max_backlog = 1000);
   void Unwatch(const std::string& campaign_id, const std::shared_ptr<EventQueue>& queue);
 
   // The latched fault ("" when none) and its reset.
   std::string fault() const;
   void ResetFaults();
+
+  // A storage failure the scheduler could not record yet ("" when none): while it lasts no
+  // campaign starts, and the ended campaign's state is retried until the store takes it.
+  std::string storage_error() const;
+  // The state of `campaign_id` if it is newer than the store's (not yet persisted).
+  std::optional<v1::Campaign> Unpersisted(const std::string& campaign_id) const;
 
   const SchedulerOptions& options() const { return options_; }
   std::string running_campaign() const;
@@ -86,6 +107,9 @@ class Scheduler {
   void RunCampaign(const std::string& campaign_id);
   void Broadcast(const std::string& campaign_id, const v1::CampaignEvent& event);
   void Heartbeat();
+  // Persists `c` or keeps it pending (storage_error_) for the loop to retry.
+  void Persist(const v1::Campaign& c);
+  bool RetryPending();
 
   SchedulerOptions options_;
   storage::CampaignStore* store_;
@@ -100,6 +124,8 @@ class Scheduler {
   std::multimap<std::string, std::weak_ptr<EventQueue>> watchers_;
   std::atomic<int> point_index_{-1};
   std::string fault_;  // guarded by mutex_
+  std::string storage_error_;                 // guarded by mutex_
+  std::optional<v1::Campaign> pending_;       // guarded by mutex_
   std::thread executor_;
   std::thread heartbeat_;
 };

@@ -202,14 +202,15 @@ Status Migrate(Database* db) {
   return Status::Ok();
 }
 
-StatusOr<std::unique_ptr<CampaignStore>> CampaignStore::Open(const std::string& path) {
+StatusOr<std::unique_ptr<CampaignStore>> CampaignStore::Open(const std::string& path,
+                                                              const std::string& vfs) {
   std::unique_ptr<CampaignStore> store(new CampaignStore());
   store->path_ = path;
-  StatusOr<std::unique_ptr<Database>> writer = Database::Open(path);
+  StatusOr<std::unique_ptr<Database>> writer = Database::Open(path, vfs);
   if (!writer.ok()) return writer.status();
   store->writer_db_ = std::move(*writer);
   CONELAB_RETURN_IF_ERROR(Migrate(store->writer_db_.get()));
-  StatusOr<std::unique_ptr<Database>> reader = Database::Open(path);
+  StatusOr<std::unique_ptr<Database>> reader = Database::Open(path, vfs);
   if (!reader.ok()) return reader.status();
   store->reader_db_ = std::move(*reader);
   store->writer_ = std::thread([s = store.get()] { s->WriterLoop(); });
@@ -391,19 +392,57 @@ Status CampaignStore::InsertStatistics(const std::string& campaign_id, int point
 }
 
 StatusOr<int> CampaignStore::RequeueRunning(const std::string& rig_id) {
-  int changed = 0;
+  int requeued = 0;
   const Status s = Write([&](Database* db) -> Status {
-    StatusOr<Statement> u = db->Prepare(
-        "UPDATE campaigns SET state = 'CAMPAIGN_STATE_QUEUED' WHERE rig_id = ? AND state = "
+    StatusOr<Statement> q = db->Prepare(
+        "SELECT campaign_id, spec FROM campaigns WHERE rig_id = ? AND state = "
         "'CAMPAIGN_STATE_RUNNING'");
-    if (!u.ok()) return u.status();
-    u->Bind(1, rig_id);
-    CONELAB_RETURN_IF_ERROR(u->Run());
-    changed = db->Changes();
+    if (!q.ok()) return q.status();
+    q->Bind(1, rig_id);
+    std::vector<std::pair<std::string, bool>> running;  // id, resume?
+    while (true) {
+      StatusOr<bool> row = q->Step();
+      if (!row.ok()) return row.status();
+      if (!*row) break;
+      v1::CampaignSpec spec;
+      const std::string blob = q->ColumnBlob(1);
+      spec.ParseFromString(blob);
+      running.emplace_back(q->ColumnText(0),
+                           spec.on_interrupt() != v1::INTERRUPT_POLICY_MARK_INTERRUPTED);
+    }
+    for (const auto& [id, resume] : running) {
+      StatusOr<Statement> u = db->Prepare(
+          resume ? "UPDATE campaigns SET state = 'CAMPAIGN_STATE_QUEUED' WHERE campaign_id = ?"
+                 : "UPDATE campaigns SET state = 'CAMPAIGN_STATE_INTERRUPTED', finished_unix_s = "
+                   "strftime('%s','now'), message = 'interrupted by a server crash or stop; "
+                   "on_interrupt asks not to resume' WHERE campaign_id = ?");
+      if (!u.ok()) return u.status();
+      u->Bind(1, id);
+      CONELAB_RETURN_IF_ERROR(u->Run());
+      requeued += resume ? 1 : 0;
+    }
     return Status::Ok();
   });
   if (!s.ok()) return s;
-  return changed;
+  return requeued;
+}
+
+Status CampaignStore::Ping() {
+  return Write([](Database* db) {
+    return db->Execute("UPDATE meta SET value = value WHERE key = 'schema_version'");
+  });
+}
+
+StatusOr<int> CampaignStore::CountActive(const std::string& rig_id, const std::string& submitter) {
+  std::lock_guard<std::mutex> lock(reader_mutex_);
+  StatusOr<Statement> q = reader_db_->Prepare(
+      "SELECT COUNT(*) FROM campaigns WHERE rig_id = ? AND submitter = ? AND state IN "
+      "('CAMPAIGN_STATE_QUEUED', 'CAMPAIGN_STATE_RUNNING')");
+  if (!q.ok()) return q.status();
+  q->Bind(1, rig_id).Bind(2, submitter);
+  StatusOr<bool> row = q->Step();
+  if (!row.ok()) return row.status();
+  return static_cast<int>(q->ColumnInt(0));
 }
 
 StatusOr<v1::Campaign> CampaignStore::GetCampaign(const std::string& id) {

@@ -54,7 +54,9 @@ struct RunRecord {
 
 class CampaignStore {
  public:
-  static StatusOr<std::unique_ptr<CampaignStore>> Open(const std::string& path);
+  // `vfs`: an SQLite VFS name (storage/fault_vfs.h in tests); empty = the default.
+  static StatusOr<std::unique_ptr<CampaignStore>> Open(const std::string& path,
+                                                       const std::string& vfs = "");
   ~CampaignStore();
 
   // ---- Writes (queued to the writer thread; each returns once durable in a transaction). ----
@@ -65,12 +67,17 @@ class CampaignStore {
   Status InsertRun(const RunRecord& run);
   Status InsertStatistics(const std::string& campaign_id, int point_index,
                           const std::vector<v1::AxisStatistics>& stats);
-  // At start-up: campaigns left running by a stop go back to the queue (they resume at their
-  // first unfinished run). Returns how many.
+  // At start-up: campaigns left running by a crash or stop go back to the queue (they resume at
+  // their first unfinished run), or end INTERRUPTED when their spec's on_interrupt asks so.
+  // Returns how many were requeued.
   StatusOr<int> RequeueRunning(const std::string& rig_id);
+  // A durable no-op write: OK once the database takes writes again.
+  Status Ping();
 
   // ---- Reads. ----
   StatusOr<v1::Campaign> GetCampaign(const std::string& campaign_id);
+  // Campaigns of `submitter` queued or running on the rig.
+  StatusOr<int> CountActive(const std::string& rig_id, const std::string& submitter);
   StatusOr<std::optional<std::string>> FindRequest(const std::string& rig_id,
                                                    const std::string& request_id);
   StatusOr<v1::ListCampaignsResponse> ListCampaigns(const v1::ListCampaignsRequest& request);

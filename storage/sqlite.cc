@@ -8,8 +8,9 @@ namespace conelab::storage {
 namespace {
 
 Status SqliteError(sqlite3* db, int rc, std::string_view what) {
-  const StatusCode code = (rc == SQLITE_FULL || rc == SQLITE_IOERR) ? StatusCode::kResourceExhausted
-                          : (rc == SQLITE_BUSY || rc == SQLITE_LOCKED) ? StatusCode::kUnavailable
+  const StatusCode code = (rc == SQLITE_FULL)                          ? StatusCode::kResourceExhausted
+                          : (rc == SQLITE_IOERR || rc == SQLITE_BUSY || rc == SQLITE_LOCKED)
+                              ? StatusCode::kUnavailable
                           : (rc == SQLITE_CONSTRAINT)                  ? StatusCode::kAlreadyExists
                           : (rc == SQLITE_CORRUPT)                     ? StatusCode::kDataLoss
                                                                        : StatusCode::kInternal;
@@ -19,11 +20,11 @@ Status SqliteError(sqlite3* db, int rc, std::string_view what) {
 
 }  // namespace
 
-StatusOr<std::unique_ptr<Database>> Database::Open(const std::string& path) {
+StatusOr<std::unique_ptr<Database>> Database::Open(const std::string& path, const std::string& vfs) {
   sqlite3* db = nullptr;
   const int rc = sqlite3_open_v2(path.c_str(), &db,
                                  SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
-                                 nullptr);
+                                 vfs.empty() ? nullptr : vfs.c_str());
   if (rc != SQLITE_OK) {
     Status s = SqliteError(db, rc, "open " + path);
     sqlite3_close(db);

@@ -20,7 +20,9 @@ class Statement;
 class Database {
  public:
   // Opens (creating) the file with WAL, foreign keys and a busy timeout.
-  static StatusOr<std::unique_ptr<Database>> Open(const std::string& path);
+  // `vfs`: an SQLite VFS name (storage/fault_vfs.h in tests); empty = the default.
+  static StatusOr<std::unique_ptr<Database>> Open(const std::string& path,
+                                                  const std::string& vfs = "");
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;

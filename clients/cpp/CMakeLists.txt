@@ -15,6 +15,7 @@ add_library(conelab_cli_lib STATIC
   cli/sweep_commands.cc
 )
 target_link_libraries(conelab_cli_lib PUBLIC conelab::core conelab::rig conelab::convert conelab::client conelab::dds
+  conelab::token
   PRIVATE conelab::warnings)
 
 add_executable(conelab cli/main.cc)

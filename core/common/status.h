@@ -76,6 +76,18 @@ inline Status NotFound(std::string message) {
 inline Status Internal(std::string message) {
   return Status(StatusCode::kInternal, std::move(message));
 }
+inline Status ResourceExhausted(std::string message) {
+  return Status(StatusCode::kResourceExhausted, std::move(message));
+}
+inline Status PermissionDenied(std::string message) {
+  return Status(StatusCode::kPermissionDenied, std::move(message));
+}
+inline Status Unauthenticated(std::string message) {
+  return Status(StatusCode::kUnauthenticated, std::move(message));
+}
+inline Status Unavailable(std::string message) {
+  return Status(StatusCode::kUnavailable, std::move(message));
+}
 
 // Either a value or a non-OK status.
 template <typename T>

@@ -30,7 +30,7 @@ class Server:
         self.db = db
         self.log = tempfile.TemporaryFile("w+")
         self.proc = subprocess.Popen(
-            [RIGD, "--listen", "127.0.0.1:0", "--db", db, "--dds-domain", DOMAIN,
+            [RIGD, "--plaintext", "--listen", "127.0.0.1:0", "--db", db, "--dds-domain", DOMAIN,
              "--pacing", pacing, "--rig-id", "rig-test"],
             stdout=subprocess.PIPE, stderr=self.log, text=True)
         line = self.proc.stdout.readline()
@@ -271,7 +271,7 @@ class ServerTest(unittest.TestCase):
         s.proc.wait(timeout=30)
         s.proc.stdout.close()
         s.proc = subprocess.Popen(
-            [RIGD, "--listen", "127.0.0.1:0", "--db", self.db, "--dds-domain", DOMAIN,
+            [RIGD, "--plaintext", "--listen", "127.0.0.1:0", "--db", self.db, "--dds-domain", DOMAIN,
              "--pacing", "realtime", "--rig-id", "rig-test", "--raw-imu", "on"],
             stdout=subprocess.PIPE, stderr=s.log, text=True)
         s.target = s.proc.stdout.readline().split()[-1]

@@ -11,6 +11,7 @@
 #include "core/math/units.h"
 #include "proto/convert/json_message.h"
 #include "proto/dds/dds_streams.h"
+#include "server/token.h"
 
 namespace conelab::cli {
 namespace {
@@ -21,8 +22,20 @@ OptionSpec ServerOption() {
   return {"server", "HOST:PORT", "the rig server (default 127.0.0.1:50051)"};
 }
 
+std::vector<OptionSpec> ConnectionOptions() {
+  return {{"token-file", "FILE", "file holding the bearer token (or $CONELAB_TOKEN_FILE, or the "
+                                 "token in $CONELAB_TOKEN)"},
+          {"ca", "FILE", "PEM CA of the server's certificate: connect with TLS (or $CONELAB_CA)"},
+          {"cert", "FILE", "PEM client certificate, for mutual TLS (or $CONELAB_CERT)"},
+          {"key", "FILE", "PEM key of the client certificate (or $CONELAB_KEY)"}};
+}
+
 client::RigClient Client(const ParsedArgs& args) {
-  return client::RigClient(args.Optional("server").value_or(kDefaultServer));
+  StatusOr<client::Connection> connection =
+      client::LoadConnection(args.Optional("token-file").value_or(""), args.Optional("ca").value_or(""),
+                             args.Optional("cert").value_or(""), args.Optional("key").value_or(""));
+  if (!connection.ok()) throw UsageError(connection.status().message());
+  return client::RigClient(args.Optional("server").value_or(kDefaultServer), *std::move(connection));
 }
 
 // A server error: bad input (the server names the field) is exit 2, the rest exit 1.
@@ -141,7 +154,7 @@ JsonValue Submit(const ParsedArgs& args) {
 JsonValue List(const ParsedArgs& args) {
   v1::ListCampaignsRequest request;
   if (args.Has("state")) {
-    const std::string s = args.Choice("state", {"queued", "running", "finished", "cancelled", "failed"},
+    const std::string s = args.Choice("state", {"queued", "running", "finished", "cancelled", "failed", "interrupted"},
                                       "campaign state");
     v1::CampaignState state = v1::CAMPAIGN_STATE_UNSPECIFIED;
     std::string upper = "CAMPAIGN_STATE_" + s;
@@ -354,6 +367,39 @@ JsonValue Stream(const ParsedArgs& args) {
   return JsonValue();  // printed as it went
 }
 
+// `token new`: a fresh bearer token and the config entry (its hash) that accepts it.
+JsonValue TokenNew(const ParsedArgs& args) {
+  const std::string name = args.Required("name", "the token holder's name");
+  const std::string role_name = args.Choice("role", {"viewer", "operator", "admin"}, "role");
+  const v1::Role role = *server::ParseRole(role_name);
+  StatusOr<std::string> token = server::NewToken();
+  if (!token.ok()) throw std::runtime_error(token.status().message());
+  JsonValue entry;
+  entry.Set("name", name);
+  entry.Set("role", v1::Role_Name(role));
+  entry.Set("sha256_hex", server::Sha256Hex(*token));
+  JsonValue j;
+  j.Set("token", *token);
+  j.Set("entry", std::move(entry));
+  return j;
+}
+
+std::string TokenNewText(const JsonValue& j) {
+  const JsonValue* e = j.Get("entry");
+  return "token (give it to its holder; it is shown once): " + *j.Get("token")->String() +
+         "\nconfig entry for `tokens`: {\"name\": \"" + *e->Get("name")->String() +
+         "\", \"role\": \"" + *e->Get("role")->String() + "\", \"sha256_hex\": \"" +
+         *e->Get("sha256_hex")->String() + "\"}\n";
+}
+
+JsonValue WhoAmI(const ParsedArgs& args) {
+  const v1::WhoAmIResponse who = Check(Client(args).WhoAmI());
+  JsonValue j;
+  j.Set("name", who.name());
+  j.Set("role", who.role());
+  return j;
+}
+
 }  // namespace
 
 std::vector<CommandSpec> ServerCommands() {
@@ -378,7 +424,7 @@ std::vector<CommandSpec> ServerCommands() {
                 server, json},
                Submit, "", [](const JsonValue& r) { return *r.Get("campaign_id")->String() + "\n"; }});
   c.push_back({"campaign list", "campaigns on the rig server, newest first",
-               {{"state", "STATE", "queued | running | finished | cancelled | failed"},
+               {{"state", "STATE", "queued | running | finished | cancelled | failed | interrupted"},
                 {"name", "TEXT", "only campaigns whose name contains TEXT"},
                 {"limit", "N", "campaigns per page, in [1, 1000] (default 50)"},
                 {"page-token", "TOKEN", "the next page, as a previous list printed"}, server, json},
@@ -396,6 +442,17 @@ std::vector<CommandSpec> ServerCommands() {
   c.push_back({"campaign results", "per point and axis the replicate means and std, as `conelab "
                                    "sweep --json` prints them",
                {server, json}, Results, "ID", ResultsText});
+  c.push_back({"rig whoami", "who this client is to the server: the token's name and role",
+               {server, json}, WhoAmI});
+  // Every command that calls the server takes the connection options.
+  for (CommandSpec& command : c) {
+    for (const OptionSpec& o : ConnectionOptions()) command.options.push_back(o);
+  }
+  c.push_back({"token new", "make a bearer token and print it with the config entry (its SHA-256) "
+                            "that makes the server accept it",
+               {{"name", "NAME", "who holds it (recorded as the submitter of its campaigns)"},
+                {"role", "ROLE", "viewer | operator | admin"}, json},
+               TokenNew, "", TokenNewText});
   c.push_back({"stream", "subscribe to a live DDS stream of the rig and print its samples, one a "
                          "line (one JSON object a line with --json)",
                {{"topic", "NAME", "pose | legs | tilt | events | status"},

@@ -2,6 +2,11 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <cctype>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
 namespace conelab::client {
 
 Status FromGrpc(const grpc::Status& s, const std::string& target) {
@@ -15,16 +20,97 @@ Status FromGrpc(const grpc::Status& s, const std::string& target) {
   return Status(static_cast<StatusCode>(static_cast<int>(s.error_code())), message);
 }
 
-RigClient::RigClient(const std::string& target, std::chrono::milliseconds deadline)
-    : target_(target), deadline_(deadline) {
+namespace {
+
+StatusOr<std::string> ReadFile(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return InvalidArgument(what + ": cannot read '" + path + "'");
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string FromEnv(const char* name) {
+  const char* v = std::getenv(name);
+  return v == nullptr ? "" : v;
+}
+
+std::string Trimmed(std::string s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+  size_t i = 0;
+  while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+  return s.substr(i);
+}
+
+}  // namespace
+
+StatusOr<Connection> LoadConnection(const std::string& token_file_in, const std::string& ca_file_in,
+                                    const std::string& cert_file_in,
+                                    const std::string& key_file_in) {
+  Connection c;
+  const std::string token_file = token_file_in.empty() ? FromEnv("CONELAB_TOKEN_FILE") : token_file_in;
+  if (!token_file.empty()) {
+    StatusOr<std::string> t = ReadFile(token_file, "token file");
+    if (!t.ok()) return t.status();
+    c.token = Trimmed(*t);
+    if (c.token.empty()) return InvalidArgument("token file '" + token_file + "' is empty");
+  } else {
+    c.token = Trimmed(FromEnv("CONELAB_TOKEN"));
+  }
+  const std::string ca_file = ca_file_in.empty() ? FromEnv("CONELAB_CA") : ca_file_in;
+  const std::string cert_file = cert_file_in.empty() ? FromEnv("CONELAB_CERT") : cert_file_in;
+  const std::string key_file = key_file_in.empty() ? FromEnv("CONELAB_KEY") : key_file_in;
+  if (cert_file.empty() != key_file.empty()) {
+    return InvalidArgument("a client certificate needs both --cert and --key");
+  }
+  if (!cert_file.empty() && ca_file.empty()) {
+    return InvalidArgument("a client certificate is for TLS: give the server's CA with --ca");
+  }
+  if (!ca_file.empty()) {
+    StatusOr<std::string> ca = ReadFile(ca_file, "CA file");
+    if (!ca.ok()) return ca.status();
+    c.ca_pem = *ca;
+  }
+  if (!cert_file.empty()) {
+    StatusOr<std::string> cert = ReadFile(cert_file, "certificate file");
+    if (!cert.ok()) return cert.status();
+    StatusOr<std::string> key = ReadFile(key_file, "key file");
+    if (!key.ok()) return key.status();
+    c.cert_pem = *cert;
+    c.key_pem = *key;
+  }
+  return c;
+}
+
+RigClient::RigClient(const std::string& target, Connection connection,
+                     std::chrono::milliseconds deadline)
+    : target_(target), token_(std::move(connection.token)), deadline_(deadline) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(64 << 20);
-  stub_ = v1::RigService::NewStub(
-      grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), args));
+  // Keepalive: notice a dead server or path during a long watch (the server permits pings
+  // every 10 s; ours are every 30 s).
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 30000);
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 10000);
+  args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  std::shared_ptr<grpc::ChannelCredentials> credentials;
+  if (connection.ca_pem.empty()) {
+    credentials = grpc::InsecureChannelCredentials();
+  } else {
+    grpc::SslCredentialsOptions tls;
+    tls.pem_root_certs = connection.ca_pem;
+    tls.pem_cert_chain = connection.cert_pem;
+    tls.pem_private_key = connection.key_pem;
+    credentials = grpc::SslCredentials(tls);
+    if (!connection.tls_target_name.empty()) {
+      args.SetSslTargetNameOverride(connection.tls_target_name);
+    }
+  }
+  stub_ = v1::RigService::NewStub(grpc::CreateCustomChannel(target, credentials, args));
 }
 
 void RigClient::Prepare(grpc::ClientContext* context) const {
   context->set_deadline(std::chrono::system_clock::now() + deadline_);
+  if (!token_.empty()) context->AddMetadata("authorization", "Bearer " + token_);
 }
 
 namespace {
@@ -91,7 +177,8 @@ StatusOr<v1::Campaign> RigClient::Cancel(const std::string& id) {
 
 Status RigClient::Watch(const std::string& id,
                         const std::function<bool(const v1::CampaignEvent&)>& on_event) {
-  grpc::ClientContext c;
+  grpc::ClientContext c;  // no deadline: a campaign may run for hours; keepalive watches the path
+  if (!token_.empty()) c.AddMetadata("authorization", "Bearer " + token_);
   v1::WatchCampaignRequest request;
   request.set_campaign_id(id);
   std::unique_ptr<grpc::ClientReader<v1::CampaignEvent>> reader = stub_->WatchCampaign(&c, request);
@@ -140,6 +227,14 @@ StatusOr<v1::PointTrace> RigClient::Trace(const v1::GetPointTraceRequest& reques
     grpc::ClientContext c;
     Prepare(&c);
     return stub_->GetPointTrace(&c, request, r);
+  });
+}
+
+StatusOr<v1::WhoAmIResponse> RigClient::WhoAmI() {
+  return Unary<v1::WhoAmIResponse>(target_, [&](v1::WhoAmIResponse* r) {
+    grpc::ClientContext c;
+    Prepare(&c);
+    return stub_->WhoAmI(&c, v1::WhoAmIRequest(), r);
   });
 }
 

@@ -13,10 +13,27 @@
 
 namespace conelab::client {
 
+// How to reach and authenticate to a server. Without `ca_pem` the channel is plaintext (a
+// loopback development server); with it TLS, verifying the server against that CA.
+struct Connection {
+  std::string token;      // bearer token, sent as "authorization: Bearer TOKEN"
+  std::string ca_pem;     // PEM CA bundle the server's certificate must chain to
+  std::string cert_pem;   // client certificate chain, for mutual TLS
+  std::string key_pem;    // its private key
+  std::string tls_target_name;  // the name to verify the certificate for; default the host
+};
+
+// The Connection from files and the environment, for programs and the CLI: token_file (or
+// $CONELAB_TOKEN_FILE, or the token itself in $CONELAB_TOKEN), ca_file ($CONELAB_CA),
+// cert_file / key_file ($CONELAB_CERT / $CONELAB_KEY). An unreadable file is INVALID_ARGUMENT
+// naming it.
+StatusOr<Connection> LoadConnection(const std::string& token_file, const std::string& ca_file,
+                                    const std::string& cert_file, const std::string& key_file);
+
 class RigClient {
  public:
-  // target: "HOST:PORT" (plaintext; the server listens on loopback by default).
-  explicit RigClient(const std::string& target,
+  // target: "HOST:PORT".
+  explicit RigClient(const std::string& target, Connection connection = {},
                      std::chrono::milliseconds deadline = std::chrono::seconds(30));
 
   StatusOr<v1::RigInfo> Info();
@@ -34,12 +51,14 @@ class RigClient {
   StatusOr<v1::Campaign> Wait(const std::string& campaign_id);
   StatusOr<v1::CampaignResults> Results(const std::string& campaign_id);
   StatusOr<v1::PointTrace> Trace(const v1::GetPointTraceRequest& request);
+  StatusOr<v1::WhoAmIResponse> WhoAmI();
 
   const std::string& target() const { return target_; }
 
  private:
   void Prepare(grpc::ClientContext* context) const;
   std::string target_;
+  std::string token_;
   std::chrono::milliseconds deadline_;
   std::unique_ptr<v1::RigService::Stub> stub_;
 };

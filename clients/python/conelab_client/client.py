@@ -1,5 +1,6 @@
 """The RigClient: submit, watch, wait for and read campaigns on a conelab rig server."""
 
+import os
 import uuid
 
 import grpc
@@ -8,7 +9,7 @@ from google.protobuf import json_format
 from conelab.v1 import campaign_pb2, rig_service_pb2, rig_service_pb2_grpc
 
 _STATE_PREFIX = "CAMPAIGN_STATE_"
-_ENDED = {"finished", "cancelled", "failed"}
+_ENDED = {"finished", "cancelled", "failed", "interrupted"}
 
 
 class RigError(Exception):
@@ -30,7 +31,7 @@ def _campaign(c):
         "state": _state(c.state), "runs_done": c.runs_done, "runs_total": c.runs_total,
         "submitted_unix_s": c.submitted_unix_s, "started_unix_s": c.started_unix_s,
         "finished_unix_s": c.finished_unix_s, "message": c.message,
-        "request_id": c.request_id, "priority": c.priority,
+        "request_id": c.request_id, "priority": c.priority, "submitter": c.submitter,
     }
 
 
@@ -53,13 +54,43 @@ def _point(p):
     return out
 
 
-class RigClient:
-    """A connection to one rig server. target: "HOST:PORT". timeout_s: deadline of unary calls."""
+def _read(path):
+    with open(path, "rb") as f:
+        return f.read()
 
-    def __init__(self, target="127.0.0.1:50051", timeout_s=30.0):
+
+class RigClient:
+    """A connection to one rig server. target: "HOST:PORT". timeout_s: deadline of unary calls.
+
+    token: the bearer token (default $CONELAB_TOKEN, or the file $CONELAB_TOKEN_FILE names).
+    ca_file: PEM CA of the server's certificate; given, the channel uses TLS (default
+    $CONELAB_CA). cert_file / key_file: a client certificate for mutual TLS."""
+
+    def __init__(self, target="127.0.0.1:50051", timeout_s=30.0, token=None, ca_file=None,
+                 cert_file=None, key_file=None):
         self.target = target
         self.timeout_s = timeout_s
-        self._channel = grpc.insecure_channel(target)
+        if token is None:
+            token_file = os.environ.get("CONELAB_TOKEN_FILE")
+            token = (_read(token_file).decode().strip() if token_file
+                     else os.environ.get("CONELAB_TOKEN", "").strip())
+        self._metadata = (("authorization", "Bearer " + token),) if token else ()
+        ca_file = ca_file or os.environ.get("CONELAB_CA")
+        options = [("grpc.max_receive_message_length", 64 << 20),
+                   ("grpc.keepalive_time_ms", 30000), ("grpc.keepalive_timeout_ms", 10000),
+                   ("grpc.keepalive_permit_without_calls", 1)]
+        if (cert_file is None) != (key_file is None):
+            raise ValueError("a client certificate needs both cert_file and key_file")
+        if ca_file:
+            credentials = grpc.ssl_channel_credentials(
+                root_certificates=_read(ca_file),
+                private_key=_read(key_file) if key_file else None,
+                certificate_chain=_read(cert_file) if cert_file else None)
+            self._channel = grpc.secure_channel(target, credentials, options=options)
+        elif cert_file:
+            raise ValueError("a client certificate is for TLS: give the server's CA as ca_file")
+        else:
+            self._channel = grpc.insecure_channel(target, options=options)
         self._stub = rig_service_pb2_grpc.RigServiceStub(self._channel)
 
     def close(self):
@@ -73,7 +104,8 @@ class RigClient:
 
     def _call(self, method, request, timeout=True):
         try:
-            return method(request, timeout=self.timeout_s if timeout else None)
+            return method(request, timeout=self.timeout_s if timeout else None,
+                          metadata=self._metadata)
         except grpc.RpcError as e:
             raise RigError(e.code().name, e.details()) from None
 
@@ -81,6 +113,11 @@ class RigClient:
         """The rig: id, version, limits, envelope, device profiles, presets, queue (a dict)."""
         info = self._call(self._stub.GetRigInfo, rig_service_pb2.GetRigInfoRequest())
         return json_format.MessageToDict(info, preserving_proto_field_name=True)
+
+    def whoami(self):
+        """{"name": ..., "role": "viewer" | "operator" | "admin"}: who this client is to the server."""
+        who = self._call(self._stub.WhoAmI, rig_service_pb2.WhoAmIRequest())
+        return {"name": who.name, "role": who.role}
 
     def reset_faults(self):
         """Clears a latched fault (the watchdog stopped a run); returns the rig's info."""
@@ -128,7 +165,7 @@ class RigClient:
         """Yields progress events (dicts with "kind", "runs_done", "runs_total", ...) until the
         campaign ends; the last one has kind "campaign_finished" and the campaign's "state"."""
         stream = self._stub.WatchCampaign(
-            rig_service_pb2.WatchCampaignRequest(campaign_id=campaign_id))
+            rig_service_pb2.WatchCampaignRequest(campaign_id=campaign_id), metadata=self._metadata)
         try:
             for e in stream:
                 event = {"runs_done": e.runs_done, "runs_total": e.runs_total,

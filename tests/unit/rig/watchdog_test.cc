@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
+#include "core/kinematics/envelope.h"
 #include "core/kinematics/stewart_kinematics.h"
 #include "core/math/rotation.h"
 #include "core/math/units.h"
 #include "rig/fault_injection.h"
 #include "rig/simulated_rig.h"
+#include "rig/simulation.h"
 #include "rig/test_point.h"
 
 namespace conelab::rig {
@@ -18,13 +20,25 @@ struct Fixture {
     c.device_warmup_s = 0.0;
     return c;
   }
-  // Runs a 1 Hz, 8 deg cone and records the commanded legs of every cycle.
-  StatusOr<PointResult> Run() {
+  // Runs a cone (default 1 Hz, 8 deg) and records the commanded legs' largest speed and
+  // acceleration (backward differences of what was sent).
+  StatusOr<PointResult> Run(MotionSpec motion = ClassicalCone{DegToRad(8.0), 1.0}) {
     TestPointSpec spec;
-    spec.motion = ClassicalCone{DegToRad(8.0), 1.0};
+    spec.motion = motion;
     spec.periods = 4;
     PointObserver observer;
-    observer.on_cycle = [&](const CycleSample& c) { last_commanded = c.commanded; };
+    const double dt = rig.platform().servo_period_s();
+    observer.on_cycle = [&, dt](const CycleSample& c) {
+      last_commanded = c.commanded;
+      if (cycles > 0) {
+        const LegVector rate = (c.commanded_legs_m - last_legs) / dt;
+        if (cycles > 1) max_acceleration = std::max(max_acceleration, ((rate - last_rate) / dt).cwiseAbs().maxCoeff());
+        max_speed = std::max(max_speed, rate.cwiseAbs().maxCoeff());
+        last_rate = rate;
+      }
+      last_legs = c.commanded_legs_m;
+      ++cycles;
+    };
     const StatusOr<PointResult> r = RunStewartPoint(platform, rig.inclinometer(), spec, &observer);
     // After any stop the last command sent is the home pose: ask the twin where it is.
     final_tilt_rad = TiltAngle(rig.true_pose().q_BP);
@@ -34,6 +48,11 @@ struct Fixture {
   FaultInjectingPlatform platform;
   Pose last_commanded;
   double final_tilt_rad = 1.0;
+  long cycles = 0;
+  LegVector last_legs = LegVector::Zero();
+  LegVector last_rate = LegVector::Zero();
+  double max_speed = 0.0;
+  double max_acceleration = 0.0;
 };
 
 TEST(Watchdog, NoFaultNoAbort) {
@@ -80,6 +99,44 @@ TEST(Watchdog, ForwardKinematicsFailureStopsTheMotion) {
   // Corrupt lengths are caught first as a tracking error or as a lost pose: either stops.
   EXPECT_NE(r.status().message().find("watchdog"), std::string::npos);
   EXPECT_LT(f.final_tilt_rad, DegToRad(0.01));
+}
+
+TEST(CommandLimits, ACommandBeyondTheLegSpeedIsNeverSentAndThePlatformRampsHome) {
+  // GIVEN a 4 Hz, 12 deg cone: beyond the legs' 0.5 m/s (the envelope allows about 4 deg), run
+  // without the submission check
+  Fixture f;
+  const StewartGeometry& g = f.rig.platform().geometry();
+  // WHEN it runs
+  const StatusOr<PointResult> r = f.Run(ClassicalCone{DegToRad(12.0), 4.0});
+  // THEN it stops naming the limit, no command sent exceeded the legs' speed or acceleration
+  // (2 % interpolation tolerance), and the platform came home
+  EXPECT_EQ(r.status().code(), StatusCode::kAborted);
+  EXPECT_NE(r.status().message().find("command limit"), std::string::npos) << r.status().message();
+  EXPECT_LE(f.max_speed, 1.02 * g.leg_speed_max_m_s);
+  EXPECT_LE(f.max_acceleration, 1.02 * g.leg_acceleration_max_m_s2);
+  EXPECT_LT(f.final_tilt_rad, DegToRad(0.01));
+}
+
+TEST(CommandLimits, AConeAtTheEnvelopeRunsWithinTheLimits) {
+  // GIVEN the largest cone the capability envelope allows at 4 Hz
+  Fixture f;
+  const StewartGeometry& g = f.rig.platform().geometry();
+  const EnvelopeResult e = CapabilityEnvelope(g, ClassicalCone{0.0, 4.0}, Eigen::Vector3d(0, 0, 0.1));
+  // WHEN it runs, THEN no limit trips and the commands stay within them
+  const StatusOr<PointResult> r = f.Run(ClassicalCone{e.max_amplitude_rad, 4.0});
+  EXPECT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_LE(f.max_speed, 1.02 * g.leg_speed_max_m_s);
+  EXPECT_LE(f.max_acceleration, 1.02 * g.leg_acceleration_max_m_s2);
+}
+
+TEST(ParsePlatformFault, ReadsKindAndTime) {
+  const StatusOr<InjectedPlatformFault> f = ParsePlatformFault("frozen@2.5");
+  ASSERT_TRUE(f.ok());
+  EXPECT_EQ(f->kind, InjectedPlatformFault::Kind::kFrozen);
+  EXPECT_EQ(f->from_t_s, 2.5);
+  EXPECT_FALSE(ParsePlatformFault("melted@1").ok());
+  EXPECT_FALSE(ParsePlatformFault("frozen").ok());
+  EXPECT_FALSE(ParsePlatformFault("frozen@-1").ok());
 }
 
 }  // namespace
