@@ -68,3 +68,11 @@ add_test(NAME server_integration_test
 set_tests_properties(server_integration_test PROPERTIES
   ENVIRONMENT "CONELAB_BIN=$<TARGET_FILE:conelab>;CONELAB_RIGD=$<TARGET_FILE:conelab-rigd>;CONELAB_PYTHONPATH=${PROJECT_BINARY_DIR}/python;CONELAB_DDS_DOMAIN=61"
   TIMEOUT 600)
+
+# Authentication and authorization over TLS (certificates generated with openssl).
+add_test(NAME server_security_test
+  COMMAND ${CONELAB_PYTHON3} -m unittest -v test_security
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
+set_tests_properties(server_security_test PROPERTIES
+  ENVIRONMENT "CONELAB_BIN=$<TARGET_FILE:conelab>;CONELAB_RIGD=$<TARGET_FILE:conelab-rigd>;CONELAB_PYTHONPATH=${PROJECT_BINARY_DIR}/python;CONELAB_DDS_DOMAIN=62"
+  TIMEOUT 300)

@@ -13,50 +13,8 @@ import tempfile
 import time
 import unittest
 
-BIN = os.environ["CONELAB_BIN"]
-RIGD = os.environ["CONELAB_RIGD"]
-sys.path.insert(0, os.environ["CONELAB_PYTHONPATH"])
-DOMAIN = os.environ.get("CONELAB_DDS_DOMAIN", "61")
-
+from harness import BIN, DOMAIN, SHORT_SPEC, Server  # noqa: E402
 from conelab_client import RigClient, RigError  # noqa: E402
-
-SHORT_SPEC = {"name": "short", "device": "bw-vg500", "points": [
-    {"motion": "MOTION_CLASSICAL", "freq_hz": 2.0, "cone_angle_deg": 3, "periods": 1,
-     "settle_s": 0}]}
-
-
-class Server:
-    def __init__(self, db, pacing="fast"):
-        self.db = db
-        self.log = tempfile.TemporaryFile("w+")
-        self.proc = subprocess.Popen(
-            [RIGD, "--plaintext", "--listen", "127.0.0.1:0", "--db", db, "--dds-domain", DOMAIN,
-             "--pacing", pacing, "--rig-id", "rig-test"],
-            stdout=subprocess.PIPE, stderr=self.log, text=True)
-        line = self.proc.stdout.readline()
-        if not line.startswith("listening on 127.0.0.1:"):
-            self.log.seek(0)
-            raise AssertionError(line + self.log.read())
-        self.target = line.split()[-1]
-        self.client = RigClient(self.target)
-
-    def cli(self, *args, check=True):
-        proc = subprocess.run([BIN, *args, "--server", self.target], capture_output=True,
-                              text=True, timeout=300)
-        if check:
-            assert proc.returncode == 0, f"{args}: {proc.returncode}: {proc.stderr}"
-        return proc
-
-    def cli_json(self, *args):
-        return json.loads(self.cli(*args, "--json").stdout)
-
-    def stop(self):
-        self.client.close()
-        self.proc.send_signal(signal.SIGTERM)
-        self.proc.wait(timeout=30)
-        self.proc.stdout.close()
-        self.log.close()
-        return self.proc.returncode
 
 
 class ServerTest(unittest.TestCase):
@@ -173,32 +131,57 @@ class ServerTest(unittest.TestCase):
 
     def test_kill_9_at_seeded_moments_loses_nothing(self):
         import random
+        kill_points = int(os.environ.get("CONELAB_KILL_POINTS", "20"))
         rng = random.Random(5)
-        args = ["--preset", "paper-classical", "--freqs", "0.2,1,3", "--replicates", "2"]
+        args = ["--preset", "paper-classical", "--freqs", "0.2,0.5,1,2,3,4", "--replicates", "5"]
         cid = self.server.cli_json("campaign", "submit", *args)["campaign_id"]
-        kills = 0
-        for _ in range(6):
-            time.sleep(rng.uniform(0.02, 0.4))
-            if self.server.client.get(cid)["state"] == "finished":
+        total = 30
+        kills, progress_at_kill = 0, []
+        for _ in range(kill_points):
+            if rng.random() < 0.5:  # anywhere inside a run
+                time.sleep(rng.uniform(0.0, 0.3))
+            else:  # just after a run was committed: the next run's first moments
+                before = self.server.client.get(cid)["runs_done"]
+                deadline = time.time() + 10
+                while self.server.client.get(cid)["runs_done"] == before and time.time() < deadline:
+                    time.sleep(0.005)
+                time.sleep(rng.uniform(0.0, 0.02))
+            c = self.server.client.get(cid)
+            if c["state"] == "finished":
                 break
-            self.server.proc.kill()  # SIGKILL: no clean-up at all
-            self.server.proc.wait()
-            self.server.proc.stdout.close()
-            self.server.log.close()
+            self.server.kill()
             kills += 1
+            progress_at_kill.append(c["runs_done"])
+            # After every kill: an intact database, each run at most once, no run without its
+            # results and traces.
+            db = sqlite3.connect(self.db)
+            self.assertEqual(db.execute("PRAGMA integrity_check").fetchone()[0], "ok")
+            runs = db.execute("SELECT point_index, replicate FROM runs WHERE campaign_id = ?",
+                              (cid,)).fetchall()
+            self.assertEqual(len(runs), len(set(runs)))
+            self.assertEqual(db.execute(
+                "SELECT count(*) FROM runs r WHERE r.campaign_id = ? AND (NOT EXISTS (SELECT 1 "
+                "FROM axis_results a WHERE (a.campaign_id, a.point_index, a.replicate) = "
+                "(r.campaign_id, r.point_index, r.replicate)) OR NOT EXISTS (SELECT 1 FROM "
+                "trace_chunks t WHERE (t.campaign_id, t.point_index, t.replicate) = "
+                "(r.campaign_id, r.point_index, r.replicate)))", (cid,)).fetchone()[0], 0)
+            db.close()
             self.server = Server(self.db)
         final = self.server.client.wait(cid)
-        self.assertEqual((final["state"], final["runs_done"]), ("finished", 6))
+        self.assertEqual((final["state"], final["runs_done"]), ("finished", total))
         db = sqlite3.connect(self.db)
         self.assertEqual(db.execute("PRAGMA integrity_check").fetchone()[0], "ok")
         self.assertEqual(db.execute("SELECT count(*) FROM runs WHERE campaign_id = ?",
-                                    (cid,)).fetchone()[0], 6)
+                                    (cid,)).fetchone()[0], total)
         # The same results as an uninterrupted run with the same seed.
         local = subprocess.run([BIN, "sweep", *args, "--json"], capture_output=True, text=True,
                                check=True)
         self.assertEqual(self.server.cli_json("campaign", "results", cid)["points"],
                          json.loads(local.stdout)["points"])
-        self.assertGreater(kills, 0)
+        # The kills fell at many different moments of the campaign.
+        print(f"\nkill -9: {kills} kills, runs done at each: {progress_at_kill}", file=sys.stderr)
+        self.assertGreaterEqual(kills, min(kill_points, 10))
+        self.assertGreaterEqual(len(set(progress_at_kill)), 4)
 
     def test_invalid_input_is_refused_with_the_field(self):
         s = self.server
@@ -266,16 +249,7 @@ class ServerTest(unittest.TestCase):
 
     def test_raw_imu_stream_when_enabled(self):
         self.server.stop()
-        self.server = s = Server(self.db)
-        s.proc.send_signal(signal.SIGTERM)
-        s.proc.wait(timeout=30)
-        s.proc.stdout.close()
-        s.proc = subprocess.Popen(
-            [RIGD, "--plaintext", "--listen", "127.0.0.1:0", "--db", self.db, "--dds-domain", DOMAIN,
-             "--pacing", "realtime", "--rig-id", "rig-test", "--raw-imu", "on"],
-            stdout=subprocess.PIPE, stderr=s.log, text=True)
-        s.target = s.proc.stdout.readline().split()[-1]
-        s.client = RigClient(s.target)
+        self.server = s = Server(self.db, pacing="realtime", args=["--raw-imu", "on"])
         sub = subprocess.Popen([BIN, "stream", "--topic", "imu", "--count", "20", "--json",
                                 "--dds-domain", DOMAIN, "--timeout", "60"],
                                stdout=subprocess.PIPE, text=True)
