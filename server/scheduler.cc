@@ -124,6 +124,17 @@ void Scheduler::ResetFaults() {
     std::lock_guard<std::mutex> lock(mutex_);
     fault_.clear();
   }
+  // A storage error clears once the pending state is stored and the store takes a write.
+  RetryPending();
+  bool pending = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    pending = pending_.has_value();
+  }
+  if (!pending && !storage_error().empty() && store_->Ping().ok()) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    storage_error_.clear();
+  }
   dds_->PublishEvent("", -1, "faults_reset", "{}");
   wake_.notify_all();
 }
@@ -154,15 +165,14 @@ bool Scheduler::RetryPending() {
   std::optional<v1::Campaign> pending;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (storage_error_.empty()) return true;
     pending = pending_;
   }
-  const Status s = pending ? store_->UpdateCampaign(*pending) : store_->Ping();
+  if (pending && store_->UpdateCampaign(*pending).ok()) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (pending_ && pending_->campaign_id() == pending->campaign_id()) pending_.reset();
+  }
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!s.ok()) return false;
-  storage_error_.clear();
-  pending_.reset();
-  return true;
+  return storage_error_.empty();
 }
 
 std::string Scheduler::running_campaign() const {
@@ -180,6 +190,10 @@ StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignR
                                                       int max_active) {
   if (request.request_id().size() > 128) {
     return InvalidArgument("request_id must be at most 128 characters");
+  }
+  if (const std::string broken = storage_error(); !broken.empty()) {
+    return Unavailable(broken + "; the rig takes campaigns again after the storage is fixed and "
+                       "the fault reset (conelab rig reset)");
   }
   auto existing = [&](const std::string& id) -> StatusOr<v1::SubmitCampaignResponse> {
     v1::SubmitCampaignResponse r;

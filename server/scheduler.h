@@ -92,8 +92,9 @@ class Scheduler {
   std::string fault() const;
   void ResetFaults();
 
-  // A storage failure the scheduler could not record yet ("" when none): while it lasts no
-  // campaign starts, and the ended campaign's state is retried until the store takes it.
+  // The latched storage failure ("" when none): while it lasts no campaign starts or is accepted,
+  // and an ended campaign's state the store refused is retried until it takes it. ResetFaults
+  // clears it once that state is stored and the store takes a write again.
   std::string storage_error() const;
   // The state of `campaign_id` if it is newer than the store's (not yet persisted).
   std::optional<v1::Campaign> Unpersisted(const std::string& campaign_id) const;
@@ -109,6 +110,7 @@ class Scheduler {
   void Heartbeat();
   // Persists `c` or keeps it pending (storage_error_) for the loop to retry.
   void Persist(const v1::Campaign& c);
+  // Retries the pending state; true when no storage error is latched.
   bool RetryPending();
 
   SchedulerOptions options_;

@@ -40,6 +40,12 @@ conelab_unit_test(rig_test unit/rig/simulated_rig_test.cc unit/rig/test_point_te
   unit/rig/watchdog_test.cc)
 target_link_libraries(rig_test PRIVATE conelab::rig)
 
+conelab_unit_test(storage_test unit/storage/fault_vfs_test.cc)
+target_link_libraries(storage_test PRIVATE conelab::storage)
+
+conelab_unit_test(server_test unit/server/auth_test.cc unit/server/event_queue_test.cc)
+target_link_libraries(server_test PRIVATE conelab::server)
+
 conelab_unit_test(paper_test paper/paper_reproduction_test.cc)
 target_link_libraries(paper_test PRIVATE conelab::convert)
 
@@ -76,3 +82,11 @@ add_test(NAME server_security_test
 set_tests_properties(server_security_test PROPERTIES
   ENVIRONMENT "CONELAB_BIN=$<TARGET_FILE:conelab>;CONELAB_RIGD=$<TARGET_FILE:conelab-rigd>;CONELAB_PYTHONPATH=${PROJECT_BINARY_DIR}/python;CONELAB_DDS_DOMAIN=62"
   TIMEOUT 300)
+
+# Failure paths: storage faults, platform faults through the server, the interrupt policy.
+add_test(NAME server_reliability_test
+  COMMAND ${CONELAB_PYTHON3} -m unittest -v test_reliability
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
+set_tests_properties(server_reliability_test PROPERTIES
+  ENVIRONMENT "CONELAB_BIN=$<TARGET_FILE:conelab>;CONELAB_RIGD=$<TARGET_FILE:conelab-rigd>;CONELAB_PYTHONPATH=${PROJECT_BINARY_DIR}/python;CONELAB_DDS_DOMAIN=63"
+  TIMEOUT 600)
