@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The README's two commands:
 #   deploy/quickstart.sh demo   set up, build, and run the demo
-#   deploy/quickstart.sh test   set up, build, and run the whole test suite (what CI runs)
+#   deploy/quickstart.sh test   set up, build, and run the whole test suite (what CI runs),
+#                               then each libFuzzer target for 10 s (deploy/fuzz.sh)
 # Builds into ./build (Ninja, Release); rebuilds only what changed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -26,4 +27,6 @@ export CYCLONEDDS_URI="file://$PWD/deploy/cyclonedds-loopback.xml"
 if [ "$mode" = demo ]; then
   exec deploy/demo.sh "$build_dir"
 fi
-exec ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"
+ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"
+# The libFuzzer targets, a bounded run of each (clang build in build-fuzz).
+exec deploy/fuzz.sh

@@ -11,8 +11,10 @@ PACKAGES=(
   python3 python3-grpcio python3-protobuf python3-matplotlib
   # math, DDS, storage
   libeigen3-dev cyclonedds-dev cyclonedds-tools libsqlite3-dev sqlite3 zlib1g-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # TLS and token hashing (OpenSSL), test certificates (openssl)
+  libssl-dev openssl
+  # tests, fuzzing (clang's libFuzzer) and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev clang-14 libclang-rt-14-dev
 )
 
 missing=()

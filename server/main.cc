@@ -31,6 +31,7 @@
 #include "proto/convert/geometry_convert.h"
 #include "proto/convert/json_message.h"
 #include "server/auth.h"
+#include "server/config.h"
 #include "server/dds_publisher.h"
 #include "server/rig_service.h"
 #include "server/scheduler.h"
@@ -171,12 +172,6 @@ std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string
   return "";
 }
 
-bool IsLoopbackHost(const std::string& listen) {
-  std::string host = listen.substr(0, listen.rfind(':'));
-  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
-  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
-}
-
 StatusOr<std::string> ReadPem(const std::string& path, const std::string& field) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return InvalidArgument(field + ": cannot read '" + path + "'");
@@ -188,30 +183,10 @@ StatusOr<std::string> ReadPem(const std::string& path, const std::string& field)
   return text.str();
 }
 
-// The server's transport from the config: TLS (optionally mutual) or plaintext on loopback.
+// The server's transport from a resolved config: TLS (optionally mutual) or plaintext.
 StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentials(const v1::RigConfig& config) {
   const v1::TlsConfig& tls = config.tls();
-  const bool want_tls = !tls.cert_file().empty() || !tls.key_file().empty() ||
-                        !tls.client_ca_file().empty();
-  if (want_tls && config.plaintext()) return InvalidArgument("give either tls or plaintext, not both");
-  if (!want_tls) {
-    if (!config.plaintext()) {
-      return InvalidArgument(
-          "no transport security configured: set tls.cert_file and tls.key_file (--tls-cert, "
-          "--tls-key), or plaintext: true (--plaintext) on a loopback address");
-    }
-    if (!IsLoopbackHost(config.listen())) {
-      return InvalidArgument("plaintext is allowed on a loopback listen address only (127.0.0.1, "
-                             "::1, localhost), not '" + config.listen() + "'; configure tls");
-    }
-    return grpc::InsecureServerCredentials();
-  }
-  if (tls.cert_file().empty() || tls.key_file().empty()) {
-    return InvalidArgument("tls needs both cert_file and key_file");
-  }
-  if (config.tokens_size() == 0) {
-    return InvalidArgument("tls needs bearer tokens (config `tokens`; conelab token new)");
-  }
+  if (config.plaintext()) return grpc::InsecureServerCredentials();
   StatusOr<std::string> cert = ReadPem(tls.cert_file(), "tls.cert_file");
   if (!cert.ok()) return cert.status();
   StatusOr<std::string> key = ReadPem(tls.key_file(), "tls.key_file");
@@ -227,8 +202,6 @@ StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentials(const v1::R
   }
   return grpc::SslServerCredentials(options);
 }
-
-int OrDefault(int value, int fallback) { return value > 0 ? value : fallback; }
 
 v1::RigInfo MakeInfo(const v1::RigConfig& config, const StewartGeometry& geometry,
                      const v1::StewartGeometry& geometry_message) {
@@ -264,19 +237,9 @@ int Run(int argc, char** argv) {
     return 0;
   }
   if (!flag_error.empty()) return Fail(2, flag_error);
-  if (config.rig_id().empty()) {
-    char host[256] = "localhost";
-    gethostname(host, sizeof host - 1);
-    config.set_rig_id(std::string("rig-") + host);
-  }
-  if (config.rig_id().size() > 63) return Fail(2, "rig_id is at most 63 characters");
-  if (config.listen().empty()) config.set_listen("127.0.0.1:50051");
-  if (config.db_path().empty()) config.set_db_path("conelab.db");
-  if (config.pacing() == v1::PACING_UNSPECIFIED) config.set_pacing(v1::PACING_REALTIME);
-  if (config.servo_rate_hz() == 0) config.set_servo_rate_hz(1000.0);
-  if (config.trace_decimation() == 0) config.set_trace_decimation(10);
-
-  if (const Status t = ValidateTokens(config.tokens()); !t.ok()) return Fail(2, t.message());
+  char host_name[256] = "localhost";
+  gethostname(host_name, sizeof host_name - 1);
+  if (const Status s = ResolveConfig(&config, host_name); !s.ok()) return Fail(2, s.message());
   StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials = ServerCredentials(config);
   if (!credentials.ok()) return Fail(2, credentials.status().message());
   if (config.tokens_size() == 0) {
@@ -285,11 +248,11 @@ int Run(int argc, char** argv) {
   }
   const v1::ServerLimits& l = config.limits();
   ServiceLimits limits;
-  limits.max_queued_per_submitter = OrDefault(l.max_queued_per_submitter(), 20);
-  limits.max_watch_streams = OrDefault(l.max_watch_streams(), 64);
-  limits.max_watch_backlog = OrDefault(l.max_watch_backlog(), 1000);
-  const int keepalive_time_ms = 1000 * OrDefault(l.keepalive_time_s(), 30);
-  const int keepalive_timeout_ms = 1000 * OrDefault(l.keepalive_timeout_s(), 10);
+  limits.max_queued_per_submitter = l.max_queued_per_submitter();
+  limits.max_watch_streams = l.max_watch_streams();
+  limits.max_watch_backlog = l.max_watch_backlog();
+  const int keepalive_time_ms = 1000 * l.keepalive_time_s();
+  const int keepalive_timeout_ms = 1000 * l.keepalive_timeout_s();
 
   StewartGeometry geometry = DefaultGeometry();
   if (!config.geometry_file().empty()) {

@@ -56,6 +56,12 @@ StatusOr<TraceChunk> DecodeTraceChunk(const std::string& blob) {
   if (c == 0 || n == 0 || static_cast<uint64_t>(c) * n > kMaxCells) {
     return Status(StatusCode::kDataLoss, "trace chunk: implausible size");
   }
+  // Deflate expands at most ~1032:1: a header claiming more than the data can hold is refused
+  // before anything is allocated for it (found by the fuzzer: a 20-byte BLOB asked for 400 MB).
+  constexpr uint64_t kMaxDeflateRatio = 1032;
+  if (static_cast<uint64_t>(c) * n * 8 > (blob.size() - 12) * kMaxDeflateRatio + 64) {
+    return Status(StatusCode::kDataLoss, "trace chunk: sizes inconsistent with its data");
+  }
   std::string plain(static_cast<size_t>(c) * n * 8, '\0');
   uLongf size = static_cast<uLongf>(plain.size());
   const int rc = uncompress(reinterpret_cast<Bytef*>(plain.data()), &size,

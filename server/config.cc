@@ -1,0 +1,94 @@
+#include "server/config.h"
+
+#include <cmath>
+
+#include "server/auth.h"
+
+namespace conelab::server {
+namespace {
+
+Status IntInRange(const std::string& field, int64_t value, int64_t lo, int64_t hi) {
+  if (value < lo || value > hi) {
+    return InvalidArgument(field + " must be in [" + std::to_string(lo) + ", " +
+                           std::to_string(hi) + "], got " + std::to_string(value));
+  }
+  return Status::Ok();
+}
+
+template <typename Setter>
+void Default(int32_t value, int32_t fallback, Setter set) {
+  if (value == 0) set(fallback);
+}
+
+}  // namespace
+
+bool IsLoopbackListen(const std::string& listen) {
+  const size_t colon = listen.rfind(':');
+  if (colon == std::string::npos) return false;
+  std::string host = listen.substr(0, colon);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
+    host = host.substr(1, host.size() - 2);
+  }
+  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+}
+
+Status ResolveConfig(v1::RigConfig* c, const std::string& host_name) {
+  if (c->rig_id().empty()) c->set_rig_id("rig-" + (host_name.empty() ? "localhost" : host_name));
+  if (c->rig_id().size() > 63) return InvalidArgument("rig_id is at most 63 characters");
+  if (c->listen().empty()) c->set_listen("127.0.0.1:50051");
+  const size_t colon = c->listen().rfind(':');
+  if (colon == std::string::npos || colon + 1 == c->listen().size()) {
+    return InvalidArgument("listen must be HOST:PORT, got '" + c->listen() + "'");
+  }
+  if (c->db_path().empty()) c->set_db_path("conelab.db");
+  CONELAB_RETURN_IF_ERROR(IntInRange("dds_domain", c->dds_domain(), 0, 232));
+  if (!v1::Pacing_IsValid(c->pacing())) return InvalidArgument("pacing: unknown value");
+  if (c->pacing() == v1::PACING_UNSPECIFIED) c->set_pacing(v1::PACING_REALTIME);
+  if (c->servo_rate_hz() == 0) c->set_servo_rate_hz(1000.0);
+  const double rate = c->servo_rate_hz();
+  // The drives' current loop runs at 8 kHz: the servo rate divides it.
+  if (!(rate >= 100.0 && rate <= 8000.0) || std::abs(8000.0 / rate - std::round(8000.0 / rate)) > 1e-9) {
+    return InvalidArgument("servo_rate_hz must divide 8000 and be in [100, 8000] Hz");
+  }
+  if (c->trace_decimation() == 0) c->set_trace_decimation(10);
+  CONELAB_RETURN_IF_ERROR(IntInRange("trace_decimation", c->trace_decimation(), 1, 1000));
+
+  v1::ServerLimits* l = c->mutable_limits();
+  Default(l->max_queued_per_submitter(), 20, [&](int v) { l->set_max_queued_per_submitter(v); });
+  Default(l->max_watch_streams(), 64, [&](int v) { l->set_max_watch_streams(v); });
+  Default(l->max_watch_backlog(), 1000, [&](int v) { l->set_max_watch_backlog(v); });
+  Default(l->keepalive_time_s(), 30, [&](int v) { l->set_keepalive_time_s(v); });
+  Default(l->keepalive_timeout_s(), 10, [&](int v) { l->set_keepalive_timeout_s(v); });
+  CONELAB_RETURN_IF_ERROR(IntInRange("limits.max_queued_per_submitter", l->max_queued_per_submitter(), 1, 100000));
+  CONELAB_RETURN_IF_ERROR(IntInRange("limits.max_watch_streams", l->max_watch_streams(), 1, 10000));
+  CONELAB_RETURN_IF_ERROR(IntInRange("limits.max_watch_backlog", l->max_watch_backlog(), 10, 1000000));
+  CONELAB_RETURN_IF_ERROR(IntInRange("limits.keepalive_time_s", l->keepalive_time_s(), 1, 86400));
+  CONELAB_RETURN_IF_ERROR(IntInRange("limits.keepalive_timeout_s", l->keepalive_timeout_s(), 1, 3600));
+
+  CONELAB_RETURN_IF_ERROR(ValidateTokens(c->tokens()));
+  const v1::TlsConfig& tls = c->tls();
+  const bool want_tls = !tls.cert_file().empty() || !tls.key_file().empty() ||
+                        !tls.client_ca_file().empty();
+  if (want_tls && c->plaintext()) return InvalidArgument("give either tls or plaintext, not both");
+  if (!want_tls) {
+    if (!c->plaintext()) {
+      return InvalidArgument(
+          "no transport security configured: set tls.cert_file and tls.key_file (--tls-cert, "
+          "--tls-key), or plaintext: true (--plaintext) on a loopback address");
+    }
+    if (!IsLoopbackListen(c->listen())) {
+      return InvalidArgument("plaintext is allowed on a loopback listen address only (127.0.0.1, "
+                             "::1, localhost), not '" + c->listen() + "'; configure tls");
+    }
+    return Status::Ok();
+  }
+  if (tls.cert_file().empty() || tls.key_file().empty()) {
+    return InvalidArgument("tls needs both cert_file and key_file");
+  }
+  if (c->tokens_size() == 0) {
+    return InvalidArgument("tls needs bearer tokens (config `tokens`; conelab token new)");
+  }
+  return Status::Ok();
+}
+
+}  // namespace conelab::server

@@ -1,0 +1,24 @@
+# libFuzzer targets (clang, CONELAB_FUZZ=ON; see deploy/fuzz.sh): campaign validation from JSON
+# and from protobuf bytes, the server's config file, trace BLOB decoding. The seed corpus is in
+# corpus/<target>/; CTest runs each target for CONELAB_FUZZ_SECONDS on a copy of it.
+set(CONELAB_FUZZ_SECONDS 10 CACHE STRING "Seconds each fuzz target runs under CTest")
+
+function(conelab_fuzz_target name)
+  add_executable(${name} ${name}_fuzz.cc)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus-${name})
+  add_test(NAME fuzz_${name}
+    COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1
+      sh -c "mkdir -p '${work}' && exec \"$0\" -max_total_time=${CONELAB_FUZZ_SECONDS} -seed=1 -timeout=10 -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1 '${work}' '${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}'"
+      $<TARGET_FILE:${name}>)
+  set_tests_properties(fuzz_${name} PROPERTIES TIMEOUT 300)
+endfunction()
+
+conelab_fuzz_target(campaign_json conelab::convert)
+conelab_fuzz_target(campaign_proto conelab::convert)
+conelab_fuzz_target(config_json conelab::convert conelab::token)
+conelab_fuzz_target(trace_blob conelab::storage)
+
+add_executable(fuzz_seed_writer seed_writer.cc)
+target_link_libraries(fuzz_seed_writer PRIVATE conelab::convert conelab::storage)

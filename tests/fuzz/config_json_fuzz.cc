@@ -1,0 +1,17 @@
+// libFuzzer: the rig server's config file (JSON of conelab.v1.RigConfig) through the parser and
+// the server's own defaults and validation (tokens, transport, limits).
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
+#include "conelab/v1/config.pb.h"
+#include "proto/convert/json_message.h"
+#include "server/config.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string_view json(reinterpret_cast<const char*>(data), size);
+  conelab::v1::RigConfig config;
+  if (!conelab::ParseJsonMessage(json, "config", &config).ok()) return 0;
+  (void)conelab::server::ResolveConfig(&config, "fuzz");
+  return 0;
+}
