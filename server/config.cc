@@ -53,6 +53,11 @@ Status ResolveConfig(v1::RigConfig* c, const std::string& host_name) {
   if (c->trace_decimation() == 0) c->set_trace_decimation(10);
   CONELAB_RETURN_IF_ERROR(IntInRange("trace_decimation", c->trace_decimation(), 1, 1000));
 
+  if (c->realtime_priority() == 0) c->set_realtime_priority(40);
+  if (c->realtime_priority() != -1) {
+    CONELAB_RETURN_IF_ERROR(IntInRange("realtime_priority", c->realtime_priority(), 1, 99));
+  }
+
   v1::ServerLimits* l = c->mutable_limits();
   Default(l->max_queued_per_submitter(), 20, [&](int v) { l->set_max_queued_per_submitter(v); });
   Default(l->max_watch_streams(), 64, [&](int v) { l->set_max_watch_streams(v); });

@@ -4,6 +4,17 @@
 
 namespace conelab::server {
 
+PiMutex::PiMutex() {
+  pthread_mutexattr_t attributes;
+  pthread_mutexattr_init(&attributes);
+  pthread_mutexattr_setprotocol(&attributes, PTHREAD_PRIO_INHERIT);
+  pthread_mutex_init(&mutex_, &attributes);
+  pthread_mutexattr_destroy(&attributes);
+}
+PiMutex::~PiMutex() { pthread_mutex_destroy(&mutex_); }
+void PiMutex::lock() { pthread_mutex_lock(&mutex_); }
+void PiMutex::unlock() { pthread_mutex_unlock(&mutex_); }
+
 uint64_t NowNs() {
   return static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
                                    std::chrono::system_clock::now().time_since_epoch())
@@ -32,7 +43,7 @@ StatusOr<std::unique_ptr<DdsPublisher>> DdsPublisher::Create(uint32_t domain,
 
 DdsPublisher::~DdsPublisher() {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<PiMutex> lock(mutex_);
     stopping_ = true;
   }
   cv_.notify_all();
@@ -43,7 +54,7 @@ DdsPublisher::~DdsPublisher() {
 
 void DdsPublisher::Enqueue(Sample sample, bool reliable) {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<PiMutex> lock(mutex_);
     std::deque<Sample>& q = reliable ? reliable_ : fast_;
     if (q.size() >= capacity_) {
       dropped_.fetch_add(1);
@@ -84,7 +95,7 @@ void DdsPublisher::Loop() {
   std::deque<Sample> fast, reliable;
   while (true) {
     {
-      std::unique_lock<std::mutex> lock(mutex_);
+      std::unique_lock<PiMutex> lock(mutex_);
       cv_.wait(lock, [&] { return stopping_ || !fast_.empty() || !reliable_.empty(); });
       if (stopping_ && fast_.empty() && reliable_.empty()) return;
       fast.swap(fast_);

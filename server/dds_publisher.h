@@ -6,6 +6,8 @@
 // Thread-safe: Publish* may be called from any thread.
 #pragma once
 
+#include <pthread.h>
+
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -20,6 +22,20 @@
 #include "proto/dds/dds_streams.h"
 
 namespace conelab::server {
+
+// A mutex with priority inheritance (PTHREAD_PRIO_INHERIT); BasicLockable.
+class PiMutex {
+ public:
+  PiMutex();
+  ~PiMutex();
+  PiMutex(const PiMutex&) = delete;
+  PiMutex& operator=(const PiMutex&) = delete;
+  void lock();
+  void unlock();
+
+ private:
+  pthread_mutex_t mutex_;
+};
 
 class DdsPublisher {
  public:
@@ -52,8 +68,10 @@ class DdsPublisher {
   std::unique_ptr<dds::Participant> participant_;
   dds::Entity writers_[6];
   size_t capacity_ = 0;
-  std::mutex mutex_;
-  std::condition_variable cv_;
+  // Priority-inheriting: the servo loop (SCHED_FIFO in realtime pacing) enqueues every cycle
+  // and must never wait behind a preempted normal-priority holder.
+  PiMutex mutex_;
+  std::condition_variable_any cv_;
   std::deque<Sample> fast_, reliable_;
   bool stopping_ = false;
   std::atomic<uint64_t> dropped_{0}, published_{0};

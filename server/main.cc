@@ -294,10 +294,12 @@ int Run(int argc, char** argv) {
   options.trace_decimation = config.trace_decimation();
   options.publish_raw_imu = config.publish_raw_imu();
   options.platform_fault = hooks.platform_fault;
+  options.realtime_priority = std::max(0, config.realtime_priority());
   Scheduler scheduler(options, store->get(), dds->get());
   RigServiceImpl service(&scheduler, store->get(),
                          MakeInfo(config, geometry, GeometryToProto(geometry, "platform")),
-                         Authorizer({config.tokens().begin(), config.tokens().end()}), limits);
+                         Authorizer({config.tokens().begin(), config.tokens().end()}), limits,
+                         dds->get());
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();

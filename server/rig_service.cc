@@ -36,6 +36,15 @@ grpc::Status RigServiceImpl::GetRigInfo(grpc::ServerContext* context, const v1::
   response->set_running_campaign_id(scheduler_->running_campaign());
   response->set_fault(scheduler_->fault());
   response->set_storage_error(scheduler_->storage_error());
+  const Scheduler::Timing timing = scheduler_->realtime_timing();
+  v1::RigCounters* counters = response->mutable_counters();
+  counters->set_realtime_cycles(timing.cycles);
+  counters->set_realtime_late_cycles(timing.late_cycles);
+  counters->set_realtime_max_lag_s(timing.max_lag_s);
+  if (dds_ != nullptr) {
+    counters->set_dds_published(static_cast<int64_t>(dds_->published()));
+    counters->set_dds_dropped(static_cast<int64_t>(dds_->dropped()));
+  }
   return grpc::Status::OK;
 }
 

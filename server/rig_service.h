@@ -20,9 +20,10 @@ struct ServiceLimits {
 class RigServiceImpl final : public v1::RigService::Service {
  public:
   RigServiceImpl(Scheduler* scheduler, storage::CampaignStore* store, v1::RigInfo info,
-                 Authorizer authorizer = Authorizer({}), ServiceLimits limits = {})
+                 Authorizer authorizer = Authorizer({}), ServiceLimits limits = {},
+                 const DdsPublisher* dds = nullptr)
       : scheduler_(scheduler), store_(store), info_(std::move(info)),
-        authorizer_(std::move(authorizer)), limits_(limits) {}
+        authorizer_(std::move(authorizer)), limits_(limits), dds_(dds) {}
 
   // Ends open watch streams (at shutdown).
   void Shutdown() { shutting_down_.store(true); }
@@ -56,6 +57,7 @@ class RigServiceImpl final : public v1::RigService::Service {
   v1::RigInfo info_;
   Authorizer authorizer_;
   ServiceLimits limits_;
+  const DdsPublisher* dds_;
   std::atomic<bool> shutting_down_{false};
   std::atomic<int> watch_streams_{0};
 };

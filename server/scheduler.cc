@@ -1,7 +1,12 @@
 #include "server/scheduler.h"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <random>
 
 #include "core/math/rotation.h"
@@ -13,6 +18,41 @@
 
 namespace conelab::server {
 namespace {
+
+// While a realtime campaign runs, its executor thread runs under SCHED_FIFO at `priority`, as a
+// physical rig's servo loop does, so that gRPC and DDS work never delays a servo cycle. It
+// sleeps every cycle, so it cannot starve the machine. Without the privilege (CAP_SYS_NICE) it
+// warns once and runs at normal priority.
+class RealtimePriority {
+ public:
+  explicit RealtimePriority(int priority) {
+    if (priority <= 0) return;
+    pthread_t self = pthread_self();
+    if (pthread_getschedparam(self, &old_policy_, &old_param_) != 0) return;
+    sched_param param{};
+    param.sched_priority = priority;
+    const int rc = pthread_setschedparam(self, SCHED_FIFO, &param);
+    if (rc == 0) {
+      raised_ = true;
+    } else {
+      static std::once_flag warned;
+      std::call_once(warned, [rc] {
+        std::fprintf(stderr, "conelab-rigd: realtime pacing runs without SCHED_FIFO (%s); "
+                             "servo cycles may slip under load\n", std::strerror(rc));
+      });
+    }
+  }
+  ~RealtimePriority() {
+    if (raised_) pthread_setschedparam(pthread_self(), old_policy_, &old_param_);
+  }
+  RealtimePriority(const RealtimePriority&) = delete;
+  RealtimePriority& operator=(const RealtimePriority&) = delete;
+
+ private:
+  bool raised_ = false;
+  int old_policy_ = SCHED_OTHER;
+  sched_param old_param_{};
+};
 
 double NowUnix() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -173,6 +213,11 @@ bool Scheduler::RetryPending() {
   }
   std::lock_guard<std::mutex> lock(mutex_);
   return storage_error_.empty();
+}
+
+Scheduler::Timing Scheduler::realtime_timing() const {
+  return {realtime_cycles_.load(), realtime_late_cycles_.load(),
+          static_cast<double>(realtime_max_lag_ns_.load()) * 1e-9};
 }
 
 std::string Scheduler::running_campaign() const {
@@ -470,6 +515,8 @@ void Scheduler::RunCampaign(const std::string& id) {
   }
   dds_->PublishEvent(id, -1, "campaign_started", "{}");
   const bool realtime = c.pacing() == v1::PACING_REALTIME;
+  const RealtimePriority priority(realtime ? options_.realtime_priority : 0);
+  const int64_t period_ns = std::llround(1e9 / options_.servo_rate_hz);
   const int dds_every = realtime ? options_.dds_decimation : options_.fast_dds_decimation;
 
   for (size_t i = 0; i < plan->points.size(); ++i) {
@@ -493,8 +540,14 @@ void Scheduler::RunCampaign(const std::string& id) {
       }
       storage::TraceData platform{"platform", kPlatformColumns, {}};
       storage::TraceData tilt{"tilt", kTiltColumns, {}};
+      // Room for the whole run up front: no reallocation (a copy of megabytes) inside the loop.
+      const double run_s = rig::TimelineOf(spec.point).total_s + 1.0;
+      platform.row_major.reserve(static_cast<size_t>(run_s * options_.servo_rate_hz /
+                                                     options_.trace_decimation + 2) *
+                                 kPlatformColumns.size());
+      tilt.row_major.reserve(static_cast<size_t>(run_s * 1000.0) * kTiltColumns.size());
       long cycle = 0;
-      const auto wall_start = std::chrono::steady_clock::now();
+      auto wall_start = std::chrono::steady_clock::now();
       rig::PointObserver observer;
       observer.stop = &point_stop_;
       observer.on_cycle = [&](const rig::CycleSample& s) {
@@ -536,8 +589,23 @@ void Scheduler::RunCampaign(const std::string& id) {
         }
         ++cycle;
         if (realtime) {
-          std::this_thread::sleep_until(wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                         std::chrono::duration<double>(s.t_s)));
+          // The rig's clock follows the wall clock: wait for this cycle's moment, and count a
+          // cycle that comes more than one servo period late (the servo loop slipped).
+          // The rig's clock starts with the first servo cycle (building and warming up the
+          // twin before it is not part of the motion).
+          if (cycle == 1) wall_start = std::chrono::steady_clock::now() -
+                                       std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                           std::chrono::duration<double>(s.t_s));
+          const auto due = wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                            std::chrono::duration<double>(s.t_s));
+          const auto lag = std::chrono::steady_clock::now() - due;
+          const int64_t lag_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(lag).count();
+          realtime_cycles_.fetch_add(1, std::memory_order_relaxed);
+          if (lag_ns > period_ns) realtime_late_cycles_.fetch_add(1, std::memory_order_relaxed);
+          int64_t seen = realtime_max_lag_ns_.load(std::memory_order_relaxed);
+          while (lag_ns > seen && !realtime_max_lag_ns_.compare_exchange_weak(seen, lag_ns)) {
+          }
+          if (lag_ns < 0) std::this_thread::sleep_until(due);
         }
       };
       observer.on_tilt = [&](const TiltReading& t) {

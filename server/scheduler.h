@@ -39,6 +39,7 @@ struct SchedulerOptions {
   int fast_dds_decimation = 10;  // ... in fast pacing (hundreds of times real time)
   bool publish_raw_imu = false;  // raw accelerometer/gyro samples on conelab_imu
   std::optional<rig::InjectedPlatformFault> platform_fault;  // test hook: every Stewart run
+  int realtime_priority = 40;  // SCHED_FIFO priority of realtime campaigns' servo loop; 0 = off
 };
 
 // A watcher's mailbox of events for one campaign, bounded: a watcher that falls `capacity`
@@ -99,6 +100,14 @@ class Scheduler {
   // The state of `campaign_id` if it is newer than the store's (not yet persisted).
   std::optional<v1::Campaign> Unpersisted(const std::string& campaign_id) const;
 
+  // Realtime pacing's timing since the start (RigCounters).
+  struct Timing {
+    int64_t cycles = 0;
+    int64_t late_cycles = 0;
+    double max_lag_s = 0.0;
+  };
+  Timing realtime_timing() const;
+
   const SchedulerOptions& options() const { return options_; }
   std::string running_campaign() const;
   int queued() const;
@@ -125,6 +134,8 @@ class Scheduler {
   std::atomic<bool> cancel_running_{false}; // ... and cancel its campaign
   std::multimap<std::string, std::weak_ptr<EventQueue>> watchers_;
   std::atomic<int> point_index_{-1};
+  std::atomic<int64_t> realtime_cycles_{0}, realtime_late_cycles_{0};
+  std::atomic<int64_t> realtime_max_lag_ns_{0};
   std::string fault_;  // guarded by mutex_
   std::string storage_error_;                 // guarded by mutex_
   std::optional<v1::Campaign> pending_;       // guarded by mutex_

@@ -90,3 +90,11 @@ add_test(NAME server_reliability_test
 set_tests_properties(server_reliability_test PROPERTIES
   ENVIRONMENT "CONELAB_BIN=$<TARGET_FILE:conelab>;CONELAB_RIGD=$<TARGET_FILE:conelab-rigd>;CONELAB_PYTHONPATH=${PROJECT_BINARY_DIR}/python;CONELAB_DDS_DOMAIN=63"
   TIMEOUT 600)
+
+# A bounded load test: 8 clients for 15 s, a realtime campaign and a slow DDS subscriber
+# (tests/load/load_test.py; longer runs by hand, see the README).
+add_test(NAME server_load_test
+  COMMAND ${CONELAB_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/load/load_test.py --clients 8 --seconds 15)
+set_tests_properties(server_load_test PROPERTIES
+  ENVIRONMENT "CONELAB_BIN=$<TARGET_FILE:conelab>;CONELAB_RIGD=$<TARGET_FILE:conelab-rigd>;CONELAB_PYTHONPATH=${PROJECT_BINARY_DIR}/python;CONELAB_DDS_DOMAIN=64;CYCLONEDDS_URI=file://${CONELAB_CYCLONE_LOOPBACK}"
+  TIMEOUT 300 RUN_SERIAL TRUE)
