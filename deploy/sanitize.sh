@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The test suite under sanitizers (a long check, not part of the quick start):
 #   deploy/sanitize.sh            AddressSanitizer + UndefinedBehaviorSanitizer, whole suite
-#   deploy/sanitize.sh thread     ThreadSanitizer, the rig, campaign and server tests
+#   deploy/sanitize.sh thread     ThreadSanitizer, the rig, campaign, store and server tests
 # Builds into build-asan / build-tsan (RelWithDebInfo) and runs CTest there.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,7 +23,7 @@ case "$mode" in
       -DCONELAB_SANITIZE=thread -DCONELAB_BUILD_BENCHMARKS=OFF >/dev/null
     cmake --build "$dir" -j "$(nproc)"
     TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/deploy/tsan.supp" \
-      ctest --test-dir "$dir" --output-on-failure -R 'RunCampaign|SimulatedStewartRig|server_integration'
+      ctest --test-dir "$dir" --output-on-failure -R 'RunCampaign|SimulatedStewartRig|EventQueue|Authorizer|FaultVfs|server_(integration|security|reliability)_test'
     ;;
   *) echo "usage: deploy/sanitize.sh [address|thread]" >&2; exit 2 ;;
 esac

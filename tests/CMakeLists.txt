@@ -67,34 +67,23 @@ set_tests_properties(cli_test PROPERTIES
   ENVIRONMENT "CONELAB_BIN=$<TARGET_FILE:conelab>;CONELAB_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   TIMEOUT 300)
 
-# The rig server for real (Python unittest: CLI, Python client, DDS subscriber, SQLite).
-add_test(NAME server_integration_test
-  COMMAND ${CONELAB_PYTHON3} -m unittest -v test_server
-  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
-set_tests_properties(server_integration_test PROPERTIES
-  ENVIRONMENT "CONELAB_BIN=$<TARGET_FILE:conelab>;CONELAB_RIGD=$<TARGET_FILE:conelab-rigd>;CONELAB_PYTHONPATH=${PROJECT_BINARY_DIR}/python;CONELAB_DDS_DOMAIN=61"
-  TIMEOUT 600)
+# The real server driven by Python (unittest modules in integration/, or a script): each test
+# gets its own DDS domain so that parallel tests never hear each other.
+function(conelab_server_test name domain timeout)
+  add_test(NAME ${name} COMMAND ${CONELAB_PYTHON3} ${ARGN}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout}
+    ENVIRONMENT "CONELAB_BIN=$<TARGET_FILE:conelab>;CONELAB_RIGD=$<TARGET_FILE:conelab-rigd>;CONELAB_PYTHONPATH=${PROJECT_BINARY_DIR}/python;CONELAB_DDS_DOMAIN=${domain};CYCLONEDDS_URI=file://${CONELAB_CYCLONE_LOOPBACK}")
+endfunction()
 
-# Authentication and authorization over TLS (certificates generated with openssl).
-add_test(NAME server_security_test
-  COMMAND ${CONELAB_PYTHON3} -m unittest -v test_security
-  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
-set_tests_properties(server_security_test PROPERTIES
-  ENVIRONMENT "CONELAB_BIN=$<TARGET_FILE:conelab>;CONELAB_RIGD=$<TARGET_FILE:conelab-rigd>;CONELAB_PYTHONPATH=${PROJECT_BINARY_DIR}/python;CONELAB_DDS_DOMAIN=62"
-  TIMEOUT 300)
-
+# The API end to end: CLI, Python client, DDS subscribers, SQLite, restarts and kill -9.
+conelab_server_test(server_integration_test 61 600 -m unittest -v test_server)
+# Authentication and authorization over mutual TLS (certificates generated with openssl).
+conelab_server_test(server_security_test 62 300 -m unittest -v test_security)
 # Failure paths: storage faults, platform faults through the server, the interrupt policy.
-add_test(NAME server_reliability_test
-  COMMAND ${CONELAB_PYTHON3} -m unittest -v test_reliability
-  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
-set_tests_properties(server_reliability_test PROPERTIES
-  ENVIRONMENT "CONELAB_BIN=$<TARGET_FILE:conelab>;CONELAB_RIGD=$<TARGET_FILE:conelab-rigd>;CONELAB_PYTHONPATH=${PROJECT_BINARY_DIR}/python;CONELAB_DDS_DOMAIN=63"
-  TIMEOUT 600)
-
+conelab_server_test(server_reliability_test 63 600 -m unittest -v test_reliability)
 # A bounded load test: 8 clients for 15 s, a realtime campaign and a slow DDS subscriber
 # (tests/load/load_test.py; longer runs by hand, see the README).
-add_test(NAME server_load_test
-  COMMAND ${CONELAB_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/load/load_test.py --clients 8 --seconds 15)
-set_tests_properties(server_load_test PROPERTIES
-  ENVIRONMENT "CONELAB_BIN=$<TARGET_FILE:conelab>;CONELAB_RIGD=$<TARGET_FILE:conelab-rigd>;CONELAB_PYTHONPATH=${PROJECT_BINARY_DIR}/python;CONELAB_DDS_DOMAIN=64;CYCLONEDDS_URI=file://${CONELAB_CYCLONE_LOOPBACK}"
-  TIMEOUT 300 RUN_SERIAL TRUE)
+conelab_server_test(server_load_test 64 300 ${CMAKE_CURRENT_SOURCE_DIR}/load/load_test.py
+  --clients 8 --seconds 15)
+set_tests_properties(server_load_test PROPERTIES RUN_SERIAL TRUE)
