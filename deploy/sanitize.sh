@@ -2,10 +2,15 @@
 # The test suite under sanitizers (a long check, not part of the quick start):
 #   deploy/sanitize.sh            AddressSanitizer + UndefinedBehaviorSanitizer, whole suite
 #   deploy/sanitize.sh thread     ThreadSanitizer, the rig, campaign, store and server tests
+#   deploy/sanitize.sh all        both, one after the other
 # Builds into build-asan / build-tsan (RelWithDebInfo) and runs CTest there.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-address}"
+if [ "$mode" = all ]; then
+  "$0" address
+  exec "$0" thread
+fi
 deploy/setup.sh
 export CYCLONEDDS_URI="file://$PWD/deploy/cyclonedds-loopback.xml"
 case "$mode" in
@@ -25,5 +30,5 @@ case "$mode" in
     TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/deploy/tsan.supp" \
       ctest --test-dir "$dir" --output-on-failure -R 'RunCampaign|SimulatedStewartRig|EventQueue|Authorizer|FaultVfs|server_(integration|security|reliability)_test'
     ;;
-  *) echo "usage: deploy/sanitize.sh [address|thread]" >&2; exit 2 ;;
+  *) echo "usage: deploy/sanitize.sh [address|thread|all]" >&2; exit 2 ;;
 esac
