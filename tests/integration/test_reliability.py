@@ -123,6 +123,40 @@ class PlatformFaultTest(unittest.TestCase):
                     server.stop()
 
 
+class SlowWatcherTest(unittest.TestCase):
+    """A watcher that stops reading is cut off after max_watch_backlog events (its HTTP/2 window
+    made small so that the server's writes block); a reading watcher gets every event."""
+
+    def test_a_slow_watcher_is_dropped_a_reading_one_is_not(self):
+        import grpc
+        from conelab.v1 import rig_service_pb2, rig_service_pb2_grpc
+        with tempfile.TemporaryDirectory() as d:
+            config = os.path.join(d, "rigd.json")
+            with open(config, "w") as f:
+                f.write('{"limits": {"max_watch_backlog": 10}}')
+            server = Server(os.path.join(d, "rig.db"), args=["--config", config])
+            try:
+                cid = server.client.submit(spec=dict(SHORT_SPEC, points=SHORT_SPEC["points"] * 120))
+                channel = grpc.insecure_channel(server.target, options=[
+                    ("grpc.http2.lookahead_bytes", 1024), ("grpc.http2.bdp_probe", 0)])
+                stub = rig_service_pb2_grpc.RigServiceStub(channel)
+                slow = stub.WatchCampaign(rig_service_pb2.WatchCampaignRequest(campaign_id=cid))
+                self.assertEqual(next(slow).WhichOneof("event"), "snapshot")
+                reader = list(server.client.watch(cid))  # reads as the events come
+                self.assertEqual(reader[-1]["kind"], "campaign_finished")
+                self.assertEqual(sum(e["kind"] == "point_finished" for e in reader), 120)
+                received = 0
+                with self.assertRaises(grpc.RpcError) as e:
+                    for _ in slow:
+                        received += 1
+                self.assertEqual(e.exception.code(), grpc.StatusCode.RESOURCE_EXHAUSTED)
+                self.assertIn("fell 10 events behind", e.exception.details())
+                self.assertLess(received, 100)
+                channel.close()
+            finally:
+                server.stop()
+
+
 class InterruptPolicyTest(unittest.TestCase):
     def setUp(self):
         self.dir = tempfile.TemporaryDirectory()
