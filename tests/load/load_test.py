@@ -30,7 +30,8 @@ REALTIME_SPEC = dict(SHORT_SPEC, name="realtime", pacing="PACING_REALTIME", prio
                      points=[dict(SHORT_SPEC["points"][0], periods=4)] * 4)
 
 
-SLIP_MS = 20.0
+# Sanitizer builds run many times slower: deploy/sanitize.sh relaxes the bound there.
+SLIP_MS = float(os.environ.get("CONELAB_LOAD_SLIP_MS", "20"))
 
 
 def percentile(values, q):
@@ -61,7 +62,7 @@ class SlowSubscriber:
         self.proc.wait()
 
 
-def client_loop(target, deadline, seed, stats, submitted, lock):
+def client_loop(target, deadline, seed, stats, submitted, lock, max_submissions):
     rng = random.Random(seed)
     rig = RigClient(target, timeout_s=30)
     known = []
@@ -70,6 +71,8 @@ def client_loop(target, deadline, seed, stats, submitted, lock):
                              [1, 3, 2, 2, 1, 1])[0]
         start = time.perf_counter()
         try:
+            if action == "submit" and len(submitted) >= max_submissions:
+                continue  # bounded in count: the rig must still run them all afterwards
             if action == "submit":
                 request_id = uuid.uuid4().hex
                 for attempt in range(3):  # a retry with the same request_id is idempotent
@@ -108,7 +111,7 @@ def client_loop(target, deadline, seed, stats, submitted, lock):
     rig.close()
 
 
-def run(clients, seconds):
+def run(clients, seconds, max_submissions):
     tmp = tempfile.TemporaryDirectory()
     db = os.path.join(tmp.name, "load.db")
     server = Server(db, pacing="fast")
@@ -121,7 +124,8 @@ def run(clients, seconds):
     lock = threading.Lock()
     deadline = time.time() + seconds
     threads = [threading.Thread(target=client_loop,
-                                args=(server.target, deadline, i, stats, submitted, lock))
+                                args=(server.target, deadline, i, stats, submitted, lock,
+                                      max_submissions))
                for i in range(clients)]
     wall = time.time()
     for t in threads:
@@ -190,11 +194,13 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--clients", type=int, default=8)
     parser.add_argument("--seconds", type=float, default=20.0)
+    parser.add_argument("--max-submissions", type=int, default=400,
+                        help="campaigns submitted at most (each must then run)")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     if not (1 <= args.clients <= 256 and 1 <= args.seconds <= 3600):
         parser.error("--clients in [1, 256], --seconds in [1, 3600]")
-    report, failures = run(args.clients, args.seconds)
+    report, failures = run(args.clients, args.seconds, args.max_submissions)
     print(json.dumps(report, indent=None if args.json else 2))
     for f in failures:
         print("FAIL:", f, file=sys.stderr)
