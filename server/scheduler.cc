@@ -362,7 +362,9 @@ StatusOr<v1::Campaign> Scheduler::Cancel(const std::string& campaign_id,
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  return store_->GetCampaign(campaign_id);
+  return Status(StatusCode::kDeadlineExceeded,
+                "cancel of '" + campaign_id + "' requested; the platform is still ramping home "
+                "(watch or get the campaign for its end)");
 }
 
 StatusOr<std::shared_ptr<EventQueue>> Scheduler::Watch(const std::string& campaign_id,

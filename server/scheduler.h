@@ -79,7 +79,8 @@ class Scheduler {
   // (0: no limit).
   StatusOr<v1::SubmitCampaignResponse> Submit(const v1::SubmitCampaignRequest& request,
                                               const std::string& submitter, int max_active = 0);
-  // Waits for a running campaign's point to ramp home, until `deadline` at most.
+  // Waits for a running campaign's point to ramp home, until `deadline` at most
+  // (DEADLINE_EXCEEDED then: the cancellation goes on).
   StatusOr<v1::Campaign> Cancel(const std::string& campaign_id,
                                 std::chrono::system_clock::time_point deadline =
                                     std::chrono::system_clock::now() + std::chrono::seconds(30));
