@@ -71,9 +71,11 @@ def client_loop(target, deadline, seed, stats, submitted, lock, max_submissions)
                              [1, 3, 2, 2, 1, 1])[0]
         start = time.perf_counter()
         try:
-            if action == "submit" and len(submitted) >= max_submissions:
-                continue  # bounded in count: the rig must still run them all afterwards
             if action == "submit":
+                with lock:  # bounded in count: the rig must still run them all afterwards
+                    if stats["slots"] >= max_submissions:
+                        continue
+                    stats["slots"] += 1
                 request_id = uuid.uuid4().hex
                 for attempt in range(3):  # a retry with the same request_id is idempotent
                     try:
@@ -119,7 +121,7 @@ def run(clients, seconds, max_submissions):
     time.sleep(2.0)  # DDS discovery
     rig = server.client
     realtime = rig.submit(spec=REALTIME_SPEC)
-    stats = {"latency": {}, "errors": []}
+    stats = {"latency": {}, "errors": [], "slots": 0}
     submitted = []
     lock = threading.Lock()
     deadline = time.time() + seconds
