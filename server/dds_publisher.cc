@@ -26,8 +26,11 @@ StatusOr<std::unique_ptr<DdsPublisher>> DdsPublisher::Create(uint32_t domain,
                                                              const std::string& rig_id,
                                                              size_t queue_capacity) {
   std::unique_ptr<DdsPublisher> p(new DdsPublisher());
+  sem_init(&p->ready_, 0, 0);
   p->rig_id_ = rig_id;
   p->capacity_ = queue_capacity;
+  p->fast_.slots.resize(queue_capacity);
+  p->reliable_.slots.resize(1024);
   StatusOr<std::unique_ptr<dds::Participant>> participant = dds::Participant::Create(domain, config);
   if (!participant.ok()) return participant.status();
   p->participant_ = std::move(*participant);
@@ -46,23 +49,40 @@ DdsPublisher::~DdsPublisher() {
     std::lock_guard<PiMutex> lock(mutex_);
     stopping_ = true;
   }
-  cv_.notify_all();
+  sem_post(&ready_);
   if (thread_.joinable()) thread_.join();
   for (dds::Entity& w : writers_) w = dds::Entity();
   participant_.reset();
+  sem_destroy(&ready_);
+}
+
+bool DdsPublisher::Ring::Push(Sample&& s) {
+  if (size == slots.size()) return false;
+  slots[(head + size) % slots.size()] = std::move(s);
+  ++size;
+  return true;
+}
+
+void DdsPublisher::Ring::TakeInto(std::vector<Sample>* out) {
+  out->clear();
+  while (size > 0 && out->size() < out->capacity()) {
+    out->push_back(std::move(slots[head]));
+    head = (head + 1) % slots.size();
+    --size;
+  }
 }
 
 void DdsPublisher::Enqueue(Sample sample, bool reliable) {
+  bool wake = false;
   {
     std::lock_guard<PiMutex> lock(mutex_);
-    std::deque<Sample>& q = reliable ? reliable_ : fast_;
-    if (q.size() >= capacity_) {
+    wake = fast_.size == 0 && reliable_.size == 0;
+    if (!(reliable ? reliable_ : fast_).Push(std::move(sample))) {
       dropped_.fetch_add(1);
       return;
     }
-    q.push_back(std::move(sample));
   }
-  cv_.notify_one();
+  if (wake) sem_post(&ready_);
 }
 
 void DdsPublisher::Publish(const conelab_dds_PoseSample& s) { Enqueue(s, false); }
@@ -92,14 +112,21 @@ void DdsPublisher::PublishStatus(const std::string& state, const std::string& ca
 }
 
 void DdsPublisher::Loop() {
-  std::deque<Sample> fast, reliable;
+  std::vector<Sample> fast, reliable;  // this thread's own buffers, allocated once
+  fast.reserve(4096);
+  reliable.reserve(256);
   while (true) {
     {
       std::unique_lock<PiMutex> lock(mutex_);
-      cv_.wait(lock, [&] { return stopping_ || !fast_.empty() || !reliable_.empty(); });
-      if (stopping_ && fast_.empty() && reliable_.empty()) return;
-      fast.swap(fast_);
-      reliable.swap(reliable_);
+      while (!stopping_ && fast_.size == 0 && reliable_.size == 0) {
+        lock.unlock();
+        while (sem_wait(&ready_) != 0) {
+        }
+        lock.lock();
+      }
+      if (stopping_ && fast_.size == 0 && reliable_.size == 0) return;
+      fast_.TakeInto(&fast);
+      reliable_.TakeInto(&reliable);
     }
     auto write = [&](auto& sample, dds::Topic topic) {
       dds::CopyString(sample.rig_id, rig_id_);
@@ -120,8 +147,6 @@ void DdsPublisher::Loop() {
       if (auto* t = std::get_if<conelab_dds_TiltSample>(&s)) write(*t, dds::Topic::kTilt);
       if (auto* m = std::get_if<conelab_dds_ImuSample>(&s)) write(*m, dds::Topic::kImu);
     }
-    fast.clear();
-    reliable.clear();
   }
 }
 

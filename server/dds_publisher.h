@@ -7,11 +7,10 @@
 #pragma once
 
 #include <pthread.h>
+#include <semaphore.h>
 
 #include <atomic>
-#include <condition_variable>
 #include <cstdint>
-#include <deque>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -70,9 +69,22 @@ class DdsPublisher {
   size_t capacity_ = 0;
   // Priority-inheriting: the servo loop (SCHED_FIFO in realtime pacing) enqueues every cycle
   // and must never wait behind a preempted normal-priority holder.
+  // The queues are rings allocated once: the servo loop never allocates here, and the publisher
+  // thread never frees what the servo loop allocated (a cross-thread free takes the allocating
+  // thread's malloc arena lock — a priority inversion measured at up to 20 ms).
+  struct Ring {
+    std::vector<Sample> slots;
+    size_t head = 0, size = 0;
+    bool Push(Sample&& s);
+    // Moves up to `out.capacity()` samples to `out` (cleared first).
+    void TakeInto(std::vector<Sample>* out);
+  };
   PiMutex mutex_;
-  std::condition_variable_any cv_;
-  std::deque<Sample> fast_, reliable_;
+  // Wakes the publisher thread when a ring turns non-empty. A semaphore, not a condition
+  // variable: sem_post never blocks, while notifying a condition_variable_any takes its internal
+  // (non-inheriting) mutex, which a preempted waiter may hold.
+  sem_t ready_;
+  Ring fast_, reliable_;
   bool stopping_ = false;
   std::atomic<uint64_t> dropped_{0}, published_{0};
   std::thread thread_;
