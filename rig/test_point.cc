@@ -200,23 +200,25 @@ class CommandLimits {
     const LegVector acceleration = (rate - rate_) / dt_;
     planned_ = legs;
     rate_ = rate;
-    const std::string at = " at t = " + FormatNumber(t_s) + " s";
     for (int i = 0; i < kLegCount; ++i) {
-      const std::string leg = "leg " + std::to_string(i + 1);
-      if (!(legs[i] >= g_.leg_min_m && legs[i] <= g_.leg_max_m)) {
-        return "command limit: " + leg + " length " + FormatNumber(legs[i]) +
-               " m is outside its stroke [" + FormatNumber(g_.leg_min_m) + ", " +
-               FormatNumber(g_.leg_max_m) + "] m" + at;
+      // The messages are built only on a violation: this runs every servo cycle.
+      const bool stroke_ok = legs[i] >= g_.leg_min_m && legs[i] <= g_.leg_max_m;
+      const bool speed_ok = std::abs(rate[i]) <= kTolerance * g_.leg_speed_max_m_s;
+      const bool acceleration_ok =
+          std::abs(acceleration[i]) <= kTolerance * g_.leg_acceleration_max_m_s2;
+      if (stroke_ok && speed_ok && acceleration_ok) continue;
+      const std::string leg = "command limit: leg " + std::to_string(i + 1);
+      const std::string at = " at t = " + FormatNumber(t_s) + " s";
+      if (!stroke_ok) {
+        return leg + " length " + FormatNumber(legs[i]) + " m is outside its stroke [" +
+               FormatNumber(g_.leg_min_m) + ", " + FormatNumber(g_.leg_max_m) + "] m" + at;
       }
-      if (!(std::abs(rate[i]) <= kTolerance * g_.leg_speed_max_m_s)) {
-        return "command limit: " + leg + " speed " + FormatNumber(std::abs(rate[i])) +
-               " m/s exceeds " + FormatNumber(g_.leg_speed_max_m_s) + " m/s" + at;
+      if (!speed_ok) {
+        return leg + " speed " + FormatNumber(std::abs(rate[i])) + " m/s exceeds " +
+               FormatNumber(g_.leg_speed_max_m_s) + " m/s" + at;
       }
-      if (!(std::abs(acceleration[i]) <= kTolerance * g_.leg_acceleration_max_m_s2)) {
-        return "command limit: " + leg + " acceleration " +
-               FormatNumber(std::abs(acceleration[i])) + " m/s^2 exceeds " +
-               FormatNumber(g_.leg_acceleration_max_m_s2) + " m/s^2" + at;
-      }
+      return leg + " acceleration " + FormatNumber(std::abs(acceleration[i])) + " m/s^2 exceeds " +
+             FormatNumber(g_.leg_acceleration_max_m_s2) + " m/s^2" + at;
     }
     return "";
   }

@@ -1,8 +1,13 @@
 #include "server/dds_publisher.h"
 
+#include <time.h>
+
 #include <chrono>
 
 namespace conelab::server {
+namespace {
+constexpr long kPollPeriodNs = 2000000;  // 2 ms: the live streams' added latency at most
+}  // namespace
 
 PiMutex::PiMutex() {
   pthread_mutexattr_t attributes;
@@ -76,11 +81,14 @@ void DdsPublisher::Enqueue(Sample sample, bool reliable) {
   bool wake = false;
   {
     std::lock_guard<PiMutex> lock(mutex_);
-    wake = fast_.size == 0 && reliable_.size == 0;
-    if (!(reliable ? reliable_ : fast_).Push(std::move(sample))) {
+    Ring& ring = reliable ? reliable_ : fast_;
+    if (!ring.Push(std::move(sample))) {
       dropped_.fetch_add(1);
       return;
     }
+    // Stream samples are collected every kPollPeriod by the publisher thread (a wake-up per
+    // sample cost a quarter of the server's CPU); events, and a ring half full, wake it at once.
+    wake = reliable || ring.size == ring.slots.size() / 2;
   }
   if (wake) sem_post(&ready_);
 }
@@ -120,8 +128,14 @@ void DdsPublisher::Loop() {
       std::unique_lock<PiMutex> lock(mutex_);
       while (!stopping_ && fast_.size == 0 && reliable_.size == 0) {
         lock.unlock();
-        while (sem_wait(&ready_) != 0) {
+        timespec until{};
+        clock_gettime(CLOCK_REALTIME, &until);
+        until.tv_nsec += kPollPeriodNs;
+        if (until.tv_nsec >= 1000000000L) {
+          until.tv_sec += 1;
+          until.tv_nsec -= 1000000000L;
         }
+        (void)sem_timedwait(&ready_, &until);  // a post, the period, or a signal: look again
         lock.lock();
       }
       if (stopping_ && fast_.size == 0 && reliable_.size == 0) return;

@@ -80,9 +80,10 @@ class DdsPublisher {
     void TakeInto(std::vector<Sample>* out);
   };
   PiMutex mutex_;
-  // Wakes the publisher thread when a ring turns non-empty. A semaphore, not a condition
-  // variable: sem_post never blocks, while notifying a condition_variable_any takes its internal
-  // (non-inheriting) mutex, which a preempted waiter may hold.
+  // Wakes the publisher thread for events and a half-full ring (stream samples are collected
+  // every 2 ms). A semaphore, not a condition variable: sem_post never blocks, while notifying a
+  // condition_variable_any takes its internal (non-inheriting) mutex, which a preempted waiter
+  // may hold.
   sem_t ready_;
   Ring fast_, reliable_;
   bool stopping_ = false;

@@ -31,7 +31,7 @@ REALTIME_SPEC = dict(SHORT_SPEC, name="realtime", pacing="PACING_REALTIME", prio
 
 
 # A slip: the rig's clock SLIP_MS (50 servo periods) behind the wall clock. Measured on the
-# 2-core VM with 8 clients: the largest lag per run is mostly 1-10 ms, occasionally 20-35 ms
+# 2-core VM with 8 clients: the largest lag per run is mostly 0.7-4 ms, rarely up to 16 ms
 # (see the README). Sanitizer builds run many times slower: deploy/sanitize.sh relaxes it there.
 SLIP_MS = float(os.environ.get("CONELAB_LOAD_SLIP_MS", "50"))
 
