@@ -18,10 +18,8 @@
 
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <map>
 #include <optional>
-#include <sstream>
 #include <string>
 
 #include "conelab/v1/config.pb.h"
@@ -173,14 +171,12 @@ std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string
 }
 
 StatusOr<std::string> ReadPem(const std::string& path, const std::string& field) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return InvalidArgument(field + ": cannot read '" + path + "'");
-  std::stringstream text;
-  text << in.rdbuf();
-  if (text.str().find("-----BEGIN ") == std::string::npos) {
+  StatusOr<std::string> text = ReadTextFile(path);
+  if (!text.ok()) return InvalidArgument(field + ": " + text.status().message());
+  if (text->find("-----BEGIN ") == std::string::npos) {
     return InvalidArgument(field + ": '" + path + "' is not a PEM file");
   }
-  return text.str();
+  return text;
 }
 
 // The server's transport from a resolved config: TLS (optionally mutual) or plaintext.

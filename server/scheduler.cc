@@ -165,13 +165,7 @@ void Scheduler::ResetFaults() {
     fault_.clear();
   }
   // A storage error clears once the pending state is stored and the store takes a write.
-  RetryPending();
-  bool pending = false;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    pending = pending_.has_value();
-  }
-  if (!pending && !storage_error().empty() && store_->Ping().ok()) {
+  if (!storage_error().empty() && RetryPending() && store_->Ping().ok()) {
     std::lock_guard<std::mutex> lock(mutex_);
     storage_error_.clear();
   }
@@ -201,6 +195,11 @@ void Scheduler::Persist(const v1::Campaign& c) {
   pending_ = c;
 }
 
+void Scheduler::LatchStorageError(const Status& error) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  storage_error_ = "storage: " + error.message();
+}
+
 bool Scheduler::RetryPending() {
   std::optional<v1::Campaign> pending;
   {
@@ -212,7 +211,7 @@ bool Scheduler::RetryPending() {
     if (pending_ && pending_->campaign_id() == pending->campaign_id()) pending_.reset();
   }
   std::lock_guard<std::mutex> lock(mutex_);
-  return storage_error_.empty();
+  return !pending_.has_value();
 }
 
 Scheduler::Timing Scheduler::realtime_timing() const {
@@ -450,8 +449,9 @@ void Scheduler::Loop() {
       std::unique_lock<std::mutex> lock(mutex_);
       if (stopping_) return;
     }
-    // A storage failure holds the queue until the store takes writes again.
-    const bool storage_ok = RetryPending();
+    // A storage failure holds the queue until it is reset (and the store takes writes again).
+    RetryPending();
+    const bool storage_ok = storage_error().empty();
     StatusOr<std::vector<std::string>> queue = store_->QueuedCampaigns(options_.rig_id);
     if (storage_ok && fault().empty() && queue.ok() && !queue->empty()) {  // a latched fault holds the queue
       RunCampaign(queue->front());
@@ -508,10 +508,7 @@ void Scheduler::RunCampaign(const std::string& id) {
   if (c.started_unix_s() == 0) c.set_started_unix_s(NowUnix());
   c.set_runs_done(static_cast<int>(done->size()));
   if (const Status s = store_->UpdateCampaign(c); !s.ok()) {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      storage_error_ = "storage: " + s.message();
-    }
+    LatchStorageError(s);
     finish(v1::CAMPAIGN_STATE_FAILED, "starting failed: " + s.message());
     return;
   }
@@ -657,13 +654,11 @@ void Scheduler::RunCampaign(const std::string& id) {
       run.simulated_s = result->simulated_s;
       if (result->roll) run.axes.push_back(AxisResultMessage("roll", r, *result->roll));
       if (result->pitch) run.axes.push_back(AxisResultMessage("pitch", r, *result->pitch));
-      run.traces = {std::move(platform), std::move(tilt)};
+      run.traces.push_back(std::move(platform));  // moved: a braced list would copy megabytes
+      run.traces.push_back(std::move(tilt));
       if (const Status s = store_->InsertRun(run); !s.ok()) {
         // Nothing of the run was written (one transaction); the campaign ends FAILED.
-        {
-          std::lock_guard<std::mutex> lock(mutex_);
-          storage_error_ = "storage: " + s.message();
-        }
+        LatchStorageError(s);
         dds_->PublishEvent(id, index, "storage_error", "{}");
         finish(v1::CAMPAIGN_STATE_FAILED, "storing point " + std::to_string(index) + ", replicate " +
                                               std::to_string(r) + " failed: " + s.message());

@@ -120,7 +120,9 @@ class Scheduler {
   void Heartbeat();
   // Persists `c` or keeps it pending (storage_error_) for the loop to retry.
   void Persist(const v1::Campaign& c);
-  // Retries the pending state; true when no storage error is latched.
+  // Latches a storage failure (storage_error()).
+  void LatchStorageError(const Status& error);
+  // Retries storing the pending state; true when nothing is pending any more.
   bool RetryPending();
 
   SchedulerOptions options_;

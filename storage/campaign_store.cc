@@ -319,7 +319,8 @@ Status CampaignStore::UpdateCampaign(const v1::Campaign& c) {
 }
 
 Status CampaignStore::InsertRun(const RunRecord& run) {
-  return Write([run](Database* db) -> Status {
+  // By reference: Write returns only once the task ran, and a run's traces are megabytes.
+  return Write([&run](Database* db) -> Status {
     const v1::PointResult& p = run.point;
     StatusOr<Statement> point = db->Prepare(
         "INSERT OR IGNORE INTO points (campaign_id, point_index, motion, freq_hz, freq_x_hz, "
