@@ -33,6 +33,7 @@ conelab_unit_test(core_analysis_test unit/core/analysis/sine_fit_test.cc)
 target_link_libraries(core_analysis_test PRIVATE conelab::core)
 
 conelab_unit_test(core_sensor_test unit/core/sensor/imu_model_test.cc unit/core/sensor/filters_test.cc
+  unit/core/sensor/inclinometer_model_test.cc
   unit/core/fusion/tilt_filter_test.cc)
 target_link_libraries(core_sensor_test PRIVATE conelab::core)
 

@@ -73,7 +73,8 @@ void KalmanTiltFilter::Update(const ImuSample& s, double dt) {
 
   // Update with the accelerometer.
   const double mismatch = std::fabs(f.norm() - g) / g;
-  const double inflation = 1.0 + p_.adaptive_gain * mismatch;
+  // A dynamic inclinometer trusts its gyros more while it turns (w is the bias-corrected rate).
+  const double inflation = 1.0 + p_.adaptive_gain * mismatch + p_.rate_gain * w.norm();
   const double r = (p_.accel_noise_m_s2 * p_.accel_noise_m_s2 +
                     p_.dynamic_accel_m_s2 * p_.dynamic_accel_m_s2) * inflation * inflation;
   // H = [g I, 0]: S = g^2 P_zz + R, K = P H' S^-1.

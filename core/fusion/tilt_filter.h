@@ -47,6 +47,7 @@ struct KalmanTiltParams {
   double accel_noise_m_s2 = 0.02;          // per-sample 1-sigma of the accelerometer
   double dynamic_accel_m_s2 = 0.3;         // expected non-gravitational acceleration, 1-sigma
   double adaptive_gain = 30.0;             // inflation of R per (| |f| - g | / g)
+  double rate_gain = 0.0;                  // inflation of R per rad/s of rotation rate |w|
   double initial_bias_sigma_rad_s = 0.01;
 };
 

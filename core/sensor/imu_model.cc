@@ -1,5 +1,6 @@
 #include "core/sensor/imu_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -7,6 +8,8 @@
 
 namespace conelab {
 namespace {
+
+constexpr double kMaxAxisDelay_s = 0.1;
 
 Status CheckTriad(const char* name, const TriadErrorModel& m, double input_rate_hz) {
   const std::string prefix(name);
@@ -26,6 +29,11 @@ Status CheckTriad(const char* name, const TriadErrorModel& m, double input_rate_
     return InvalidArgument(prefix + ".bias_correlation_s must be > 0");
   }
   if (!(m.range > 0.0)) return InvalidArgument(prefix + ".range must be > 0");
+  if (!m.axis_delay_s.allFinite() || m.axis_delay_s.minCoeff() < 0.0 ||
+      m.axis_delay_s.maxCoeff() > kMaxAxisDelay_s) {
+    return InvalidArgument(prefix + ".axis_delay_s must be in [0, " +
+                           FormatNumber(kMaxAxisDelay_s) + "] s");
+  }
   if (m.bandwidth_hz >= 0.5 * input_rate_hz) {
     return InvalidArgument(prefix + ".bandwidth_hz must be below half the physics rate (" +
                            FormatNumber(0.5 * input_rate_hz) + " Hz), got " +
@@ -63,14 +71,38 @@ void ImuModel::Triad::Init(const TriadErrorModel& m, double input_rate_hz, doubl
   noise_sigma = m.noise_density * std::sqrt(0.5 * input_rate_hz);
   filtered = m.bandwidth_hz > 0.0;
   if (filtered) lowpass = Biquad<3>(ButterworthLowPass2(m.bandwidth_hz, input_rate_hz));
+  for (int k = 0; k < 3; ++k) {
+    delay_steps[k] = static_cast<int>(std::lround(m.axis_delay_s[k] * input_rate_hz));
+  }
+  if (delay_steps.maxCoeff() > 0) {
+    history.assign(static_cast<size_t>(delay_steps.maxCoeff()) + 1, Eigen::Vector3d::Zero());
+  }
 }
 
-Eigen::Vector3d ImuModel::Triad::Step(const Eigen::Vector3d& x, Rng* rng) {
+void ImuModel::Triad::Step(const Eigen::Vector3d& x, Rng* rng) {
   Eigen::Vector3d noise;
   for (int k = 0; k < 3; ++k) noise[k] = noise_sigma * rng->Normal();
   const Eigen::Vector3d raw = gain * x + model.bias + bias_walk + noise;
-  if (!filtered) return raw;
-  return lowpass.Step(raw.array()).matrix();
+  current = filtered ? Eigen::Vector3d(lowpass.Step(raw.array()).matrix()) : raw;
+  if (history.empty()) return;
+  // The first value fills the line: the sensor has been at rest at it.
+  if (!primed) {
+    std::fill(history.begin(), history.end(), current);
+    primed = true;
+  }
+  if (++head == history.size()) head = 0;
+  history[head] = current;
+}
+
+Eigen::Vector3d ImuModel::Triad::Delayed() const {
+  if (history.empty()) return current;
+  const size_t n = history.size();
+  Eigen::Vector3d out;
+  for (int k = 0; k < 3; ++k) {
+    const size_t d = static_cast<size_t>(delay_steps[k]);
+    out[k] = history[head >= d ? head - d : head + n - d][k];
+  }
+  return out;
 }
 
 void ImuModel::Triad::Walk(Rng* rng) {
@@ -96,15 +128,15 @@ ImuModel::ImuModel(const ImuParams& params, double input_rate_hz, uint64_t seed)
 
 bool ImuModel::Step(double t_s, const Eigen::Vector3d& specific_force_S,
                     const Eigen::Vector3d& rate_S, ImuSample* out) {
-  const Eigen::Vector3d f = accel_.Step(specific_force_S, &rng_);
-  const Eigen::Vector3d w = gyro_.Step(rate_S, &rng_);
+  accel_.Step(specific_force_S, &rng_);
+  gyro_.Step(rate_S, &rng_);
   if (++counter_ < decimation_) return false;
   counter_ = 0;
   accel_.Walk(&rng_);
   gyro_.Walk(&rng_);
   out->t_s = t_s;
-  out->specific_force_m_s2 = accel_.Finish(f);
-  out->angular_rate_rad_s = gyro_.Finish(w);
+  out->specific_force_m_s2 = accel_.Finish(accel_.Delayed());
+  out->angular_rate_rad_s = gyro_.Finish(gyro_.Delayed());
   return true;
 }
 

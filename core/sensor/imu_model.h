@@ -16,6 +16,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -35,6 +36,10 @@ struct TriadErrorModel {
   double quantization = 0.0;          // one LSB [unit]; 0 = none
   double range = 1e300;               // saturation [unit]
   double bandwidth_hz = 0.0;          // 2nd-order low-pass corner; 0 = none
+  // Per-axis sample delay [s], >= 0: the age of each axis's value when the triad's sample is
+  // stamped (a multiplexed read-out or a longer filter chain on one axis). Rounded to the physics
+  // step.
+  Eigen::Vector3d axis_delay_s = Eigen::Vector3d::Zero();
 };
 
 struct ImuParams {
@@ -71,8 +76,17 @@ class ImuModel {
     double walk_decay = 1.0, walk_sigma = 0.0, noise_sigma = 0.0;
     Biquad<3> lowpass;
     bool filtered = false;
+    Eigen::Vector3d current = Eigen::Vector3d::Zero();
+    // Delay line of the filtered values at the physics rate (only when an axis is delayed).
+    std::vector<Eigen::Vector3d> history;
+    size_t head = 0;
+    bool primed = false;
+    Eigen::Vector3i delay_steps = Eigen::Vector3i::Zero();
     void Init(const TriadErrorModel& m, double input_rate_hz, double sample_rate_hz);
-    Eigen::Vector3d Step(const Eigen::Vector3d& x, Rng* rng);
+    // One physics step: the new filtered value (current) and, with delays, the delay line.
+    void Step(const Eigen::Vector3d& x, Rng* rng);
+    // The value each axis reports now (its delay applied).
+    Eigen::Vector3d Delayed() const;
     void Walk(Rng* rng);
     Eigen::Vector3d Finish(const Eigen::Vector3d& y) const;
   };

@@ -12,6 +12,25 @@
 namespace conelab {
 namespace {
 
+// The gyro is two parts: an in-plane x/y rate element and a separate yaw-rate (z) element. The
+// x/y element's tilt against the device frame [rad] (its x and y axes each lean towards -z by
+// tilt/sqrt 2, so each picks up that share of the z rate), and how much earlier the yaw element's
+// sample is taken than the rest of the device's [s].
+constexpr double kXyTilt_rad = 2.0e-3;
+constexpr double kYawLead_s = 0.017;
+
+void SetXyElementTilt(double tilt_rad, DeviceProfile* p) {
+  p->imu.gyro.misalignment(0, 2) = -tilt_rad * std::sqrt(0.5);
+  p->imu.gyro.misalignment(1, 2) = -tilt_rad * std::sqrt(0.5);
+}
+
+// The accelerometer and the x/y gyros pass through the longer chain: they are delayed by the
+// lead, the z gyro is not.
+void SetYawElementLead(double lead_s, DeviceProfile* p) {
+  p->imu.accel.axis_delay_s.setConstant(lead_s);
+  p->imu.gyro.axis_delay_s = Eigen::Vector3d(lead_s, lead_s, 0.0);
+}
+
 // The BW-VG500 profile. Numbers are those of a mid-grade MEMS inclinometer (datasheet-class
 // figures for the sensors of the BW-VG family); docs/device.md explains each choice.
 DeviceProfile Bwvg500() {
@@ -39,6 +58,11 @@ DeviceProfile Bwvg500() {
   imu.gyro.noise_density = (0.3 / 60.0) * deg_s;           // ARW 0.3 deg/sqrt(h)
   imu.gyro.scale_factor_error = Eigen::Vector3d(2.0e-3, -1.5e-3, 1.0e-3);
   imu.gyro.misalignment << 0, 0.8e-3, -0.5e-3, -0.6e-3, 0, 0.7e-3, 0.5e-3, -0.9e-3, 0;
+  // The x/y rate element sits tilted against the device frame (the residual of the cross-axis
+  // compensation), and the yaw element's signal chain is shorter than the one the accelerometer and
+  // the x/y element share. docs/device.md: these two give the drift under cones.
+  SetXyElementTilt(kXyTilt_rad, &p);
+  SetYawElementLead(kYawLead_s, &p);
   imu.gyro.quantization = 0.005 * deg_s;
   imu.gyro.range = 300.0 * deg_s;
   imu.gyro.bandwidth_hz = bandwidth_hz;
@@ -49,6 +73,7 @@ DeviceProfile Bwvg500() {
   p.kalman.accel_noise_m_s2 = 0.02;
   p.kalman.dynamic_accel_m_s2 = 2.0;
   p.kalman.adaptive_gain = 30.0;
+  p.kalman.rate_gain = 2.0;  // gyro-dominant while turning: R x 9 at 1 rad/s
   p.kalman.initial_bias_sigma_rad_s = 0.01;
   p.complementary.time_constant_s = 2.0;
   p.mahony.kp = 0.5;
@@ -58,19 +83,26 @@ DeviceProfile Bwvg500() {
   return p;
 }
 
-std::optional<double> ParsePositive(std::string_view text) {
+std::optional<double> ParseNonNegative(std::string_view text) {
   double value = 0.0;
   const auto r = std::from_chars(text.data(), text.data() + text.size(), value);
   if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(value) ||
-      !(value > 0.0)) {
+      !(value >= 0.0)) {
     return std::nullopt;
   }
   return value;
 }
 
+std::optional<double> ParsePositive(std::string_view text) {
+  const std::optional<double> value = ParseNonNegative(text);
+  if (!value || !(*value > 0.0)) return std::nullopt;
+  return value;
+}
+
 // Options of a MEMS profile, "key=value" separated by commas:
 //   filter=kalman|complementary|mahony, accel_bw_hz=HZ, gyro_bw_hz=HZ, and the Kalman filter's
-//   bias_noise=RAD_S_SQRT_S, up_noise=PER_SQRT_S, dyn_accel=M_S2; output_hz=HZ, latency_ms=MS.
+//   bias_noise=RAD_S_SQRT_S, up_noise=PER_SQRT_S, dyn_accel=M_S2, rate_gain=PER_RAD_S;
+//   output_hz=HZ, latency_ms=MS; the gyro elements' xy_tilt_mrad=MRAD and yaw_lead_ms=MS.
 Status ApplyOptions(std::string_view name, std::string_view options, DeviceProfile* p) {
   auto bad = [&](const std::string& what) {
     return InvalidArgument("device profile '" + std::string(name) + "': " + what);
@@ -91,6 +123,18 @@ Status ApplyOptions(std::string_view name, std::string_view options, DeviceProfi
         p->fusion = FusionKind::kMahony;
       } else {
         return bad("filter must be kalman|complementary|mahony");
+      }
+      continue;
+    }
+    if (key == "xy_tilt_mrad" || key == "yaw_lead_ms" || key == "rate_gain") {
+      const std::optional<double> number = ParseNonNegative(value);
+      if (!number || *number > 50.0) return bad(std::string(key) + " must be a number in [0, 50]");
+      if (key == "rate_gain") {
+        p->kalman.rate_gain = *number;
+      } else if (key == "xy_tilt_mrad") {
+        SetXyElementTilt(*number * 1e-3, p);
+      } else {
+        SetYawElementLead(*number * 1e-3, p);
       }
       continue;
     }
@@ -116,7 +160,7 @@ Status ApplyOptions(std::string_view name, std::string_view options, DeviceProfi
     } else {
       return bad("unknown option '" + std::string(key) +
                  "' (options: filter, accel_bw_hz, gyro_bw_hz, bias_noise, up_noise, "
-                 "dyn_accel, output_hz, latency_ms)");
+                 "dyn_accel, rate_gain, output_hz, latency_ms, xy_tilt_mrad, yaw_lead_ms)");
     }
   }
   return Status::Ok();
@@ -134,7 +178,8 @@ Status UnknownProfile(std::string_view name) {
 std::vector<std::string> DeviceProfileNames() {
   return {"ideal", "lowpass:fc=HZ", "bw-vg500",
           "bw-vg500:filter=kalman|complementary|mahony,accel_bw_hz=HZ,gyro_bw_hz=HZ,"
-          "bias_noise=X,up_noise=X,dyn_accel=M_S2,output_hz=HZ,latency_ms=MS"};
+          "bias_noise=X,up_noise=X,dyn_accel=M_S2,rate_gain=X,output_hz=HZ,latency_ms=MS,"
+          "xy_tilt_mrad=X,yaw_lead_ms=MS"};
 }
 
 StatusOr<DeviceProfile> ParseDeviceProfile(std::string_view name) {

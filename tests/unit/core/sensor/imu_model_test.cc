@@ -1,5 +1,6 @@
 #include "core/sensor/imu_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -102,6 +103,27 @@ TEST(ImuModel, SameSeedSameBits) {
   EXPECT_TRUE(differs);
 }
 
+TEST(ImuModel, ADelayedAxisReportsItsInputThatManyPhysicsStepsLate) {
+  ImuParams p;
+  p.sample_rate_hz = 200.0;
+  p.gyro.axis_delay_s = Eigen::Vector3d(0.017, 0.017, 0.0);
+  p.accel.axis_delay_s = Eigen::Vector3d(0.0, 0.002, 0.0);
+  ImuModel imu(p, kRate, 1);
+  // A ramp input: a delay of d steps shows as the ramp's value d steps earlier, once the line has
+  // filled; before that the first value is held (the device was at rest at it).
+  for (int k = 1; k <= 400; ++k) {
+    const double t = k / kRate;
+    ImuSample s;
+    if (!imu.Step(t, Eigen::Vector3d(t, t, t), Eigen::Vector3d(t, 2 * t, 3 * t), &s)) continue;
+    const double late = std::max(k - 17, 1) / kRate;
+    EXPECT_NEAR(s.angular_rate_rad_s.x(), late, 1e-12) << k;
+    EXPECT_NEAR(s.angular_rate_rad_s.y(), 2 * late, 1e-12) << k;
+    EXPECT_NEAR(s.angular_rate_rad_s.z(), 3 * t, 1e-12) << k;
+    EXPECT_NEAR(s.specific_force_m_s2.x(), t, 1e-12) << k;
+    EXPECT_NEAR(s.specific_force_m_s2.y(), std::max(k - 2, 1) / kRate, 1e-12) << k;
+  }
+}
+
 TEST(ValidateImu, RejectsARateThatDoesNotDivideThePhysicsRate) {
   ImuParams p;
   p.sample_rate_hz = 300.0;
@@ -109,6 +131,10 @@ TEST(ValidateImu, RejectsARateThatDoesNotDivideThePhysicsRate) {
   p.sample_rate_hz = 200.0;
   p.gyro.bandwidth_hz = 600.0;
   EXPECT_NE(ValidateImu(p, kRate).message().find("gyro.bandwidth_hz"), std::string::npos);
+  p.gyro.bandwidth_hz = 3.0;
+  p.accel.axis_delay_s.z() = -0.001;
+  EXPECT_NE(ValidateImu(p, kRate).message().find("accel.axis_delay_s must be in [0, 0.1] s"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -1,0 +1,57 @@
+#include "core/sensor/inclinometer_model.h"
+
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace conelab {
+namespace {
+
+TEST(DeviceProfile, Bwvg500HasATiltedXyGyroAndAYawGyroWithAShorterChain) {
+  const StatusOr<DeviceProfile> p = ParseDeviceProfile("bw-vg500");
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  // The x/y element's tilt: 2 mrad; its x and y axes pick up the same share of the z rate.
+  const Eigen::Vector2d tilt(p->imu.gyro.misalignment(0, 2), p->imu.gyro.misalignment(1, 2));
+  EXPECT_NEAR(tilt.norm(), 2.0e-3, 1e-15);
+  EXPECT_LT(tilt.x(), 0.0);
+  EXPECT_DOUBLE_EQ(tilt.x(), tilt.y());
+  // Everything but the z gyro is 17 ms older than the z gyro.
+  EXPECT_EQ(p->imu.accel.axis_delay_s, Eigen::Vector3d::Constant(0.017));
+  EXPECT_EQ(p->imu.gyro.axis_delay_s, Eigen::Vector3d(0.017, 0.017, 0.0));
+  EXPECT_EQ(p->kalman.rate_gain, 2.0);
+  EXPECT_TRUE(ValidateImu(p->imu, 1000.0).ok());
+}
+
+TEST(DeviceProfile, GyroElementOptionsSetAndSwitchOffTheDefects) {
+  const StatusOr<DeviceProfile> p =
+      ParseDeviceProfile("bw-vg500:xy_tilt_mrad=0,yaw_lead_ms=0,rate_gain=0,filter=mahony");
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  EXPECT_EQ(p->imu.gyro.misalignment(0, 2), 0.0);
+  EXPECT_EQ(p->imu.gyro.misalignment(1, 2), 0.0);
+  EXPECT_EQ(p->imu.accel.axis_delay_s, Eigen::Vector3d::Zero());
+  EXPECT_EQ(p->imu.gyro.axis_delay_s, Eigen::Vector3d::Zero());
+  EXPECT_EQ(p->kalman.rate_gain, 0.0);
+  EXPECT_EQ(p->fusion, FusionKind::kMahony);
+  EXPECT_EQ(p->name, "bw-vg500:xy_tilt_mrad=0,yaw_lead_ms=0,rate_gain=0,filter=mahony");
+  const StatusOr<DeviceProfile> q = ParseDeviceProfile("bw-vg500:yaw_lead_ms=5");
+  ASSERT_TRUE(q.ok());
+  EXPECT_EQ(q->imu.gyro.axis_delay_s, Eigen::Vector3d(0.005, 0.005, 0.0));
+}
+
+TEST(DeviceProfile, BadOptionsNameTheOptionAndItsRange) {
+  for (const auto& [name, message] : {
+           std::pair{"bw-vg500:yaw_lead_ms=60", "yaw_lead_ms must be a number in [0, 50]"},
+           std::pair{"bw-vg500:xy_tilt_mrad=-1", "xy_tilt_mrad must be a number in [0, 50]"},
+           std::pair{"bw-vg500:xy_tilt_mrad=nan", "xy_tilt_mrad must be a number in [0, 50]"},
+           std::pair{"bw-vg500:dyn_accel=0", "dyn_accel must be a number > 0"},
+           std::pair{"bw-vg500:spin=1", "unknown option 'spin'"},
+           std::pair{"bw-vg501", "unknown device profile 'bw-vg501'"},
+       }) {
+    const StatusOr<DeviceProfile> p = ParseDeviceProfile(name);
+    ASSERT_FALSE(p.ok()) << name;
+    EXPECT_NE(p.status().message().find(message), std::string::npos) << p.status().message();
+  }
+}
+
+}  // namespace
+}  // namespace conelab
