@@ -207,13 +207,11 @@ TEST(PaperDualCone, AttenuationIsSmallAtLowFrequencyAndLargeAtFourHertz) {
   }
   spec.mutable_points()->Swap(&kept);
   spec.set_replicates(1);
-  const StatusOr<rig::Campaign> c = PlanCampaign(spec, DefaultGeometry());
-  ASSERT_TRUE(c.ok());
-  const StatusOr<rig::CampaignResult> r = rig::RunCampaign(*c, 2, nullptr);
-  ASSERT_TRUE(r.ok()) << r.status().ToString();
-  EXPECT_GT(r->results[0][0].roll->sensitivity_db, -0.1);  // X at 0.2 Hz
-  EXPECT_GT(r->results[1][0].roll->sensitivity_db, -0.1);  // X at 0.4 Hz
-  EXPECT_LT(r->results[2][0].roll->sensitivity_db, -5.5);  // X at 4 Hz
+  const auto r = RunSpec(spec);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_GT(r[0].second.roll.mean.sensitivity_db, -0.1);  // X at 0.2 Hz
+  EXPECT_GT(r[1].second.roll.mean.sensitivity_db, -0.1);  // X at 0.4 Hz
+  EXPECT_LT(r[2].second.roll.mean.sensitivity_db, -5.5);  // X at 4 Hz
 }
 
 }  // namespace
