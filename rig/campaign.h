@@ -15,10 +15,21 @@
 
 namespace conelab::rig {
 
+// The rig's own bounds (rig configuration: RigConfig.safety, the servo rate). A campaign may only
+// tighten them; planning refuses what they do not allow, naming the bound.
+struct RigBounds {
+  double servo_rate_hz = 1000.0;
+  double max_tracking_error_m = 0.03;     // the following-error watchdog's bound
+  double stroke_margin_m = 0.002;         // measured legs beyond the stroke by more: a fault
+  double max_point_duration_s = 3600.0;   // one test point, ramps included
+  double max_campaign_motion_s = 86400.0; // all points times their replicates
+};
+
 struct Campaign {
   std::string name;
   std::vector<SimulatedPoint> points;  // seeds set per point
   int replicates = 1;
+  double motion_s = 0.0;  // every point's duration times the replicates
 };
 
 struct CampaignProgress {

@@ -188,11 +188,17 @@ StatusOr<PointResult> EndPoint(Lifecycle& rig, Inclinometer& inclinometer, const
 // limits the commands actually sent.
 class CommandLimits {
  public:
-  static constexpr double kTolerance = 1.02;
+  // The runner's guard allows 2 % over the speed and acceleration limits (the spline's
+  // interpolation error against the analytic envelope, and a stop's ramp from a phase the plan did
+  // not foresee); the submission check holds the plan to the limits themselves, so that what it
+  // accepts never trips the guard, stopped or not.
+  static constexpr double kGuardTolerance = 1.02;
+  static constexpr double kPlanTolerance = 1.0;
 
-  CommandLimits(const StewartGeometry& g, double dt, const LegVector& home)
-      : g_(g), dt_(dt), planned_(home), rate_(LegVector::Zero()), sent_(home),
-        sent_rate_(LegVector::Zero()) {}
+  CommandLimits(const StewartGeometry& g, double dt, const LegVector& home,
+                double tolerance = kGuardTolerance)
+      : g_(g), dt_(dt), tolerance_(tolerance), planned_(home), rate_(LegVector::Zero()),
+        sent_(home), sent_rate_(LegVector::Zero()) {}
 
   // "" when the planned `legs` may be sent, otherwise which limit they break.
   std::string Check(const LegVector& legs, double t_s) {
@@ -203,9 +209,9 @@ class CommandLimits {
     for (int i = 0; i < kLegCount; ++i) {
       // The messages are built only on a violation: this runs every servo cycle.
       const bool stroke_ok = legs[i] >= g_.leg_min_m && legs[i] <= g_.leg_max_m;
-      const bool speed_ok = std::abs(rate[i]) <= kTolerance * g_.leg_speed_max_m_s;
+      const bool speed_ok = std::abs(rate[i]) <= tolerance_ * g_.leg_speed_max_m_s;
       const bool acceleration_ok =
-          std::abs(acceleration[i]) <= kTolerance * g_.leg_acceleration_max_m_s2;
+          std::abs(acceleration[i]) <= tolerance_ * g_.leg_acceleration_max_m_s2;
       if (stroke_ok && speed_ok && acceleration_ok) continue;
       const std::string leg = "command limit: leg " + std::to_string(i + 1);
       const std::string at = " at t = " + FormatNumber(t_s) + " s";
@@ -251,11 +257,71 @@ class CommandLimits {
  private:
   const StewartGeometry& g_;
   double dt_;
+  double tolerance_;
   LegVector planned_;
   LegVector rate_;
   LegVector sent_;
   LegVector sent_rate_;
   bool limiting_ = false;
+};
+
+// "" when every measured leg is inside its stroke widened by `margin_m`, else which is not. Checked
+// every cycle, independently of what was commanded: a leg that drifts beyond its travel (a
+// slipping encoder, a runaway drive) stops the motion even if the command is in range.
+std::string OutsideStroke(const StewartGeometry& g, const LegVector& measured, double margin_m) {
+  for (int i = 0; i < kLegCount; ++i) {
+    if (measured[i] >= g.leg_min_m - margin_m && measured[i] <= g.leg_max_m + margin_m) continue;
+    return "leg " + std::to_string(i + 1) + " measured length " + FormatNumber(measured[i]) +
+           " m is outside its stroke [" + FormatNumber(g.leg_min_m) + ", " +
+           FormatNumber(g.leg_max_m) + "] m by more than " + FormatNumber(margin_m) + " m";
+  }
+  return "";
+}
+
+// The leg commands of a Stewart point, cycle by cycle: the motion program inside its ramps, about
+// the pivot, interpolated by the spline from the coarse program points, through inverse
+// kinematics. The runner and the submission check (CheckStewartCommands) use this one generator,
+// so what is checked at submission is exactly what runs.
+class CommandGenerator {
+ public:
+  CommandGenerator(const StewartGeometry& g, const TestPointSpec& spec, const Timeline& timeline)
+      : g_(g),
+        coarse_period_s_(spec.coarse_period_s),
+        program_(PlatformMotion(spec.motion),
+                 RampTiming{timeline.ramp_s, timeline.settle_s + timeline.window_s + timeline.tail_s,
+                            timeline.ramp_s}),
+        spline_(CoarsePose{&program_, g.HomePose().p_BP_B, spec.pivot_P}, spec.coarse_period_s) {}
+
+  // The command for rig time t_s (t_s must not decrease between calls).
+  void At(double t_s, Pose* command, LegVector* legs) {
+    const Eigen::Matrix<double, 7, 1> v = spline_.Evaluate(t_s).value;
+    command->p_BP_B = v.head<3>();
+    command->q_BP = Eigen::Quaterniond(v[3], v[4], v[5], v[6]).normalized();
+    *legs = InverseKinematics(g_, *command);
+  }
+
+  // Ramps home from rig time t_s (the spline has fetched program points up to two coarse periods
+  // ahead: the stop begins after them). Returns the time the platform is home.
+  double Stop(double t_s) { return program_.BeginRampOut(t_s + 2 * coarse_period_s_); }
+
+ private:
+  // Coarse points: the pose as 7 numbers (position, quaternion w x y z).
+  struct CoarsePose {
+    const MotionProgram* program;
+    Eigen::Vector3d p_home;
+    Eigen::Vector3d pivot_P;
+    Eigen::Matrix<double, 7, 1> operator()(double t_s) const {
+      const Pose pose = PoseAboutPivot(program->Evaluate(t_s), p_home, pivot_P).pose;
+      Eigen::Matrix<double, 7, 1> v;
+      v << pose.p_BP_B, pose.q_BP.w(), pose.q_BP.x(), pose.q_BP.y(), pose.q_BP.z();
+      return v;
+    }
+  };
+
+  const StewartGeometry& g_;
+  double coarse_period_s_;
+  MotionProgram program_;
+  CoarseFineInterpolator<7, CoarsePose> spline_;
 };
 
 }  // namespace
@@ -289,6 +355,10 @@ Status ValidateTestPoint(const TestPointSpec& spec) {
     return InvalidArgument("max_tracking_error_m must be in (0, 1] m, got " +
                            FormatNumber(spec.max_tracking_error_m));
   }
+  if (!(spec.stroke_margin_m >= 0.0 && spec.stroke_margin_m <= 0.01)) {
+    return InvalidArgument("stroke_margin_m must be in [0, 0.01] m, got " +
+                           FormatNumber(spec.stroke_margin_m));
+  }
   if (!(spec.coarse_period_s > 0.0 && spec.coarse_period_s <= 0.05)) {
     return InvalidArgument("coarse_period_s must be in (0, 0.05] s");
   }
@@ -304,19 +374,7 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
   const StewartGeometry& g = platform.geometry();
   const double dt = platform.servo_period_s();
   const Timeline timeline = TimelineOf(spec);
-  MotionProgram program(PlatformMotion(spec.motion),
-                        RampTiming{timeline.ramp_s,
-                                   timeline.settle_s + timeline.window_s + timeline.tail_s,
-                                   timeline.ramp_s});
-  const Eigen::Vector3d p_home = g.HomePose().p_BP_B;
-  // Coarse points: the pose as 7 numbers (position, quaternion w x y z).
-  auto coarse = [&](double t_s) {
-    const Pose pose = PoseAboutPivot(program.Evaluate(t_s), p_home, spec.pivot_P).pose;
-    Eigen::Matrix<double, 7, 1> v;
-    v << pose.p_BP_B, pose.q_BP.w(), pose.q_BP.x(), pose.q_BP.y(), pose.q_BP.z();
-    return v;
-  };
-  CoarseFineInterpolator<7, decltype(coarse)> spline(coarse, spec.coarse_period_s);
+  CommandGenerator generator(g, spec, timeline);
   PointAnalysis analysis(spec.motion, timeline);
   long cycles = std::lround(timeline.total_s / dt);
   bool stopped = false;
@@ -336,13 +394,11 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
     if (!stopped && StopRequested(observer)) {
       // Ramp home from here; the spline's look-ahead points follow the new envelope.
       stopped = true;
-      cycles = std::min(cycles, std::lround(program.BeginRampOut(t + 2 * spec.coarse_period_s) / dt) + 1);
+      cycles = std::min(cycles, std::lround(generator.Stop(t) / dt) + 1);
     }
-    const Eigen::Matrix<double, 7, 1> v = spline.Evaluate(t).value;
     Pose command;
-    command.p_BP_B = v.head<3>();
-    command.q_BP = Eigen::Quaterniond(v[3], v[4], v[5], v[6]).normalized();
-    LegVector legs = InverseKinematics(g, command);
+    LegVector legs;
+    generator.At(t, &command, &legs);
     // Every command is checked before it is sent: stroke, speed and acceleration of each leg.
     // After a violation the motion ramps home as after a watchdog stop, and every command from
     // then on goes through a speed- and acceleration-limited tracker of the plan.
@@ -353,7 +409,7 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
         if (watchdog_fault.empty()) {
           watchdog_fault = limit;
           stopped = true;
-          cycles = std::min(cycles, std::lround(program.BeginRampOut(t + 2 * spec.coarse_period_s) / dt) + 1);
+          cycles = std::min(cycles, std::lround(generator.Stop(t) / dt) + 1);
         }
       }
     }
@@ -372,6 +428,9 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
       fault = "leg measurements lost: " + read.message();
     } else if (!(t_measured > last_measured_s)) {
       fault = "leg measurements stopped arriving (time stamp " + FormatNumber(t_measured) + " s)";
+    } else if (const std::string outside = OutsideStroke(g, measured, spec.stroke_margin_m);
+               !outside.empty()) {
+      fault = outside;
     } else {
       const LegVector error = (measured - legs).cwiseAbs();
       int worst = 0;
@@ -391,7 +450,7 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
       if (watchdog_fault.empty()) {
         watchdog_fault = fault + " at t = " + FormatNumber(t) + " s";
         stopped = true;
-        cycles = std::min(cycles, std::lround(program.BeginRampOut(t + 2 * spec.coarse_period_s) / dt) + 1);
+        cycles = std::min(cycles, std::lround(generator.Stop(t) / dt) + 1);
       }
       Progress(observer, k + 1, cycles);
       continue;  // no analysis without a trustworthy actual pose
@@ -408,6 +467,26 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
     return Status(StatusCode::kAborted, "watchdog: " + watchdog_fault + "; the platform ramped home");
   }
   return EndPoint(platform, inclinometer, result, stopped, analysis, cycles, dt);
+}
+
+Status CheckStewartCommands(const StewartGeometry& g, const TestPointSpec& spec,
+                            double servo_period_s) {
+  CONELAB_RETURN_IF_ERROR(ValidateTestPoint(spec));
+  if (!(servo_period_s > 0.0)) return InvalidArgument("servo period must be positive");
+  const Timeline timeline = TimelineOf(spec);
+  CommandGenerator generator(g, spec, timeline);
+  CommandLimits limits(g, servo_period_s, InverseKinematics(g, g.HomePose()),
+                       CommandLimits::kPlanTolerance);
+  const long cycles = std::lround(timeline.total_s / servo_period_s);
+  Pose command;
+  LegVector legs;
+  for (long k = 0; k < cycles; ++k) {
+    const double t = static_cast<double>(k) * servo_period_s;
+    generator.At(t, &command, &legs);
+    const std::string limit = limits.Check(legs, t);
+    if (!limit.empty()) return OutOfRange(limit);
+  }
+  return Status::Ok();
 }
 
 StatusOr<PointResult> RunTurntablePoint(Turntable& table, Inclinometer& inclinometer,

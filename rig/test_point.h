@@ -42,6 +42,8 @@ struct TestPointSpec {
   // length departs from its command by more than this [m], when forward kinematics fails, or
   // when the legs stop being measured (a read fails or its time stamp does not advance).
   double max_tracking_error_m = 0.03;
+  // ... and when a measured leg leaves its stroke by more than this [m], whatever was commanded.
+  double stroke_margin_m = 0.002;
 };
 
 struct Timeline {
@@ -101,6 +103,15 @@ Status ValidateTestPoint(const TestPointSpec& spec);
 StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinometer,
                                       const TestPointSpec& spec,
                                       const PointObserver* observer = nullptr);
+
+// The submission check of a Stewart point: generates every leg command the runner would send at
+// `servo_period_s` — ramp-in, settling, window, tail, ramp-out, through the same spline and
+// inverse kinematics — and checks each against the stroke, speed and acceleration limits
+// themselves (the runner's guard allows 2 % more, for stops from phases the plan did not
+// foresee). OK means the guard will not trip on this point, run whole or stopped at any moment.
+// OUT_OF_RANGE names the leg, limit and time.
+Status CheckStewartCommands(const StewartGeometry& geometry, const TestPointSpec& spec,
+                            double servo_period_s);
 
 // Runs a turntable swing (spec.motion must be a TurntableSwing).
 StatusOr<PointResult> RunTurntablePoint(Turntable& table, Inclinometer& inclinometer,

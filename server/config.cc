@@ -1,6 +1,9 @@
 #include "server/config.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "core/common/format.h"
 
 #include "server/auth.h"
 
@@ -13,6 +16,14 @@ Status IntInRange(const std::string& field, int64_t value, int64_t lo, int64_t h
                            std::to_string(hi) + "], got " + std::to_string(value));
   }
   return Status::Ok();
+}
+
+// value in (lo, hi] (lo_open) or [lo, hi]; NaN and infinities are out of range.
+Status DoubleInRange(const std::string& field, double value, double lo, bool lo_open, double hi) {
+  const bool ok = std::isfinite(value) && (lo_open ? value > lo : value >= lo) && value <= hi;
+  if (ok) return Status::Ok();
+  return InvalidArgument(field + " must be in " + (lo_open ? "(" : "[") + FormatNumber(lo) + ", " +
+                         FormatNumber(hi) + "], got " + FormatNumber(value));
 }
 
 template <typename Setter>
@@ -69,6 +80,25 @@ Status ResolveConfig(v1::RigConfig* c, const std::string& host_name) {
   CONELAB_RETURN_IF_ERROR(IntInRange("limits.max_watch_backlog", l->max_watch_backlog(), 10, 1000000));
   CONELAB_RETURN_IF_ERROR(IntInRange("limits.keepalive_time_s", l->keepalive_time_s(), 1, 86400));
   CONELAB_RETURN_IF_ERROR(IntInRange("limits.keepalive_timeout_s", l->keepalive_timeout_s(), 1, 3600));
+
+  Default(l->max_watch_streams_per_caller(), std::min(16, l->max_watch_streams()),
+          [&](int v) { l->set_max_watch_streams_per_caller(v); });
+  Default(l->watch_write_timeout_s(), 10, [&](int v) { l->set_watch_write_timeout_s(v); });
+  Default(l->max_page_bytes(), 1 << 20, [&](int v) { l->set_max_page_bytes(v); });
+  CONELAB_RETURN_IF_ERROR(IntInRange("limits.max_watch_streams_per_caller", l->max_watch_streams_per_caller(), 1, l->max_watch_streams()));
+  CONELAB_RETURN_IF_ERROR(IntInRange("limits.watch_write_timeout_s", l->watch_write_timeout_s(), 1, 3600));
+  CONELAB_RETURN_IF_ERROR(IntInRange("limits.max_page_bytes", l->max_page_bytes(), 65536, 64 << 20));
+
+  v1::SafetyLimits* safety = c->mutable_safety();
+  auto default_double = [](double value, double fallback) { return value == 0.0 ? fallback : value; };
+  safety->set_max_tracking_error_m(default_double(safety->max_tracking_error_m(), 0.03));
+  safety->set_max_point_duration_s(default_double(safety->max_point_duration_s(), 3600.0));
+  safety->set_max_campaign_motion_s(default_double(safety->max_campaign_motion_s(), 86400.0));
+  if (!c->safety().has_stroke_margin_m()) safety->set_stroke_margin_m(0.002);
+  CONELAB_RETURN_IF_ERROR(DoubleInRange("safety.max_tracking_error_m", safety->max_tracking_error_m(), 0.0, true, 0.1));
+  CONELAB_RETURN_IF_ERROR(DoubleInRange("safety.stroke_margin_m", safety->stroke_margin_m(), 0.0, false, 0.01));
+  CONELAB_RETURN_IF_ERROR(DoubleInRange("safety.max_point_duration_s", safety->max_point_duration_s(), 0.0, true, 86400.0));
+  CONELAB_RETURN_IF_ERROR(DoubleInRange("safety.max_campaign_motion_s", safety->max_campaign_motion_s(), 0.0, true, 2592000.0));
 
   CONELAB_RETURN_IF_ERROR(ValidateTokens(c->tokens()));
   const v1::TlsConfig& tls = c->tls();

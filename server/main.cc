@@ -32,6 +32,7 @@
 #include "server/config.h"
 #include "server/dds_publisher.h"
 #include "server/rig_service.h"
+#include "server/crash_journal.h"
 #include "server/scheduler.h"
 #include "rig/simulation.h"
 #include "storage/campaign_store.h"
@@ -71,6 +72,7 @@ const char* kUsage =
     "  --storage-fault-file F while F exists, database writes fail (its first word: full | ioerr)\n"
     "  --inject-platform-fault KIND@T  every Stewart run's platform develops the fault T s in:\n"
     "                         leg-offset | read-failure | frozen | corrupt\n"
+    "  --inject-crash KIND@T  every Stewart run fails T s in: abort (the process dies) | throw\n"
     "Transport: give TLS (config `tls` or the --tls-* flags) or --plaintext on loopback.\n"
     "Tokens (config `tokens`) are required with TLS; without them every local caller is admin.\n";
 
@@ -78,7 +80,29 @@ const char* kUsage =
 struct TestHooks {
   std::string storage_fault_file;
   std::optional<rig::InjectedPlatformFault> platform_fault;
+  std::optional<SchedulerOptions::InjectedCrash> crash;
 };
+
+// "abort@T" | "throw@T".
+std::optional<SchedulerOptions::InjectedCrash> ParseInjectedCrash(const std::string& text) {
+  const size_t at = text.find('@');
+  if (at == std::string::npos) return std::nullopt;
+  SchedulerOptions::InjectedCrash crash;
+  const std::string kind = text.substr(0, at);
+  if (kind == "abort") {
+    crash.kind = SchedulerOptions::InjectedCrash::Kind::kAbort;
+  } else if (kind == "throw") {
+    crash.kind = SchedulerOptions::InjectedCrash::Kind::kThrow;
+  } else {
+    return std::nullopt;
+  }
+  char* end = nullptr;
+  crash.at_s = std::strtod(text.c_str() + at + 1, &end);
+  if (end == text.c_str() + at + 1 || *end != '\0' || !(crash.at_s >= 0.0) || crash.at_s > 1e6) {
+    return std::nullopt;
+  }
+  return crash;
+}
 
 std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string* config_file,
                        TestHooks* hooks) {
@@ -151,6 +175,9 @@ std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string
       StatusOr<rig::InjectedPlatformFault> f = rig::ParsePlatformFault(value);
       if (!f.ok()) return "--inject-platform-fault: " + f.status().message();
       hooks->platform_fault = *f;
+    } else if (name == "inject-crash") {
+      hooks->crash = ParseInjectedCrash(value);
+      if (!hooks->crash) return "--inject-crash must be abort@SECONDS or throw@SECONDS, got " + value;
     } else if (name == "plaintext") {
       config->set_plaintext(true);
     } else if (name == "tls-cert") {
@@ -220,6 +247,7 @@ v1::RigInfo MakeInfo(const v1::RigConfig& config, const StewartGeometry& geometr
   info.set_has_turntable(true);
   info.set_default_pacing(config.pacing());
   info.set_max_points_per_campaign(kMaxCampaignPoints);
+  *info.mutable_safety() = config.safety();
   return info;
 }
 
@@ -291,6 +319,15 @@ int Run(int argc, char** argv) {
   options.publish_raw_imu = config.publish_raw_imu();
   options.platform_fault = hooks.platform_fault;
   options.realtime_priority = std::max(0, config.realtime_priority());
+  options.bounds.servo_rate_hz = config.servo_rate_hz();
+  options.bounds.max_tracking_error_m = config.safety().max_tracking_error_m();
+  options.bounds.stroke_margin_m = config.safety().stroke_margin_m();
+  options.bounds.max_point_duration_s = config.safety().max_point_duration_s();
+  options.bounds.max_campaign_motion_s = config.safety().max_campaign_motion_s();
+  options.crash = hooks.crash;
+  // Which campaign was running if this process dies of a fatal error (crash-loop quarantine).
+  options.crash_journal = config.db_path() + "-crashes";
+  if (const Status s = InstallCrashJournal(options.crash_journal); !s.ok()) return Fail(1, s.message());
   Scheduler scheduler(options, store->get(), dds->get());
   RigServiceImpl service(&scheduler, store->get(),
                          MakeInfo(config, geometry, GeometryToProto(geometry, "platform")),

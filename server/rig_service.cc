@@ -67,8 +67,11 @@ grpc::Status RigServiceImpl::SubmitCampaign(grpc::ServerContext* context,
                                             const v1::SubmitCampaignRequest* request,
                                             v1::SubmitCampaignResponse* response) {
   CONELAB_AUTHORIZE(caller, context, ROLE_OPERATOR, "SubmitCampaign");
-  const int max_active = caller->role == v1::ROLE_ADMIN ? 0 : limits_.max_queued_per_submitter;
-  return Reply(scheduler_->Submit(*request, caller->name, max_active), response);
+  Submitter who;
+  who.name = caller->name;
+  who.admin = caller->role == v1::ROLE_ADMIN;
+  who.max_active = who.admin ? 0 : limits_.max_queued_per_submitter;
+  return Reply(scheduler_->Submit(*request, who), response);
 }
 
 grpc::Status RigServiceImpl::GetCampaign(grpc::ServerContext* context,

@@ -8,13 +8,18 @@
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <stdexcept>
 
+#include <google/protobuf/util/message_differencer.h>
+
+#include "core/common/format.h"
 #include "core/math/rotation.h"
 #include "core/math/units.h"
 #include "proto/convert/campaign_convert.h"
 #include "proto/convert/results_convert.h"
 #include "rig/campaign.h"
 #include "rig/simulation.h"
+#include "server/crash_journal.h"
 
 namespace conelab::server {
 namespace {
@@ -63,6 +68,47 @@ const std::vector<std::string> kPlatformColumns = {
     "act_pitch_deg", "act_yaw_deg", "cmd_leg1_m", "cmd_leg2_m", "cmd_leg3_m", "cmd_leg4_m",
     "cmd_leg5_m", "cmd_leg6_m", "leg1_m", "leg2_m", "leg3_m", "leg4_m", "leg5_m", "leg6_m"};
 const std::vector<std::string> kTiltColumns = {"t_s", "roll_deg", "pitch_deg"};
+
+constexpr const char* kLatchedFaultKey = "latched_fault";
+
+// A run's trace, streamed to the store a chunk at a time while the run goes on: memory stays one
+// chunk whatever the run's length. What is left at the end goes with the run (RunRecord).
+class TraceStream {
+ public:
+  TraceStream(storage::CampaignStore* store, std::string campaign_id, int point, int replicate,
+              std::string stream, const std::vector<std::string>& columns)
+      : store_(store), campaign_id_(std::move(campaign_id)), point_(point), replicate_(replicate),
+        stream_(std::move(stream)), columns_(columns) {
+    rows_.reserve(Capacity());
+  }
+  void Add(const double* values, size_t count) {
+    rows_.insert(rows_.end(), values, values + count);
+    if (rows_.size() >= Capacity()) Flush();
+  }
+  storage::TraceData Rest() {
+    storage::TraceData data{stream_, columns_, std::move(rows_)};
+    data.first_chunk = chunk_;
+    return data;
+  }
+
+ private:
+  size_t Capacity() const { return static_cast<size_t>(storage::kTraceChunkSamples) * columns_.size(); }
+  void Flush() {
+    std::vector<double> full;
+    full.reserve(Capacity());
+    full.swap(rows_);
+    store_->QueueTraceChunk(campaign_id_, point_, replicate_, stream_, chunk_++, columns_,
+                            std::move(full));
+  }
+
+  storage::CampaignStore* store_;
+  std::string campaign_id_;
+  int point_, replicate_;
+  std::string stream_;
+  const std::vector<std::string>& columns_;
+  std::vector<double> rows_;
+  int chunk_ = 0;
+};
 
 }  // namespace
 
@@ -135,6 +181,17 @@ Scheduler::Scheduler(SchedulerOptions options, storage::CampaignStore* store, Dd
 Scheduler::~Scheduler() { Stop(); }
 
 Status Scheduler::Start() {
+  options_.bounds.servo_rate_hz = options_.servo_rate_hz;
+  // A latched fault survives restarts: only ResetFaults clears it.
+  StatusOr<std::string> latched = store_->GetMeta(kLatchedFaultKey);
+  if (!latched.ok()) return latched.status();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fault_ = *latched;
+  }
+  CONELAB_RETURN_IF_ERROR(QuarantineCrashers());
+  // Unfinished runs run again from their start: what they streamed is dropped.
+  CONELAB_RETURN_IF_ERROR(store_->DropPendingTraces());
   StatusOr<int> requeued = store_->RequeueRunning(options_.rig_id);
   if (!requeued.ok()) return requeued.status();
   executor_ = std::thread([this] { Loop(); });
@@ -159,11 +216,46 @@ std::string Scheduler::fault() const {
   return fault_;
 }
 
+Status Scheduler::QuarantineCrashers() {
+  if (options_.crash_journal.empty()) return Status::Ok();
+  StatusOr<std::vector<CrashRecord>> crashes = TakeCrashJournal(options_.crash_journal);
+  if (!crashes.ok()) return crashes.status();
+  for (const CrashRecord& crash : *crashes) {
+    StatusOr<int> count = store_->RecordCrash(crash.campaign_id);
+    if (!count.ok()) continue;  // not ours any more
+    std::fprintf(stderr, "conelab-rigd: the server died (%s) while campaign %s ran (%d time%s)\n",
+                 crash.cause.c_str(), crash.campaign_id.c_str(), *count, *count == 1 ? "" : "s");
+    if (*count < 2) continue;  // once may be bad luck: it resumes
+    StatusOr<v1::Campaign> c = store_->GetCampaign(crash.campaign_id);
+    if (!c.ok() || (c->state() != v1::CAMPAIGN_STATE_RUNNING &&
+                    c->state() != v1::CAMPAIGN_STATE_QUEUED)) {
+      continue;
+    }
+    c->set_state(v1::CAMPAIGN_STATE_FAILED);
+    c->set_finished_unix_s(NowUnix());
+    c->set_message("quarantined: the server died " + std::to_string(*count) + " times while it "
+                   "ran (last " + crash.cause + "); it is not retried (" +
+                   std::to_string(c->runs_done()) + " runs kept)");
+    CONELAB_RETURN_IF_ERROR(store_->UpdateCampaign(*c));
+  }
+  return Status::Ok();
+}
+
+void Scheduler::LatchFault(const std::string& message) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fault_ = message;
+  }
+  // Durable: a restart does not clear it. A store that refuses the write latches its own fault.
+  if (const Status s = store_->SetMeta(kLatchedFaultKey, message); !s.ok()) LatchStorageError(s);
+}
+
 void Scheduler::ResetFaults() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     fault_.clear();
   }
+  if (const Status s = store_->SetMeta(kLatchedFaultKey, ""); !s.ok()) LatchStorageError(s);
   // A storage error clears once the pending state is stored and the store takes a write.
   if (!storage_error().empty() && RetryPending() && store_->Ping().ok()) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -229,28 +321,8 @@ int Scheduler::queued() const {
   return q.ok() ? static_cast<int>(q->size()) : 0;
 }
 
-StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignRequest& request,
-                                                      const std::string& submitter,
-                                                      int max_active) {
-  if (request.request_id().size() > 128) {
-    return InvalidArgument("request_id must be at most 128 characters");
-  }
-  if (const std::string broken = storage_error(); !broken.empty()) {
-    return Unavailable(broken + "; the rig takes campaigns again after the storage is fixed and "
-                       "the fault reset (conelab rig reset)");
-  }
-  auto existing = [&](const std::string& id) -> StatusOr<v1::SubmitCampaignResponse> {
-    v1::SubmitCampaignResponse r;
-    r.set_campaign_id(id);
-    r.set_created(false);
-    return r;
-  };
-  if (!request.request_id().empty()) {
-    StatusOr<std::optional<std::string>> found =
-        store_->FindRequest(options_.rig_id, request.request_id());
-    if (!found.ok()) return found.status();
-    if (*found) return existing(**found);
-  }
+StatusOr<v1::CampaignSpec> Scheduler::ResolveRequest(const v1::SubmitCampaignRequest& request,
+                                                     const Submitter& who) const {
   v1::CampaignSpec spec;
   switch (request.source_case()) {
     case v1::SubmitCampaignRequest::kSpec:
@@ -277,21 +349,63 @@ StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignR
   if (request.pacing() != v1::PACING_UNSPECIFIED) spec.set_pacing(request.pacing());
   if (request.priority() != 0) spec.set_priority(request.priority());
   if (!v1::Pacing_IsValid(spec.pacing())) return InvalidArgument("pacing: unknown value");
-  spec.set_submitter(submitter);
+  spec.set_submitter(who.name);
   if (!v1::InterruptPolicy_IsValid(spec.on_interrupt())) {
     return InvalidArgument("on_interrupt: unknown value");
   }
-  if (max_active > 0) {
-    StatusOr<int> active = store_->CountActive(options_.rig_id, submitter);
-    if (!active.ok()) return active.status();
-    if (*active >= max_active) {
-      return ResourceExhausted("'" + submitter + "' already has " + std::to_string(*active) +
-                               " campaigns queued or running (limit " +
-                               std::to_string(max_active) + "); wait for one to end");
-    }
+  if (spec.priority() < kMinPriority || spec.priority() > kMaxPriority) {
+    return InvalidArgument("priority must be in [" + std::to_string(kMinPriority) + ", " +
+                           std::to_string(kMaxPriority) + "], got " +
+                           std::to_string(spec.priority()));
   }
+  if (spec.priority() > kMaxOperatorPriority && !who.admin) {
+    return PermissionDenied("priority " + std::to_string(spec.priority()) + " is above " +
+                            std::to_string(kMaxOperatorPriority) + ": the top of the range needs "
+                            "the admin role");
+  }
+  return spec;
+}
+
+StatusOr<std::optional<v1::SubmitCampaignResponse>> Scheduler::ExistingRequest(
+    const std::string& request_id, const Submitter& who, const v1::CampaignSpec& spec) {
+  if (request_id.empty()) return std::optional<v1::SubmitCampaignResponse>();
+  StatusOr<std::optional<std::string>> found =
+      store_->FindRequest(options_.rig_id, who.name, request_id);
+  if (!found.ok()) return found.status();
+  if (!*found) return std::optional<v1::SubmitCampaignResponse>();
+  StatusOr<v1::Campaign> stored = store_->GetCampaign(**found);
+  if (!stored.ok()) return stored.status();
+  if (!google::protobuf::util::MessageDifferencer::Equals(stored->spec(), spec)) {
+    return AlreadyExists("request_id " + QuoteForMessage(request_id) + " was used for another "
+                         "campaign (" + **found + "); a retry must send the same campaign, a new "
+                         "campaign needs a new request_id");
+  }
+  v1::SubmitCampaignResponse r;
+  r.set_campaign_id(**found);
+  r.set_created(false);
+  return std::optional<v1::SubmitCampaignResponse>(r);
+}
+
+StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignRequest& request,
+                                                      const Submitter& who) {
+  if (request.request_id().size() > 128) {
+    return InvalidArgument("request_id must be at most 128 characters, got " +
+                           std::to_string(request.request_id().size()));
+  }
+  if (const std::string broken = storage_error(); !broken.empty()) {
+    return Unavailable(broken + "; the rig takes campaigns again after the storage is fixed and "
+                       "the fault reset (conelab rig reset)");
+  }
+  StatusOr<v1::CampaignSpec> resolved = ResolveRequest(request, who);
+  if (!resolved.ok()) return resolved.status();
+  const v1::CampaignSpec& spec = *resolved;
+  // A retry returns before the (costly) planning.
+  StatusOr<std::optional<v1::SubmitCampaignResponse>> retry =
+      ExistingRequest(request.request_id(), who, spec);
+  if (!retry.ok()) return retry.status();
+  if (*retry) return **retry;
   // Validate the whole campaign against this rig before storing anything.
-  StatusOr<rig::Campaign> plan = PlanCampaign(spec, options_.geometry);
+  StatusOr<rig::Campaign> plan = PlanCampaign(spec, options_.geometry, options_.bounds);
   if (!plan.ok()) return plan.status();
 
   v1::Campaign c;
@@ -300,19 +414,29 @@ StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignR
   c.set_request_id(request.request_id());
   c.set_name(spec.name());
   c.set_state(v1::CAMPAIGN_STATE_QUEUED);
-  c.set_submitter(submitter);
+  c.set_submitter(who.name);
   c.set_submitted_unix_s(NowUnix());
   c.set_runs_total(static_cast<int>(plan->points.size()) * plan->replicates);
   c.set_pacing(spec.pacing() == v1::PACING_UNSPECIFIED ? options_.default_pacing : spec.pacing());
   c.set_priority(spec.priority());
   *c.mutable_spec() = spec;
-  const Status inserted = store_->InsertCampaign(c);
-  if (inserted.code() == StatusCode::kAlreadyExists && !request.request_id().empty()) {
-    StatusOr<std::optional<std::string>> found =
-        store_->FindRequest(options_.rig_id, request.request_id());
-    if (found.ok() && *found) return existing(**found);
+  {
+    // Admission is atomic: the request-id check, the count and the insert see one another.
+    std::lock_guard<std::mutex> admit(admission_mutex_);
+    retry = ExistingRequest(request.request_id(), who, spec);
+    if (!retry.ok()) return retry.status();
+    if (*retry) return **retry;
+    if (who.max_active > 0) {
+      StatusOr<int> active = store_->CountActive(options_.rig_id, who.name);
+      if (!active.ok()) return active.status();
+      if (*active >= who.max_active) {
+        return ResourceExhausted(QuoteForMessage(who.name) + " already has " +
+                                 std::to_string(*active) + " campaigns queued or running (limit " +
+                                 std::to_string(who.max_active) + "); wait for one to end");
+      }
+    }
+    CONELAB_RETURN_IF_ERROR(store_->InsertCampaign(c));
   }
-  CONELAB_RETURN_IF_ERROR(inserted);
   dds_->PublishEvent(c.campaign_id(), -1, "campaign_queued", "{}");
   wake_.notify_all();
   v1::SubmitCampaignResponse r;
@@ -454,12 +578,49 @@ void Scheduler::Loop() {
     const bool storage_ok = storage_error().empty();
     StatusOr<std::vector<std::string>> queue = store_->QueuedCampaigns(options_.rig_id);
     if (storage_ok && fault().empty() && queue.ok() && !queue->empty()) {  // a latched fault holds the queue
-      RunCampaign(queue->front());
+      RunGuarded(queue->front());
       continue;
     }
     std::unique_lock<std::mutex> lock(mutex_);
     wake_.wait_for(lock, std::chrono::milliseconds(500), [&] { return stopping_; });
   }
+}
+
+// Nothing leaves the executor thread: an exception out of a campaign (a bug, memory exhausted)
+// fails that campaign and latches a fault — the rig's state is not known, so it holds until an
+// operator has looked.
+void Scheduler::RunGuarded(const std::string& id) {
+  std::string what;
+  SetCrashJournalCampaign(id);
+  try {
+    RunCampaign(id);
+  } catch (const std::exception& e) {
+    what = e.what();
+  } catch (...) {
+    what = "unknown exception";
+  }
+  SetCrashJournalCampaign("");
+  if (what.empty()) return;
+  const std::string message = "internal error while running campaign " + id + ": " + what;
+  std::fprintf(stderr, "conelab-rigd: %s\n", message.c_str());
+  (void)store_->DropPendingTraces();
+  LatchFault(message + "; the rig holds until a reset");
+  StatusOr<v1::Campaign> c = store_->GetCampaign(id);
+  if (c.ok() && (c->state() == v1::CAMPAIGN_STATE_RUNNING || c->state() == v1::CAMPAIGN_STATE_QUEUED)) {
+    c->set_state(v1::CAMPAIGN_STATE_FAILED);
+    c->set_finished_unix_s(NowUnix());
+    c->set_message(message);
+    Persist(*c);
+    v1::CampaignEvent e;
+    e.set_runs_done(c->runs_done());
+    e.set_runs_total(c->runs_total());
+    *e.mutable_campaign_finished() = *c;
+    Broadcast(id, e);
+  }
+  dds_->PublishEvent(id, -1, "campaign_finished", "{\"state\": \"CAMPAIGN_STATE_FAILED\"}");
+  std::lock_guard<std::mutex> lock(mutex_);
+  running_.clear();
+  point_index_.store(-1);
 }
 
 void Scheduler::RunCampaign(const std::string& id) {
@@ -494,7 +655,7 @@ void Scheduler::RunCampaign(const std::string& id) {
     point_index_.store(-1);
   };
 
-  StatusOr<rig::Campaign> plan = PlanCampaign(c.spec(), options_.geometry);
+  StatusOr<rig::Campaign> plan = PlanCampaign(c.spec(), options_.geometry, options_.bounds);
   if (!plan.ok()) {
     finish(v1::CAMPAIGN_STATE_FAILED, plan.status().message());
     return;
@@ -537,14 +698,9 @@ void Scheduler::RunCampaign(const std::string& id) {
         Broadcast(id, e);
         dds_->PublishEvent(id, index, "point_started", "{\"replicate\": " + std::to_string(r) + "}");
       }
-      storage::TraceData platform{"platform", kPlatformColumns, {}};
-      storage::TraceData tilt{"tilt", kTiltColumns, {}};
-      // Room for the whole run up front: no reallocation (a copy of megabytes) inside the loop.
-      const double run_s = rig::TimelineOf(spec.point).total_s + 1.0;
-      platform.row_major.reserve(static_cast<size_t>(run_s * options_.servo_rate_hz /
-                                                     options_.trace_decimation + 2) *
-                                 kPlatformColumns.size());
-      tilt.row_major.reserve(static_cast<size_t>(run_s * 1000.0) * kTiltColumns.size());
+      // Streamed to the store a chunk at a time: memory does not grow with the run's length.
+      TraceStream platform(store_, id, index, r, "platform", kPlatformColumns);
+      TraceStream tilt(store_, id, index, r, "tilt", kTiltColumns);
       long cycle = 0;
       auto wall_start = std::chrono::steady_clock::now();
       rig::PointObserver observer;
@@ -556,9 +712,18 @@ void Scheduler::RunCampaign(const std::string& id) {
           const double row[] = {s.t_s, RadToDeg(cmd.roll_rad), RadToDeg(cmd.pitch_rad),
                                 s.actual.p_BP_B.x(), s.actual.p_BP_B.y(), s.actual.p_BP_B.z(),
                                 RadToDeg(act.roll_rad), RadToDeg(act.pitch_rad), RadToDeg(act.yaw_rad)};
-          platform.row_major.insert(platform.row_major.end(), std::begin(row), std::end(row));
-          for (int k = 0; k < kLegCount; ++k) platform.row_major.push_back(s.commanded_legs_m[k]);
-          for (int k = 0; k < kLegCount; ++k) platform.row_major.push_back(s.measured_legs_m[k]);
+          double full[std::size(row) + 2 * kLegCount];
+          std::copy(std::begin(row), std::end(row), full);
+          for (int k = 0; k < kLegCount; ++k) {
+            full[std::size(row) + static_cast<size_t>(k)] = s.commanded_legs_m[k];
+            full[std::size(row) + kLegCount + static_cast<size_t>(k)] = s.measured_legs_m[k];
+          }
+          platform.Add(full, std::size(full));
+        }
+        if (options_.crash && s.t_s >= options_.crash->at_s) {
+          // Test hook: a fatal error inside a run, or an exception out of it.
+          if (options_.crash->kind == SchedulerOptions::InjectedCrash::Kind::kAbort) std::abort();
+          throw std::runtime_error("injected exception at t = " + FormatNumber(s.t_s) + " s");
         }
         if (cycle % dds_every == 0) {
           conelab_dds_PoseSample pose{};
@@ -608,7 +773,8 @@ void Scheduler::RunCampaign(const std::string& id) {
         }
       };
       observer.on_tilt = [&](const TiltReading& t) {
-        tilt.row_major.insert(tilt.row_major.end(), {t.t_s, RadToDeg(t.roll_rad), RadToDeg(t.pitch_rad)});
+        const double row[] = {t.t_s, RadToDeg(t.roll_rad), RadToDeg(t.pitch_rad)};
+        tilt.Add(row, std::size(row));
         conelab_dds_TiltSample sample{};
         dds::CopyString(sample.campaign_id, id);
         sample.point_index = index;
@@ -632,13 +798,11 @@ void Scheduler::RunCampaign(const std::string& id) {
       }
       const StatusOr<rig::PointResult> result = rig::RunSimulatedPoint(spec, &observer);
       if (!result.ok()) {
+        (void)store_->DropPendingTraces();  // the run is not stored: nor is what it streamed
         if (result.status().code() == StatusCode::kCancelled) break;  // stopped: see below
         if (result.status().code() == StatusCode::kAborted) {
           // The watchdog stopped the platform: latch the fault until an operator resets it.
-          {
-            std::lock_guard<std::mutex> lock(mutex_);
-            fault_ = result.status().message();
-          }
+          LatchFault(result.status().message());
           dds_->PublishEvent(id, index, "fault", "{}");
           dds_->PublishStatus("fault", id, index, 1u);
         }
@@ -654,8 +818,8 @@ void Scheduler::RunCampaign(const std::string& id) {
       run.simulated_s = result->simulated_s;
       if (result->roll) run.axes.push_back(AxisResultMessage("roll", r, *result->roll));
       if (result->pitch) run.axes.push_back(AxisResultMessage("pitch", r, *result->pitch));
-      run.traces.push_back(std::move(platform));  // moved: a braced list would copy megabytes
-      run.traces.push_back(std::move(tilt));
+      run.traces.push_back(platform.Rest());
+      run.traces.push_back(tilt.Rest());
       if (const Status s = store_->InsertRun(run); !s.ok()) {
         // Nothing of the run was written (one transaction); the campaign ends FAILED.
         LatchStorageError(s);

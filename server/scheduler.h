@@ -23,6 +23,7 @@
 
 #include "conelab/v1/rig_service.pb.h"
 #include "core/kinematics/stewart_geometry.h"
+#include "rig/campaign.h"
 #include "rig/simulation.h"
 #include "server/dds_publisher.h"
 #include "storage/campaign_store.h"
@@ -40,7 +41,32 @@ struct SchedulerOptions {
   bool publish_raw_imu = false;  // raw accelerometer/gyro samples on conelab_imu
   std::optional<rig::InjectedPlatformFault> platform_fault;  // test hook: every Stewart run
   int realtime_priority = 40;  // SCHED_FIFO priority of realtime campaigns' servo loop; 0 = off
+  // The rig's safety bounds (RigConfig.safety); bounds.servo_rate_hz follows servo_rate_hz.
+  rig::RigBounds bounds;
+  // The crash journal (server/crash_journal.h): "" = none.
+  std::string crash_journal;
+  // Test hook: every Stewart run fails `at_s` into its motion — an abort (a fatal error: the
+  // process dies) or an exception (caught: the campaign fails, the rig holds).
+  struct InjectedCrash {
+    enum class Kind { kAbort, kThrow };
+    Kind kind = Kind::kAbort;
+    double at_s = 0.0;
+  };
+  std::optional<InjectedCrash> crash;
 };
+
+// Who submits: the token's name, whether it is an admin (the top of the priority range, no queue
+// limit), and how many campaigns it may have queued or running (0: no limit).
+struct Submitter {
+  std::string name;
+  bool admin = false;
+  int max_active = 0;
+};
+
+// Priorities a campaign may ask for; above kMaxOperatorPriority needs the admin role.
+inline constexpr int kMinPriority = -100;
+inline constexpr int kMaxPriority = 100;
+inline constexpr int kMaxOperatorPriority = 50;
 
 // A watcher's mailbox of events for one campaign, bounded: a watcher that falls `capacity`
 // events behind is cut off (overflowed) rather than let the server's memory grow.
@@ -74,11 +100,13 @@ class Scheduler {
   void Stop();
 
   // Validates and queues. INVALID_ARGUMENT / OUT_OF_RANGE name the field; nothing is stored on
-  // error. An already used request_id returns its campaign with created = false.
-  // RESOURCE_EXHAUSTED when the submitter already has `max_active` campaigns queued or running
-  // (0: no limit).
+  // error. A request_id the submitter used before returns its campaign with created = false if
+  // the campaign is the same, ALREADY_EXISTS if it is not (request ids are per submitter).
+  // RESOURCE_EXHAUSTED when the submitter already has `max_active` campaigns queued or running;
+  // admission is atomic (concurrent submissions never pass the limit together).
+  // PERMISSION_DENIED for a priority above kMaxOperatorPriority from a non-admin.
   StatusOr<v1::SubmitCampaignResponse> Submit(const v1::SubmitCampaignRequest& request,
-                                              const std::string& submitter, int max_active = 0);
+                                              const Submitter& who);
   // Waits for a running campaign's point to ramp home, until `deadline` at most
   // (DEADLINE_EXCEEDED then: the cancellation goes on).
   StatusOr<v1::Campaign> Cancel(const std::string& campaign_id,
@@ -115,6 +143,7 @@ class Scheduler {
 
  private:
   void Loop();
+  void RunGuarded(const std::string& campaign_id);
   void RunCampaign(const std::string& campaign_id);
   void Broadcast(const std::string& campaign_id, const v1::CampaignEvent& event);
   void Heartbeat();
@@ -124,12 +153,25 @@ class Scheduler {
   void LatchStorageError(const Status& error);
   // Retries storing the pending state; true when nothing is pending any more.
   bool RetryPending();
+  // Latches a rig fault, durably (it survives a restart until ResetFaults).
+  void LatchFault(const std::string& message);
+  // At start-up: campaigns that crashed the server (the journal) are counted; a second crash
+  // quarantines the campaign (FAILED with the reason).
+  Status QuarantineCrashers();
+  // The resolved spec of a request (preset, overrides, submitter), before planning.
+  StatusOr<v1::CampaignSpec> ResolveRequest(const v1::SubmitCampaignRequest& request,
+                                            const Submitter& who) const;
+  // The campaign `who` created with `request_id`: its response when the spec is the same,
+  // ALREADY_EXISTS when not, nullopt when the id is new.
+  StatusOr<std::optional<v1::SubmitCampaignResponse>> ExistingRequest(
+      const std::string& request_id, const Submitter& who, const v1::CampaignSpec& spec);
 
   SchedulerOptions options_;
   storage::CampaignStore* store_;
   DdsPublisher* dds_;
 
   mutable std::mutex mutex_;
+  std::mutex admission_mutex_;  // one submission at a time from the request-id check to insert
   std::condition_variable wake_;
   bool stopping_ = false;
   std::string running_;

@@ -120,9 +120,70 @@ JOIN runs r USING (campaign_id, point_index, replicate)
 JOIN points p USING (campaign_id, point_index)
 JOIN campaigns c USING (campaign_id);
 )sql",
+    // 2: request ids scoped to their submitter (bob's id never finds alice's campaign); the
+    // times the server died while running a campaign (crash-loop quarantine); trace chunks of the
+    // run in progress, streamed as it runs and moved into trace_chunks with the run. Rebuilds
+    // campaigns (SQLite cannot change a table constraint) with foreign keys off; the view is
+    // dropped and made again around it.
+    R"sql(
+DROP VIEW point_results;
+CREATE TABLE campaigns_v2 (
+  campaign_id TEXT PRIMARY KEY,
+  rig_id TEXT NOT NULL,
+  request_id TEXT,
+  name TEXT NOT NULL DEFAULT '',
+  state TEXT NOT NULL,
+  priority INTEGER NOT NULL DEFAULT 0,
+  pacing TEXT NOT NULL,
+  submitter TEXT NOT NULL DEFAULT '',
+  submitted_unix_s REAL NOT NULL,
+  started_unix_s REAL NOT NULL DEFAULT 0,
+  finished_unix_s REAL NOT NULL DEFAULT 0,
+  runs_total INTEGER NOT NULL,
+  runs_done INTEGER NOT NULL DEFAULT 0,
+  message TEXT NOT NULL DEFAULT '',
+  spec BLOB NOT NULL,
+  spec_json TEXT NOT NULL,
+  crashes INTEGER NOT NULL DEFAULT 0,  -- fatal server failures while it ran
+  UNIQUE (rig_id, submitter, request_id)
+);
+INSERT INTO campaigns_v2 (campaign_id, rig_id, request_id, name, state, priority, pacing,
+  submitter, submitted_unix_s, started_unix_s, finished_unix_s, runs_total, runs_done, message,
+  spec, spec_json)
+SELECT campaign_id, rig_id, request_id, name, state, priority, pacing, submitter,
+  submitted_unix_s, started_unix_s, finished_unix_s, runs_total, runs_done, message, spec,
+  spec_json FROM campaigns;
+DROP TABLE campaigns;
+ALTER TABLE campaigns_v2 RENAME TO campaigns;
+CREATE INDEX campaigns_by_state ON campaigns (rig_id, state, priority DESC, submitted_unix_s);
+CREATE INDEX campaigns_by_time ON campaigns (submitted_unix_s DESC);
+
+CREATE TABLE pending_trace_chunks (
+  campaign_id TEXT NOT NULL,
+  point_index INTEGER NOT NULL,
+  replicate INTEGER NOT NULL,
+  stream TEXT NOT NULL,
+  chunk_index INTEGER NOT NULL,
+  columns TEXT NOT NULL,
+  samples INTEGER NOT NULL,
+  data BLOB NOT NULL,
+  PRIMARY KEY (campaign_id, point_index, replicate, stream, chunk_index)
+);
+
+CREATE VIEW point_results AS
+SELECT c.campaign_id, c.rig_id, c.name AS campaign_name, c.state AS campaign_state,
+       p.point_index, p.motion, p.freq_hz, p.freq_x_hz, p.freq_y_hz, p.cone_angle_deg,
+       a.axis, a.replicate, a.freq_hz AS axis_freq_hz, a.sensitivity_db, a.phase_deg,
+       a.relative_drift_pct_s, a.platform_amplitude_deg, a.sensor_amplitude_deg,
+       a.residual_rms_deg, a.tracking_gain, r.finished_unix_s
+FROM axis_results a
+JOIN runs r USING (campaign_id, point_index, replicate)
+JOIN points p USING (campaign_id, point_index)
+JOIN campaigns c USING (campaign_id);
+)sql",
 };
 
-constexpr int kChunkSamples = 4096;
+constexpr int kChunkSamples = kTraceChunkSamples;
 
 std::string StateName(v1::CampaignState s) { return v1::CampaignState_Name(s); }
 v1::CampaignState StateOf(const std::string& name) {
@@ -191,15 +252,32 @@ Status Migrate(Database* db) {
     return FailedPrecondition("database schema version " + std::to_string(version) +
                               " is newer than this conelab (" + std::to_string(latest) + ")");
   }
-  for (int v = version; v < latest; ++v) {
+  if (version == latest) return Status::Ok();
+  // Foreign keys off while tables are rebuilt (they cannot change inside a transaction); each
+  // migration checks them itself before it commits.
+  CONELAB_RETURN_IF_ERROR(db->Execute("PRAGMA foreign_keys=OFF"));
+  Status migrated = Status::Ok();
+  for (int v = version; v < latest && migrated.ok(); ++v) {
     Transaction t(db);
-    CONELAB_RETURN_IF_ERROR(t.Begin());
-    CONELAB_RETURN_IF_ERROR(db->Execute(kMigrations[v]));
-    CONELAB_RETURN_IF_ERROR(db->Execute("INSERT OR REPLACE INTO meta VALUES ('schema_version', '" +
-                                        std::to_string(v + 1) + "')"));
-    CONELAB_RETURN_IF_ERROR(t.Commit());
+    migrated = t.Begin();
+    if (migrated.ok()) migrated = db->Execute(kMigrations[v]);
+    if (migrated.ok()) {
+      StatusOr<Statement> check = db->Prepare("PRAGMA foreign_key_check");
+      StatusOr<bool> violation = check.ok() ? check->Step() : StatusOr<bool>(check.status());
+      if (!violation.ok()) {
+        migrated = violation.status();
+      } else if (*violation) {
+        migrated = Internal("migration " + std::to_string(v + 1) + " broke a foreign key");
+      }
+    }
+    if (migrated.ok()) {
+      migrated = db->Execute("INSERT OR REPLACE INTO meta VALUES ('schema_version', '" +
+                             std::to_string(v + 1) + "')");
+    }
+    if (migrated.ok()) migrated = t.Commit();
   }
-  return Status::Ok();
+  CONELAB_RETURN_IF_ERROR(db->Execute("PRAGMA foreign_keys=ON"));
+  return migrated;
 }
 
 StatusOr<std::unique_ptr<CampaignStore>> CampaignStore::Open(const std::string& path,
@@ -238,6 +316,24 @@ Status CampaignStore::Write(std::function<Status(Database*)> task, bool durable)
   return done.get();
 }
 
+void CampaignStore::WriteAsync(std::function<Status(Database*)> task) {
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    if (stopping_) return;
+    Task t{std::move(task), {}, /*durable=*/false};
+    t.async = true;
+    queue_.push_back(std::move(t));
+  }
+  queue_cv_.notify_one();
+}
+
+Status CampaignStore::TakeAsyncError() {
+  std::lock_guard<std::mutex> lock(queue_mutex_);
+  Status error = async_error_;
+  async_error_ = Status::Ok();
+  return error;
+}
+
 // Drains the queue in batches: one transaction per batch, a savepoint per task so a failing task
 // rolls back alone.
 void CampaignStore::WriterLoop() {
@@ -274,7 +370,13 @@ void CampaignStore::WriterLoop() {
     Status commit = begin.ok() ? transaction.Commit() : begin;
     if (durable) (void)db->Execute("PRAGMA synchronous=NORMAL");
     for (size_t i = 0; i < batch.size(); ++i) {
-      batch[i].done.set_value(commit.ok() ? results[i] : commit);
+      const Status result = commit.ok() ? results[i] : commit;
+      if (batch[i].async) {
+        std::lock_guard<std::mutex> lock(queue_mutex_);
+        if (!result.ok() && async_error_.ok()) async_error_ = result;
+      } else {
+        batch[i].done.set_value(result);
+      }
     }
   }
 }
@@ -319,6 +421,8 @@ Status CampaignStore::UpdateCampaign(const v1::Campaign& c) {
 }
 
 Status CampaignStore::InsertRun(const RunRecord& run) {
+  // A chunk of this run that failed to stream fails the run: it would be incomplete.
+  if (Status streamed = TakeAsyncError(); !streamed.ok()) return streamed;
   // By reference: Write returns only once the task ran, and a run's traces are megabytes.
   return Write([&run](Database* db) -> Status {
     const v1::PointResult& p = run.point;
@@ -350,12 +454,23 @@ Status CampaignStore::InsertRun(const RunRecord& run) {
           .Bind(15, x.platform_drift_deg_s()).Bind(16, x.sensor_drift_deg_s());
       CONELAB_RETURN_IF_ERROR(a->Run());
     }
+    // The chunks streamed while the run went on join it here, in the run's transaction.
+    for (const char* sql : {"INSERT INTO trace_chunks SELECT * FROM pending_trace_chunks WHERE "
+                            "campaign_id = ? AND point_index = ? AND replicate = ?",
+                            "DELETE FROM pending_trace_chunks WHERE campaign_id = ? AND "
+                            "point_index = ? AND replicate = ?"}) {
+      StatusOr<Statement> move = db->Prepare(sql);
+      if (!move.ok()) return move.status();
+      move->Bind(1, run.campaign_id).Bind(2, p.point_index()).Bind(3, run.replicate);
+      CONELAB_RETURN_IF_ERROR(move->Run());
+    }
     StatusOr<Statement> t = db->Prepare("INSERT INTO trace_chunks VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
     if (!t.ok()) return t.status();
     for (const TraceData& trace : run.traces) {
       const int columns = static_cast<int>(trace.columns.size());
       const int samples = trace.samples();
-      for (int start = 0, chunk = 0; start < samples; start += kChunkSamples, ++chunk) {
+      for (int start = 0, chunk = trace.first_chunk; start < samples;
+           start += kChunkSamples, ++chunk) {
         TraceChunk c;
         c.columns = columns;
         c.samples = std::min(kChunkSamples, samples - start);
@@ -390,6 +505,76 @@ Status CampaignStore::InsertStatistics(const std::string& campaign_id, int point
     }
     return Status::Ok();
   }, /*durable=*/false);  // derived from the runs: recomputable
+}
+
+void CampaignStore::QueueTraceChunk(const std::string& campaign_id, int point_index,
+                                    int replicate, const std::string& stream, int chunk_index,
+                                    const std::vector<std::string>& columns,
+                                    std::vector<double> row_major) {
+  WriteAsync([campaign_id, point_index, replicate, stream, chunk_index, names = Join(columns),
+              width = static_cast<int>(columns.size()),
+              rows = std::move(row_major)](Database* db) -> Status {
+    TraceChunk c;
+    c.columns = width;
+    c.samples = width == 0 ? 0 : static_cast<int>(rows.size()) / width;
+    c.row_major = rows;
+    const std::string blob = EncodeTraceChunk(c);
+    StatusOr<Statement> t =
+        db->Prepare("INSERT OR REPLACE INTO pending_trace_chunks VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+    if (!t.ok()) return t.status();
+    t->Bind(1, campaign_id).Bind(2, point_index).Bind(3, replicate).Bind(4, stream)
+        .Bind(5, chunk_index).Bind(6, names).Bind(7, c.samples)
+        .BindBlob(8, blob.data(), blob.size());
+    return t->Run();
+  });
+}
+
+Status CampaignStore::DropPendingTraces() {
+  (void)TakeAsyncError();
+  return Write([](Database* db) { return db->Execute("DELETE FROM pending_trace_chunks"); },
+               /*durable=*/false);
+}
+
+StatusOr<int> CampaignStore::RecordCrash(const std::string& campaign_id) {
+  int crashes = 0;
+  const Status s = Write([&](Database* db) -> Status {
+    StatusOr<Statement> u =
+        db->Prepare("UPDATE campaigns SET crashes = crashes + 1 WHERE campaign_id = ?");
+    if (!u.ok()) return u.status();
+    u->Bind(1, campaign_id);
+    CONELAB_RETURN_IF_ERROR(u->Run());
+    StatusOr<Statement> q = db->Prepare("SELECT crashes FROM campaigns WHERE campaign_id = ?");
+    if (!q.ok()) return q.status();
+    q->Bind(1, campaign_id);
+    StatusOr<bool> row = q->Step();
+    if (!row.ok()) return row.status();
+    if (!*row) return NotFound("campaign '" + campaign_id + "' not found");
+    crashes = static_cast<int>(q->ColumnInt(0));
+    return Status::Ok();
+  });
+  if (!s.ok()) return s;
+  return crashes;
+}
+
+StatusOr<std::string> CampaignStore::GetMeta(const std::string& key) {
+  std::lock_guard<std::mutex> lock(reader_mutex_);
+  StatusOr<Statement> q = reader_db_->Prepare("SELECT value FROM meta WHERE key = ?");
+  if (!q.ok()) return q.status();
+  q->Bind(1, key);
+  StatusOr<bool> row = q->Step();
+  if (!row.ok()) return row.status();
+  return *row ? q->ColumnText(0) : std::string();
+}
+
+Status CampaignStore::SetMeta(const std::string& key, const std::string& value) {
+  return Write([key, value](Database* db) -> Status {
+    StatusOr<Statement> s = db->Prepare(value.empty() ? "DELETE FROM meta WHERE key = ?"
+                                                      : "INSERT OR REPLACE INTO meta VALUES (?, ?)");
+    if (!s.ok()) return s.status();
+    s->Bind(1, key);
+    if (!value.empty()) s->Bind(2, value);
+    return s->Run();
+  });
 }
 
 StatusOr<int> CampaignStore::RequeueRunning(const std::string& rig_id) {
@@ -459,12 +644,13 @@ StatusOr<v1::Campaign> CampaignStore::GetCampaign(const std::string& id) {
 }
 
 StatusOr<std::optional<std::string>> CampaignStore::FindRequest(const std::string& rig_id,
+                                                                const std::string& submitter,
                                                                 const std::string& request_id) {
   std::lock_guard<std::mutex> lock(reader_mutex_);
   StatusOr<Statement> s = reader_db_->Prepare(
-      "SELECT campaign_id FROM campaigns WHERE rig_id = ? AND request_id = ?");
+      "SELECT campaign_id FROM campaigns WHERE rig_id = ? AND submitter = ? AND request_id = ?");
   if (!s.ok()) return s.status();
-  s->Bind(1, rig_id).Bind(2, request_id);
+  s->Bind(1, rig_id).Bind(2, submitter).Bind(3, request_id);
   StatusOr<bool> row = s->Step();
   if (!row.ok()) return row.status();
   if (!*row) return std::optional<std::string>();

@@ -27,7 +27,8 @@
 
 namespace conelab::storage {
 
-inline constexpr int kSchemaVersion = 1;
+inline constexpr int kSchemaVersion = 2;
+inline constexpr int kTraceChunkSamples = 4096;
 
 // Applies the migrations the database lacks, in order. FAILED_PRECONDITION for a database newer
 // than this program.
@@ -38,6 +39,9 @@ struct TraceData {
   std::string stream;                // "platform" | "tilt"
   std::vector<std::string> columns;
   std::vector<double> row_major;
+  // The chunks before this one were streamed while the run went on (QueueTraceChunk): these
+  // samples start at chunk `first_chunk`.
+  int first_chunk = 0;
   int samples() const { return columns.empty() ? 0 : static_cast<int>(row_major.size() / columns.size()); }
 };
 
@@ -60,11 +64,26 @@ class CampaignStore {
   ~CampaignStore();
 
   // ---- Writes (queued to the writer thread; each returns once durable in a transaction). ----
-  // ALREADY_EXISTS when (rig_id, request_id) is taken.
+  // ALREADY_EXISTS when (rig_id, submitter, request_id) is taken.
   Status InsertCampaign(const v1::Campaign& campaign);
   // Updates state, times, progress and message.
   Status UpdateCampaign(const v1::Campaign& campaign);
+  // The run with its results, the trace chunks streamed for it (QueueTraceChunk) and the rest of
+  // its traces, in one transaction.
   Status InsertRun(const RunRecord& run);
+  // Streams one chunk (kTraceChunkSamples samples, row-major) of the run in progress without
+  // waiting: encoded and written by the writer thread, kept apart until InsertRun takes it into
+  // the run. A failed write is kept and returned by the run's InsertRun.
+  void QueueTraceChunk(const std::string& campaign_id, int point_index, int replicate,
+                       const std::string& stream, int chunk_index,
+                       const std::vector<std::string>& columns, std::vector<double> row_major);
+  // Drops the chunks streamed for unfinished runs (at start-up: those runs run again).
+  Status DropPendingTraces();
+  // The server died of a fatal error while `campaign_id` ran: counts it; returns the count.
+  StatusOr<int> RecordCrash(const std::string& campaign_id);
+  // Small durable rig state (the latched fault): "" when absent.
+  StatusOr<std::string> GetMeta(const std::string& key);
+  Status SetMeta(const std::string& key, const std::string& value);  // "" deletes
   Status InsertStatistics(const std::string& campaign_id, int point_index,
                           const std::vector<v1::AxisStatistics>& stats);
   // At start-up: campaigns left running by a crash or stop go back to the queue (they resume at
@@ -78,7 +97,9 @@ class CampaignStore {
   StatusOr<v1::Campaign> GetCampaign(const std::string& campaign_id);
   // Campaigns of `submitter` queued or running on the rig.
   StatusOr<int> CountActive(const std::string& rig_id, const std::string& submitter);
+  // The campaign `submitter` created with `request_id` on the rig, if any.
   StatusOr<std::optional<std::string>> FindRequest(const std::string& rig_id,
+                                                   const std::string& submitter,
                                                    const std::string& request_id);
   StatusOr<v1::ListCampaignsResponse> ListCampaigns(const v1::ListCampaignsRequest& request);
   // Queued campaigns of a rig in run order: priority (high first), then submission time.
@@ -96,6 +117,9 @@ class CampaignStore {
   // commits with synchronous=FULL (acknowledged state transitions survive a power cut); others
   // with NORMAL (durable against a crash of the process).
   Status Write(std::function<Status(Database*)> task, bool durable = true);
+  // Queues `task` without waiting (not durable); its error is kept for TakeAsyncError.
+  void WriteAsync(std::function<Status(Database*)> task);
+  Status TakeAsyncError();
   void WriterLoop();
 
   std::string path_;
@@ -107,11 +131,13 @@ class CampaignStore {
     std::function<Status(Database*)> run;
     std::promise<Status> done;
     bool durable = true;
+    bool async = false;  // nobody waits: its error goes to async_error_
   };
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;
   std::deque<Task> queue_;
   bool stopping_ = false;
+  Status async_error_ = Status::Ok();  // guarded by queue_mutex_
   std::thread writer_;
 };
 

@@ -1,10 +1,15 @@
-// Formatting numbers for messages: "%.9g", enough to tell values apart, short enough to read.
+// Formatting values for messages: "%.9g", enough to tell values apart, short enough to read.
 #pragma once
 
 #include <string>
+#include <string_view>
 
 namespace conelab {
 
 std::string FormatNumber(double value);
+
+// A value echoed into a message, quoted and cut to `max_bytes` (at a UTF-8 boundary) with its
+// full size named: a refused 4 MB field never comes back whole in an error.
+std::string QuoteForMessage(std::string_view text, size_t max_bytes = 64);
 
 }  // namespace conelab

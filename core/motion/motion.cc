@@ -238,35 +238,42 @@ MotionProgram::MotionProgram(MotionSpec spec, RampTiming timing)
 
 namespace {
 
-// After an early stop at t0 with envelope value e0: e0 * SmoothStep((t0 + T - t) / T).
-Jet2 StoppedEnvelopeJet(double t0, double e0, double T, double t_s) {
+// After an early stop at t0 the planned envelope is multiplied by a decay g(t) = SmoothStep((t0 +
+// T - t) / T): e(t) = e_plan(t) g(t). g, g' and g'' are 1, 0, 0 at t0, so the envelope stays
+// continuous to its second derivative from any phase (ramp-in, hold, ramp-out) — a stop adds no
+// jerk impulse, and the spline through the program sees no kink. 0 <= e <= e_plan, so a stop never
+// exceeds the amplitude the plan reached or would have reached.
+Jet2 StoppedEnvelopeJet(const RampTiming& timing, double t0, double T, double t_s) {
   if (t_s >= t0 + T) return Jet2{};
   const double u = (t0 + T - t_s) / T;
-  return {e0 * SmoothStep(u), -e0 * 30.0 * u * u * (1 - u) * (1 - u) / T,
-          e0 * 60.0 * u * (1 - u) * (1 - 2 * u) / (T * T)};
+  const Jet2 decay{SmoothStep(u), -30.0 * u * u * (1 - u) * (1 - u) / T,
+                   60.0 * u * (1 - u) * (1 - 2 * u) / (T * T)};
+  return EnvelopeJet(timing, t_s) * decay;
 }
 
 }  // namespace
 
 double MotionProgram::BeginRampOut(double t_s) {
-  if (!stop_s_ && t_s < timing_.total_s()) {
-    stop_envelope_ = Envelope(t_s);
-    stop_s_ = t_s;
-  }
+  if (!stop_s_ && t_s < timing_.total_s()) stop_s_ = t_s;
   return end_s();
 }
 
-double MotionProgram::Envelope(double t_s) const {
-  if (stop_s_ && t_s >= *stop_s_) {
-    return StoppedEnvelopeJet(*stop_s_, stop_envelope_, timing_.ramp_out_s, t_s).v;
-  }
-  return EnvelopeJet(timing_, t_s).v;
+double MotionProgram::end_s() const {
+  return stop_s_ ? std::min(*stop_s_ + timing_.ramp_out_s, timing_.total_s()) : timing_.total_s();
 }
 
+Jet2 MotionProgram::EnvelopeAt(double t_s) const {
+  if (stop_s_ && t_s >= *stop_s_) {
+    if (timing_.ramp_out_s <= 0.0) return Jet2{};
+    return StoppedEnvelopeJet(timing_, *stop_s_, timing_.ramp_out_s, t_s);
+  }
+  return EnvelopeJet(timing_, t_s);
+}
+
+double MotionProgram::Envelope(double t_s) const { return EnvelopeAt(t_s).v; }
+
 RotationSample MotionProgram::Evaluate(double t_s) const {
-  const Jet2 e = (stop_s_ && t_s >= *stop_s_)
-                     ? StoppedEnvelopeJet(*stop_s_, stop_envelope_, timing_.ramp_out_s, t_s)
-                     : EnvelopeJet(timing_, t_s);
+  const Jet2 e = EnvelopeAt(t_s);
   if (e.v == 0.0 && e.d == 0.0 && e.dd == 0.0) {
     // At home: only the constant mount rotation remains.
     RotationSample home;

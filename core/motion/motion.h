@@ -25,6 +25,7 @@
 #include <Eigen/Geometry>
 
 #include "core/common/status.h"
+#include "core/math/jet.h"
 #include "core/math/rotation.h"
 
 namespace conelab {
@@ -116,17 +117,19 @@ class MotionProgram {
   double Envelope(double t_s) const;
   RotationSample Evaluate(double t_s) const;
 
-  // Stops early: from t_s the envelope decays from its value then to zero over ramp_out_s (a
-  // smooth ramp home). Returns the time the motion is home.
+  // Stops early: from t_s the planned envelope is multiplied by a smooth decay to zero over
+  // ramp_out_s, from whatever phase the motion is in (e, e' and e'' stay continuous, and e never
+  // exceeds the plan's). Returns the time the motion is home.
   double BeginRampOut(double t_s);
   // The time the motion is home (total_s(), or earlier after BeginRampOut).
-  double end_s() const { return stop_s_ ? *stop_s_ + timing_.ramp_out_s : timing_.total_s(); }
+  double end_s() const;
 
  private:
+  internal::Jet2 EnvelopeAt(double t_s) const;
+
   MotionSpec spec_;
   RampTiming timing_;
   std::optional<double> stop_s_;
-  double stop_envelope_ = 1.0;
 };
 
 }  // namespace conelab

@@ -105,14 +105,14 @@ std::optional<double> ParsePositive(std::string_view text) {
 //   output_hz=HZ, latency_ms=MS; the gyro elements' xy_tilt_mrad=MRAD and yaw_lead_ms=MS.
 Status ApplyOptions(std::string_view name, std::string_view options, DeviceProfile* p) {
   auto bad = [&](const std::string& what) {
-    return InvalidArgument("device profile '" + std::string(name) + "': " + what);
+    return InvalidArgument("device profile " + QuoteForMessage(name) + ": " + what);
   };
   while (!options.empty()) {
     const size_t comma = options.find(',');
     const std::string_view item = options.substr(0, comma);
     options = comma == std::string_view::npos ? std::string_view() : options.substr(comma + 1);
     const size_t eq = item.find('=');
-    if (eq == std::string_view::npos) return bad("option '" + std::string(item) + "' needs =VALUE");
+    if (eq == std::string_view::npos) return bad("option " + QuoteForMessage(item) + " needs =VALUE");
     const std::string_view key = item.substr(0, eq), value = item.substr(eq + 1);
     if (key == "filter") {
       if (value == "kalman") {
@@ -139,27 +139,32 @@ Status ApplyOptions(std::string_view name, std::string_view options, DeviceProfi
       continue;
     }
     const std::optional<double> number = ParsePositive(value);
-    if (!number) return bad(std::string(key) + " must be a number > 0");
+    if (!number) return bad((key.size() <= 64 ? std::string(key) : QuoteForMessage(key)) + " must be a number > 0");
     if (key == "accel_bw_hz" || key == "gyro_bw_hz") {
       if (*number >= 100.0) return bad(std::string(key) + " must be in (0, 100) Hz");
       (key == "accel_bw_hz" ? p->imu.accel : p->imu.gyro).bandwidth_hz = *number;
     } else if (key == "bias_noise") {
+      // Filter tuning: a few decades either side of the profile's values; beyond them the
+      // filter's covariances lose their precision.
+      if (*number < 1e-9 || *number > 1.0) return bad("bias_noise must be in [1e-9, 1] rad/s/sqrt(s)");
       p->kalman.bias_process_noise = *number;
     } else if (key == "up_noise") {
+      if (*number < 1e-9 || *number > 1.0) return bad("up_noise must be in [1e-9, 1] 1/sqrt(s)");
       p->kalman.up_process_noise = *number;
     } else if (key == "dyn_accel") {
+      if (*number < 1e-3 || *number > 100.0) return bad("dyn_accel must be in [0.001, 100] m/s^2");
       p->kalman.dynamic_accel_m_s2 = *number;
     } else if (key == "output_hz") {
-      if (*number > p->imu.sample_rate_hz) {
-        return bad("output_hz must be in (0, " + FormatNumber(p->imu.sample_rate_hz) + "] Hz");
+      if (*number < 1.0 || *number > p->imu.sample_rate_hz) {
+        return bad("output_hz must be in [1, " + FormatNumber(p->imu.sample_rate_hz) + "] Hz");
       }
       p->output_rate_hz = *number;
     } else if (key == "latency_ms") {
       if (*number > 1000.0) return bad("latency_ms must be in (0, 1000] ms");
       p->latency_s = *number * 1e-3;
     } else {
-      return bad("unknown option '" + std::string(key) +
-                 "' (options: filter, accel_bw_hz, gyro_bw_hz, bias_noise, up_noise, "
+      return bad("unknown option " + QuoteForMessage(key) +
+                 " (options: filter, accel_bw_hz, gyro_bw_hz, bias_noise, up_noise, "
                  "dyn_accel, rate_gain, output_hz, latency_ms, xy_tilt_mrad, yaw_lead_ms)");
     }
   }
@@ -169,7 +174,7 @@ Status ApplyOptions(std::string_view name, std::string_view options, DeviceProfi
 Status UnknownProfile(std::string_view name) {
   std::string list;
   for (const std::string& n : DeviceProfileNames()) list += (list.empty() ? "" : ", ") + n;
-  return InvalidArgument("unknown device profile '" + std::string(name) + "' (profiles: " + list +
+  return InvalidArgument("unknown device profile " + QuoteForMessage(name) + " (profiles: " + list +
                          ")");
 }
 
@@ -190,9 +195,10 @@ StatusOr<DeviceProfile> ParseDeviceProfile(std::string_view name) {
     const std::string_view arg = name.substr(8);
     if (arg.substr(0, 3) != "fc=") return UnknownProfile(name);
     const std::optional<double> fc = ParsePositive(arg.substr(3));
-    if (!fc || *fc > 1000.0) {
-      return InvalidArgument("device profile '" + std::string(name) +
-                             "': fc must be a number in (0, 1000] Hz");
+    // Below 0.01 Hz the filter's time constant (16 s) outlasts any settling a point has.
+    if (!fc || *fc < 0.01 || *fc > 1000.0) {
+      return InvalidArgument("device profile " + QuoteForMessage(name) +
+                             ": fc must be a number in [0.01, 1000] Hz");
     }
     p.kind = DeviceKind::kLowPass;
     p.lowpass_corner_hz = *fc;

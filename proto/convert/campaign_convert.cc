@@ -8,6 +8,7 @@
 #include "core/math/units.h"
 #include "proto/convert/json_message.h"
 #include "rig/simulation.h"
+#include "rig/test_point.h"
 
 namespace conelab {
 namespace {
@@ -67,6 +68,10 @@ StatusOr<MotionSpec> MotionOf(const v1::TestPoint& p, const FieldError& e) {
       if (p.axis() == v1::SWING_AXIS_UNSPECIFIED) {
         return e.Message("axis is required for MOTION_TURNTABLE (SWING_AXIS_ROLL or SWING_AXIS_PITCH)");
       }
+      if (p.axis() != v1::SWING_AXIS_ROLL && p.axis() != v1::SWING_AXIS_PITCH) {
+        return e.Message("axis must be SWING_AXIS_ROLL or SWING_AXIS_PITCH, got " +
+                         std::to_string(p.axis()));
+      }
       if (p.has_deflection()) return e.Message("deflection applies to MOTION_ATTITUDE only");
       return MotionSpec(TurntableSwing{
           p.axis() == v1::SWING_AXIS_ROLL ? SwingAxis::kRoll : SwingAxis::kPitch, 0.0, p.freq_hz()});
@@ -89,7 +94,8 @@ StatusOr<double> AmplitudeOf(const v1::TestPoint& p, const MotionSpec& motion,
       table ? MotionSpec(ClassicalCone{0.0, FastestFrequency(motion)}) : motion;
   switch (p.amplitude_case()) {
     case v1::TestPoint::kConeAngleDeg: {
-      CONELAB_RETURN_IF_ERROR(e.Range("cone_angle_deg", p.cone_angle_deg(), 0, false, max_deg, false, "deg"));
+      // A zero amplitude has no sensitivity (the ratio of two noise floors).
+      CONELAB_RETURN_IF_ERROR(e.Range("cone_angle_deg", p.cone_angle_deg(), 0, true, max_deg, false, "deg"));
       const double amplitude = DegToRad(p.cone_angle_deg());
       if (table) {
         const Status capable = rig::CheckEnvelope(geometry, WithAmplitude(motion, amplitude), pivot);
@@ -124,10 +130,89 @@ StatusOr<double> AmplitudeOf(const v1::TestPoint& p, const MotionSpec& motion,
   return e.Message("needs cone_angle_deg or auto_angle");
 }
 
+constexpr size_t kMaxNameBytes = 256;
+
 Status CheckDevice(const std::string& name, const std::string& path) {
+  if (name.size() > kMaxNameBytes) {
+    return InvalidArgument(path + " must be at most " + std::to_string(kMaxNameBytes) +
+                           " bytes, got " + std::to_string(name.size()));
+  }
   const StatusOr<DeviceProfile> device = ParseDeviceProfile(name);
   if (!device.ok()) return InvalidArgument(path + ": " + device.status().message());
   return Status::Ok();
+}
+
+// A point's duration (ramps, settling, window, tail) against the rig's limit.
+Status CheckDuration(const rig::TestPointSpec& point, const rig::RigBounds& bounds,
+                     const FieldError& e) {
+  const rig::Timeline t = rig::TimelineOf(point);
+  if (t.total_s <= bounds.max_point_duration_s) return Status::Ok();
+  return e.Message("the point runs " + FormatNumber(t.total_s) + " s (ramps 2 x " +
+                   FormatNumber(t.ramp_s) + " s, settle " + FormatNumber(t.settle_s) +
+                   " s, window " + FormatNumber(t.window_s) + " s), more than the rig's limit of " +
+                   FormatNumber(bounds.max_point_duration_s) +
+                   " s per point (rig configuration safety.max_point_duration_s); use fewer periods");
+}
+
+// A device must report often enough to see the motion: at least 8 readings per period of the
+// fastest component (the sine fit needs them; fewer alias).
+Status CheckDeviceRate(const DeviceProfile& device, const rig::TestPointSpec& point,
+                       const FieldError& e) {
+  const double rate_hz = device.kind == DeviceKind::kMems
+                             ? std::min(device.output_rate_hz, device.imu.sample_rate_hz)
+                             : device.output_rate_hz;
+  if (!(rate_hz > 0.0)) return Status::Ok();  // every physics step
+  const double f_hz = FastestFrequency(point.motion);
+  if (rate_hz >= 8.0 * f_hz) return Status::Ok();
+  return e.Message("device " + QuoteForMessage(device.name) + " reports at " +
+                   FormatNumber(rate_hz) + " Hz, too slow for " + FormatNumber(f_hz) +
+                   " Hz motion (at least 8 readings per period)");
+}
+
+// Bisection for the largest amplitude in [0, hi] for which `ok` holds (`ok` false at hi).
+template <typename Ok>
+double LargestPassing(double hi, Ok ok) {
+  double lo = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (ok(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+// Stewart points: every leg command the runner will send, through the same generator, against
+// the runner's own guard — so that an accepted campaign never trips it. A fixed angle that fails
+// is refused naming the largest that passes; an automatic one is reduced to what passes, less
+// its margin.
+Status CheckRunnable(const v1::TestPoint& p, const StewartGeometry& geometry, const FieldError& e,
+                     rig::SimulatedPoint* sim) {
+  if (std::holds_alternative<TurntableSwing>(sim->point.motion)) {
+    const Status capable = rig::CheckEnvelope(geometry, sim->point.motion, sim->point.pivot_P);
+    if (!capable.ok()) return capable.WithPrefix(e.path() + "amplitude");
+    return Status::Ok();
+  }
+  const double period_s = 1.0 / sim->servo_rate_hz;
+  const Status first = rig::CheckStewartCommands(geometry, sim->point, period_s);
+  if (first.ok()) return first;
+  if (first.code() != StatusCode::kOutOfRange) return first.WithPrefix(e.path());
+  const MotionSpec motion = sim->point.motion;
+  const double amplitude = MotionAmplitude(motion);
+  auto passes = [&](double a) {
+    rig::TestPointSpec trial = sim->point;
+    trial.motion = WithAmplitude(motion, a);
+    return rig::CheckStewartCommands(geometry, trial, period_s).ok();
+  };
+  const double largest = LargestPassing(amplitude, passes);
+  if (p.amplitude_case() == v1::TestPoint::kAutoAngle) {
+    const double margin =
+        p.auto_angle().margin_fraction() > 0.0 ? p.auto_angle().margin_fraction() : kDefaultMargin;
+    sim->point.motion = WithAmplitude(motion, (1.0 - margin) * largest);
+    return Status::Ok();
+  }
+  return OutOfRange(e.path() + "cone_angle_deg " + FormatNumber(p.cone_angle_deg()) +
+                    " cannot run as planned (" + first.message() + "): at most " +
+                    FormatNumber(RadToDeg(largest)) + " deg at " +
+                    FormatNumber(FastestFrequency(motion)) + " Hz with its ramps");
 }
 
 v1::TestPoint AutoPoint(v1::Motion motion, double freq_hz, double max_deg) {
@@ -155,8 +240,13 @@ std::string MotionName(const MotionSpec& motion) {
   return "turntable";
 }
 
-StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const StewartGeometry& geometry) {
+StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const StewartGeometry& geometry,
+                                     const rig::RigBounds& bounds) {
   const FieldError top("");
+  if (spec.name().size() > kMaxNameBytes) {
+    return top.Message("name must be at most " + std::to_string(kMaxNameBytes) + " bytes, got " +
+                       std::to_string(spec.name().size()));
+  }
   if (spec.points_size() == 0) return top.Message("points: a campaign needs at least one point");
   if (spec.points_size() > kMaxCampaignPoints) {
     return top.Message("points: at most " + std::to_string(kMaxCampaignPoints) +
@@ -201,18 +291,44 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
       CONELAB_RETURN_IF_ERROR(e.Range("settle_s", p.settle_s(), 0, false, 3600, false, "s"));
       sim.point.settle_s = p.settle_s();
     }
+    sim.point.max_tracking_error_m = bounds.max_tracking_error_m;
+    sim.point.stroke_margin_m = bounds.stroke_margin_m;
     if (p.has_max_tracking_error_m()) {
-      CONELAB_RETURN_IF_ERROR(
-          e.Range("max_tracking_error_m", p.max_tracking_error_m(), 0, true, 1, false, "m"));
+      // The following-error bound is the rig's: a campaign may only tighten it.
+      if (p.max_tracking_error_m() > bounds.max_tracking_error_m) {
+        return e.Message("max_tracking_error_m " + FormatNumber(p.max_tracking_error_m()) +
+                         " m is looser than the rig's bound " +
+                         FormatNumber(bounds.max_tracking_error_m) +
+                         " m (rig configuration safety.max_tracking_error_m); a campaign may "
+                         "only tighten it");
+      }
+      CONELAB_RETURN_IF_ERROR(e.Range("max_tracking_error_m", p.max_tracking_error_m(), 0, true,
+                                      bounds.max_tracking_error_m, false, "m"));
       sim.point.max_tracking_error_m = p.max_tracking_error_m();
     }
     const std::string point_device = p.device().empty() ? device : p.device();
     if (!p.device().empty()) CONELAB_RETURN_IF_ERROR(CheckDevice(point_device, e.path() + "device"));
     sim.device = *ParseDeviceProfile(point_device);
     sim.seed = p.has_seed() ? p.seed() : Rng::Derive(seed, static_cast<uint64_t>(i));
+    sim.servo_rate_hz = bounds.servo_rate_hz;
     const Status valid = rig::ValidateTestPoint(sim.point);
     if (!valid.ok()) return valid.WithPrefix("points[" + std::to_string(i) + "]");
+    CONELAB_RETURN_IF_ERROR(CheckDuration(sim.point, bounds, e));
+    CONELAB_RETURN_IF_ERROR(CheckDeviceRate(sim.device, sim.point, e));
+    campaign.motion_s += rig::TimelineOf(sim.point).total_s * replicates;
+    if (!(campaign.motion_s <= bounds.max_campaign_motion_s)) {
+      return top.Message("the campaign's motion time reaches " + FormatNumber(campaign.motion_s) +
+                         " s at points[" + std::to_string(i) + "] (points x replicates), more "
+                         "than the rig's limit of " + FormatNumber(bounds.max_campaign_motion_s) +
+                         " s (rig configuration safety.max_campaign_motion_s); split it");
+    }
     campaign.points.push_back(std::move(sim));
+  }
+  // What runs is checked as it will run, after the cheap checks of every point passed.
+  for (size_t i = 0; i < campaign.points.size(); ++i) {
+    CONELAB_RETURN_IF_ERROR(CheckRunnable(spec.points(static_cast<int>(i)), geometry,
+                                          FieldError("points[" + std::to_string(i) + "]."),
+                                          &campaign.points[i]));
   }
   return campaign;
 }

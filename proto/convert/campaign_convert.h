@@ -21,7 +21,12 @@ namespace conelab {
 inline constexpr int kMaxCampaignPoints = 2000;
 inline constexpr int kMaxReplicates = 100;
 
-StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const StewartGeometry& geometry);
+// Validates `spec` against the platform and the rig's bounds (a campaign may only tighten them)
+// and plans it. Every Stewart point's leg commands are generated and checked as they will run, so
+// an accepted campaign never trips the runner's command guard; each point's duration and the
+// campaign's motion time are bounded. Errors name the field path, the value and its range.
+StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const StewartGeometry& geometry,
+                                     const rig::RigBounds& bounds = {});
 
 std::vector<std::string> PresetNames();
 // NOT_FOUND naming the presets for an unknown name.
