@@ -1,5 +1,10 @@
 #include "server/config.h"
 
+#include <arpa/inet.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -33,23 +38,63 @@ void Default(int32_t value, int32_t fallback, Setter set) {
 
 }  // namespace
 
-bool IsLoopbackListen(const std::string& listen) {
+namespace {
+
+std::vector<std::string> Resolve(const std::string& host, int flags) {
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_STREAM;
+  hints.ai_flags = flags;
+  addrinfo* found = nullptr;
+  std::vector<std::string> out;
+  if (getaddrinfo(host.c_str(), nullptr, &hints, &found) != 0) return out;
+  for (const addrinfo* a = found; a != nullptr; a = a->ai_next) {
+    char text[INET6_ADDRSTRLEN] = "";
+    if (getnameinfo(a->ai_addr, a->ai_addrlen, text, sizeof text, nullptr, 0, NI_NUMERICHOST) == 0) {
+      out.push_back(text);
+    }
+  }
+  freeaddrinfo(found);
+  return out;
+}
+
+bool IsLoopbackAddress(const std::string& address) {
+  in_addr v4{};
+  if (inet_pton(AF_INET, address.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
+  in6_addr v6{};
+  if (inet_pton(AF_INET6, address.c_str(), &v6) == 1) return IN6_IS_ADDR_LOOPBACK(&v6) != 0;
+  return false;
+}
+
+}  // namespace
+
+std::vector<std::string> SystemResolve(const std::string& host) { return Resolve(host, 0); }
+std::vector<std::string> NumericResolve(const std::string& host) {
+  return Resolve(host, AI_NUMERICHOST);
+}
+
+bool IsLoopbackListen(const std::string& listen, const HostResolver& resolve) {
   const size_t colon = listen.rfind(':');
   if (colon == std::string::npos) return false;
   std::string host = listen.substr(0, colon);
   if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
     host = host.substr(1, host.size() - 2);
   }
-  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+  if (host.empty()) return false;  // ":PORT" listens on every interface
+  // Resolve, then check every address the server would listen on: a name is only as loopback as
+  // what it resolves to (an /etc/hosts entry can send any name anywhere).
+  const std::vector<std::string> addresses = resolve(host);
+  if (addresses.empty()) return false;
+  return std::all_of(addresses.begin(), addresses.end(), IsLoopbackAddress);
 }
 
-Status ResolveConfig(v1::RigConfig* c, const std::string& host_name) {
+Status ResolveConfig(v1::RigConfig* c, const std::string& host_name, const HostResolver& resolve) {
   if (c->rig_id().empty()) c->set_rig_id("rig-" + (host_name.empty() ? "localhost" : host_name));
   if (c->rig_id().size() > 63) return InvalidArgument("rig_id is at most 63 characters");
   if (c->listen().empty()) c->set_listen("127.0.0.1:50051");
   const size_t colon = c->listen().rfind(':');
   if (colon == std::string::npos || colon + 1 == c->listen().size()) {
-    return InvalidArgument("listen must be HOST:PORT, got '" + c->listen() + "'");
+    return InvalidArgument("listen must be HOST:PORT, got " + QuoteForMessage(c->listen()));
   }
   if (c->db_path().empty()) c->set_db_path("conelab.db");
   CONELAB_RETURN_IF_ERROR(IntInRange("dds_domain", c->dds_domain(), 0, 232));
@@ -111,9 +156,10 @@ Status ResolveConfig(v1::RigConfig* c, const std::string& host_name) {
           "no transport security configured: set tls.cert_file and tls.key_file (--tls-cert, "
           "--tls-key), or plaintext: true (--plaintext) on a loopback address");
     }
-    if (!IsLoopbackListen(c->listen())) {
+    if (!IsLoopbackListen(c->listen(), resolve)) {
       return InvalidArgument("plaintext is allowed on a loopback listen address only (127.0.0.1, "
-                             "::1, localhost), not '" + c->listen() + "'; configure tls");
+                             "::1, or a name resolving only to them), not " +
+                             QuoteForMessage(c->listen()) + "; configure tls");
     }
     return Status::Ok();
   }

@@ -2,20 +2,31 @@
 // main() so that tests and the fuzzer exercise exactly what the server runs with.
 #pragma once
 
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "conelab/v1/config.pb.h"
 #include "core/common/status.h"
 
 namespace conelab::server {
 
+// The addresses a host name or literal resolves to ("127.0.0.1", "::1", ...); empty when it does
+// not resolve. The system's resolver by default; tests and the fuzzer pass their own (no DNS).
+using HostResolver = std::function<std::vector<std::string>(const std::string& host)>;
+std::vector<std::string> SystemResolve(const std::string& host);
+// Literals only (never a name lookup).
+std::vector<std::string> NumericResolve(const std::string& host);
+
 // Fills the defaults into `config` and checks every field: INVALID_ARGUMENT naming the field and
 // its allowed range. Transport: TLS needs cert_file, key_file and tokens; plaintext needs a
-// loopback listen address; exactly one of them. Does not read any file. `host_name` makes the
-// default rig id.
-Status ResolveConfig(v1::RigConfig* config, const std::string& host_name);
+// loopback listen address (every address its host resolves to); exactly one of them. Does not
+// read any file. `host_name` makes the default rig id.
+Status ResolveConfig(v1::RigConfig* config, const std::string& host_name,
+                     const HostResolver& resolve = SystemResolve);
 
-// 127.0.0.0/8, ::1 or localhost, with a port: "127.0.0.1:50051", "[::1]:0".
-bool IsLoopbackListen(const std::string& listen);
+// True when every address the host of `listen` ("HOST:PORT", "[::1]:0") resolves to is a
+// loopback address (127.0.0.0/8, ::1); false when it resolves to none.
+bool IsLoopbackListen(const std::string& listen, const HostResolver& resolve = SystemResolve);
 
 }  // namespace conelab::server

@@ -3,6 +3,7 @@
 #include <time.h>
 
 #include <chrono>
+#include <set>
 
 namespace conelab::server {
 namespace {
@@ -26,6 +27,51 @@ uint64_t NowNs() {
                                    .count());
 }
 
+namespace {
+
+// Another server with the same rig id on the domain would interleave its status and events with
+// ours, and a lab scheduler could not tell the rigs apart. Before publishing, listen to the status
+// topic (transient-local: a live rig's last heartbeat arrives as soon as its writer is matched)
+// and refuse a rig id that is taken. No matched status writer within the discovery wait: free.
+Status CheckRigIdIsFree(dds::Participant* participant, uint32_t domain, const std::string& rig_id) {
+  StatusOr<dds::Entity> reader = participant->CreateReader(dds::Topic::kStatus);
+  if (!reader.ok()) return reader.status();
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed_ms = [&] {
+    return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() -
+                                                                 start).count();
+  };
+  void* samples[16] = {nullptr};
+  dds_sample_info_t infos[16];
+  std::set<dds_instance_handle_t> heard;  // status writers whose heartbeat has arrived
+  while (true) {
+    const int32_t n = dds_take(reader->get(), samples, infos, 16, 16);
+    for (int32_t i = 0; i < n; ++i) {
+      const auto* status = static_cast<const conelab_dds_RigStatus*>(samples[i]);
+      if (infos[i].valid_data) heard.insert(infos[i].publication_handle);
+      if (infos[i].valid_data && rig_id == status->rig_id) {
+        (void)dds_return_loan(reader->get(), samples, n);
+        return FailedPrecondition("another conelab-rigd with rig id '" + rig_id +
+                                  "' is running on DDS domain " + std::to_string(domain) +
+                                  ": rig ids must be unique (use --rig-id or stop the other one)");
+      }
+    }
+    if (n > 0) (void)dds_return_loan(reader->get(), samples, n);
+    dds_subscription_matched_status_t subscription{};
+    (void)dds_get_subscription_matched_status(reader->get(), &subscription);
+    // Every matched writer has told its rig id, none is ours: free.
+    if (subscription.current_count > 0 && heard.size() >= subscription.current_count) {
+      return Status::Ok();
+    }
+    // Discovery on loopback takes milliseconds; a matched writer's heartbeat follows at once.
+    const long limit_ms = subscription.current_count > 0 ? 1500 : 300;
+    if (elapsed_ms() > limit_ms) return Status::Ok();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+}  // namespace
+
 StatusOr<std::unique_ptr<DdsPublisher>> DdsPublisher::Create(uint32_t domain,
                                                              const std::string& config,
                                                              const std::string& rig_id,
@@ -39,6 +85,7 @@ StatusOr<std::unique_ptr<DdsPublisher>> DdsPublisher::Create(uint32_t domain,
   StatusOr<std::unique_ptr<dds::Participant>> participant = dds::Participant::Create(domain, config);
   if (!participant.ok()) return participant.status();
   p->participant_ = std::move(*participant);
+  CONELAB_RETURN_IF_ERROR(CheckRigIdIsFree(p->participant_.get(), domain, rig_id));
   for (const dds::Topic t : {dds::Topic::kPose, dds::Topic::kLegs, dds::Topic::kTilt,
                              dds::Topic::kEvents, dds::Topic::kStatus, dds::Topic::kImu}) {
     StatusOr<dds::Entity> w = p->participant_->CreateWriter(t);

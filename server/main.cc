@@ -275,6 +275,9 @@ int Run(int argc, char** argv) {
   limits.max_queued_per_submitter = l.max_queued_per_submitter();
   limits.max_watch_streams = l.max_watch_streams();
   limits.max_watch_backlog = l.max_watch_backlog();
+  limits.max_watch_streams_per_caller = l.max_watch_streams_per_caller();
+  limits.watch_write_timeout_s = l.watch_write_timeout_s();
+  limits.max_page_bytes = l.max_page_bytes();
   const int keepalive_time_ms = 1000 * l.keepalive_time_s();
   const int keepalive_timeout_ms = 1000 * l.keepalive_timeout_s();
 

@@ -1,5 +1,9 @@
 #include "server/rig_service.h"
 
+#include <algorithm>
+#include <chrono>
+
+#include "core/common/format.h"
 #include "server/grpc_status.h"
 #include "server/token.h"
 
@@ -22,6 +26,70 @@ grpc::Status Reply(StatusOr<T> result, T* response) {
 }
 
 }  // namespace
+
+RigServiceImpl::RigServiceImpl(Scheduler* scheduler, storage::CampaignStore* store,
+                               v1::RigInfo info, Authorizer authorizer, ServiceLimits limits,
+                               const DdsPublisher* dds)
+    : scheduler_(scheduler), store_(store), info_(std::move(info)),
+      authorizer_(std::move(authorizer)), limits_(limits), dds_(dds) {
+  reaper_ = std::thread([this] { ReapStalledWatches(); });
+}
+
+RigServiceImpl::~RigServiceImpl() {
+  {
+    std::lock_guard<std::mutex> lock(watch_mutex_);
+    reaper_stop_ = true;
+  }
+  watch_cv_.notify_all();
+  if (reaper_.joinable()) reaper_.join();
+}
+
+void RigServiceImpl::Shutdown() { shutting_down_.store(true); }
+
+StatusOr<std::shared_ptr<RigServiceImpl::WatchSlot>> RigServiceImpl::OpenWatch(
+    grpc::ServerContext* context, const std::string& caller) {
+  std::lock_guard<std::mutex> lock(watch_mutex_);
+  if (static_cast<int>(watches_.size()) >= limits_.max_watch_streams) {
+    return ResourceExhausted("too many watch streams open (limit " +
+                             std::to_string(limits_.max_watch_streams) +
+                             "); poll GetCampaign instead");
+  }
+  const auto mine = std::count_if(watches_.begin(), watches_.end(),
+                                  [&](const auto& w) { return w->caller == caller; });
+  if (mine >= limits_.max_watch_streams_per_caller) {
+    return ResourceExhausted(QuoteForMessage(caller) + " has " + std::to_string(mine) +
+                             " watch streams open (limit " +
+                             std::to_string(limits_.max_watch_streams_per_caller) +
+                             " per caller); close one or poll GetCampaign");
+  }
+  auto slot = std::make_shared<WatchSlot>();
+  slot->context = context;
+  slot->caller = caller;
+  watches_.push_back(slot);
+  watch_streams_.store(static_cast<int>(watches_.size()));
+  return slot;
+}
+
+void RigServiceImpl::CloseWatch(const std::shared_ptr<WatchSlot>& slot) {
+  std::lock_guard<std::mutex> lock(watch_mutex_);
+  watches_.erase(std::remove(watches_.begin(), watches_.end(), slot), watches_.end());
+  watch_streams_.store(static_cast<int>(watches_.size()));
+}
+
+void RigServiceImpl::ReapStalledWatches() {
+  const int64_t timeout_ns = int64_t{1000000000} * limits_.watch_write_timeout_s;
+  std::unique_lock<std::mutex> lock(watch_mutex_);
+  while (!watch_cv_.wait_for(lock, std::chrono::milliseconds(250), [&] { return reaper_stop_; })) {
+    const int64_t now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                               std::chrono::steady_clock::now().time_since_epoch())
+                               .count();
+    for (const std::shared_ptr<WatchSlot>& w : watches_) {
+      const int64_t since = w->writing_since_ns.load();
+      // Cancelling the call fails the blocked Write; the handler then frees the slot.
+      if (since != 0 && now_ns - since > timeout_ns) w->context->TryCancel();
+    }
+  }
+}
 
 // The caller of the handler, or the handler returns the refusal.
 #define CONELAB_AUTHORIZE(caller, context, role, call)                            \
@@ -93,7 +161,8 @@ grpc::Status RigServiceImpl::ListCampaigns(grpc::ServerContext* context,
   if (request->page_size() < 0) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "page_size must be >= 0");
   }
-  return Reply(store_->ListCampaigns(*request), response);
+  return Reply(store_->ListCampaigns(*request, static_cast<size_t>(limits_.max_page_bytes)),
+               response);
 }
 
 grpc::Status RigServiceImpl::CancelCampaign(grpc::ServerContext* context,
@@ -121,16 +190,16 @@ grpc::Status RigServiceImpl::WatchCampaign(grpc::ServerContext* context,
                                            grpc::ServerWriter<v1::CampaignEvent>* writer) {
   CONELAB_AUTHORIZE(caller, context, ROLE_VIEWER, "WatchCampaign");
   if (grpc::Status s = RequireId(request->campaign_id()); !s.ok()) return s;
-  if (watch_streams_.fetch_add(1) >= limits_.max_watch_streams) {
-    watch_streams_.fetch_sub(1);
-    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        "too many watch streams open (limit " +
-                            std::to_string(limits_.max_watch_streams) + "); poll GetCampaign instead");
-  }
+  // Slots per caller: per token name; without tokens (every caller is "anonymous"), per
+  // connection.
+  StatusOr<std::shared_ptr<WatchSlot>> slot =
+      OpenWatch(context, authorizer_.enabled() ? caller->name : "anonymous@" + context->peer());
+  if (!slot.ok()) return ToGrpcStatus(slot.status());
   struct Release {
-    std::atomic<int>* count;
-    ~Release() { count->fetch_sub(1); }
-  } release{&watch_streams_};
+    RigServiceImpl* service;
+    std::shared_ptr<WatchSlot> slot;
+    ~Release() { service->CloseWatch(slot); }
+  } release{this, *slot};
   StatusOr<std::shared_ptr<EventQueue>> queue = scheduler_->Watch(
       request->campaign_id(), static_cast<size_t>(limits_.max_watch_backlog));
   if (!queue.ok()) return ToGrpcStatus(queue.status());
@@ -142,7 +211,8 @@ grpc::Status RigServiceImpl::WatchCampaign(grpc::ServerContext* context,
       break;
     }
     v1::CampaignEvent event;
-    if (!(*queue)->Pop(&event, 100)) {
+    // A short wait: a client that cancels frees its slot within 20 ms.
+    if (!(*queue)->Pop(&event, 20)) {
       if ((*queue)->overflowed()) {
         result = grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
                               "this watcher fell " + std::to_string(limits_.max_watch_backlog) +
@@ -152,7 +222,12 @@ grpc::Status RigServiceImpl::WatchCampaign(grpc::ServerContext* context,
       if ((*queue)->closed()) break;
       continue;
     }
-    if (!writer->Write(event)) break;
+    (*slot)->writing_since_ns.store(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                        std::chrono::steady_clock::now().time_since_epoch())
+                                        .count());
+    const bool written = writer->Write(event);
+    (*slot)->writing_since_ns.store(0);
+    if (!written) break;  // the client went away, or its stream stalled and was ended
     if (event.has_campaign_finished()) break;
   }
   scheduler_->Unwatch(request->campaign_id(), *queue);

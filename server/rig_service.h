@@ -3,6 +3,12 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include "conelab/v1/rig_service.grpc.pb.h"
 #include "server/auth.h"
@@ -14,19 +20,21 @@ namespace conelab::server {
 struct ServiceLimits {
   int max_queued_per_submitter = 20;  // admins are exempt
   int max_watch_streams = 64;
+  int max_watch_streams_per_caller = 16;
   int max_watch_backlog = 1000;       // events
+  int watch_write_timeout_s = 10;     // a write the client takes no data of for this long ends it
+  int max_page_bytes = 1 << 20;       // ListCampaigns
 };
 
 class RigServiceImpl final : public v1::RigService::Service {
  public:
   RigServiceImpl(Scheduler* scheduler, storage::CampaignStore* store, v1::RigInfo info,
                  Authorizer authorizer = Authorizer({}), ServiceLimits limits = {},
-                 const DdsPublisher* dds = nullptr)
-      : scheduler_(scheduler), store_(store), info_(std::move(info)),
-        authorizer_(std::move(authorizer)), limits_(limits), dds_(dds) {}
+                 const DdsPublisher* dds = nullptr);
+  ~RigServiceImpl() override;
 
   // Ends open watch streams (at shutdown).
-  void Shutdown() { shutting_down_.store(true); }
+  void Shutdown();
 
   grpc::Status GetRigInfo(grpc::ServerContext*, const v1::GetRigInfoRequest*,
                           v1::RigInfo* response) override;
@@ -52,6 +60,20 @@ class RigServiceImpl final : public v1::RigService::Service {
   int watch_streams() const { return watch_streams_.load(); }
 
  private:
+  // An open watch stream: whose, and since when its current write waits for the client.
+  struct WatchSlot {
+    grpc::ServerContext* context;
+    std::string caller;
+    std::atomic<int64_t> writing_since_ns{0};  // steady clock; 0 = not writing
+  };
+  // Takes a slot for `caller`: RESOURCE_EXHAUSTED past the server's or the caller's limit.
+  StatusOr<std::shared_ptr<WatchSlot>> OpenWatch(grpc::ServerContext* context,
+                                                 const std::string& caller);
+  void CloseWatch(const std::shared_ptr<WatchSlot>& slot);
+  // Ends streams whose write has waited longer than watch_write_timeout_s (a client whose
+  // HTTP/2 window stays closed): their slots come free.
+  void ReapStalledWatches();
+
   Scheduler* scheduler_;
   storage::CampaignStore* store_;
   v1::RigInfo info_;
@@ -60,6 +82,11 @@ class RigServiceImpl final : public v1::RigService::Service {
   const DdsPublisher* dds_;
   std::atomic<bool> shutting_down_{false};
   std::atomic<int> watch_streams_{0};
+  std::mutex watch_mutex_;
+  std::condition_variable watch_cv_;
+  std::vector<std::shared_ptr<WatchSlot>> watches_;  // guarded by watch_mutex_
+  bool reaper_stop_ = false;                         // guarded by watch_mutex_
+  std::thread reaper_;
 };
 
 }  // namespace conelab::server

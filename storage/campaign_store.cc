@@ -238,21 +238,24 @@ v1::Campaign CampaignFromRow(const Statement& s) {
 
 }  // namespace
 
-Status Migrate(Database* db) {
+Status Migrate(Database* db, int target_version) {
   CONELAB_RETURN_IF_ERROR(
       db->Execute("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)"));
-  StatusOr<Statement> read = db->Prepare("SELECT value FROM meta WHERE key = 'schema_version'");
-  if (!read.ok()) return read.status();
   int version = 0;
-  StatusOr<bool> row = read->Step();
-  if (!row.ok()) return row.status();
-  if (*row) version = std::stoi(read->ColumnText(0));
-  const int latest = static_cast<int>(std::size(kMigrations));
-  if (version > latest) {
+  {
+    // Finalized before any migration runs: DROP refuses to run beside an open statement.
+    StatusOr<Statement> read = db->Prepare("SELECT value FROM meta WHERE key = 'schema_version'");
+    if (!read.ok()) return read.status();
+    StatusOr<bool> row = read->Step();
+    if (!row.ok()) return row.status();
+    if (*row) version = std::stoi(read->ColumnText(0));
+  }
+  const int latest = std::min(target_version, static_cast<int>(std::size(kMigrations)));
+  if (version > static_cast<int>(std::size(kMigrations))) {
     return FailedPrecondition("database schema version " + std::to_string(version) +
                               " is newer than this conelab (" + std::to_string(latest) + ")");
   }
-  if (version == latest) return Status::Ok();
+  if (version >= latest) return Status::Ok();
   // Foreign keys off while tables are rebuilt (they cannot change inside a transaction); each
   // migration checks them itself before it commits.
   CONELAB_RETURN_IF_ERROR(db->Execute("PRAGMA foreign_keys=OFF"));
@@ -657,17 +660,27 @@ StatusOr<std::optional<std::string>> CampaignStore::FindRequest(const std::strin
   return std::optional<std::string>(s->ColumnText(0));
 }
 
-StatusOr<v1::ListCampaignsResponse> CampaignStore::ListCampaigns(const v1::ListCampaignsRequest& r) {
+StatusOr<v1::ListCampaignsResponse> CampaignStore::ListCampaigns(const v1::ListCampaignsRequest& r,
+                                                                  size_t max_page_bytes) {
   const int page = r.page_size() <= 0 ? 50 : std::min(r.page_size(), 1000);
-  // The page token is the offset of the next page (opaque to clients).
+  // The page token is the offset of the next page (opaque to clients): decimal digits only.
   long offset = 0;
   if (!r.page_token().empty()) {
-    try {
-      offset = std::stol(r.page_token());
-    } catch (...) {
-      return InvalidArgument("page_token is not one this server returned");
+    const std::string& token = r.page_token();
+    const bool digits = token.size() <= 15 &&
+                        std::all_of(token.begin(), token.end(),
+                                    [](char ch) { return ch >= '0' && ch <= '9'; });
+    if (!digits) return InvalidArgument("page_token is not one this server returned");
+    offset = std::stol(token);
+  }
+  for (const int state : r.states()) {
+    if (!v1::CampaignState_IsValid(state) || state == v1::CAMPAIGN_STATE_UNSPECIFIED) {
+      return InvalidArgument("states: unknown campaign state " + std::to_string(state));
     }
-    if (offset < 0) return InvalidArgument("page_token is not one this server returned");
+  }
+  if (r.name_contains().size() > 256) {
+    return InvalidArgument("name_contains must be at most 256 bytes, got " +
+                           std::to_string(r.name_contains().size()));
   }
   std::string sql = std::string("SELECT ") + kCampaignColumns + " FROM campaigns WHERE 1";
   if (r.states_size() > 0) {
@@ -690,12 +703,18 @@ StatusOr<v1::ListCampaignsResponse> CampaignStore::ListCampaigns(const v1::ListC
     StatusOr<bool> row = s->Step();
     if (!row.ok()) return row.status();
     if (!*row) break;
-    if (out.campaigns_size() == page) {
-      out.set_next_page_token(std::to_string(offset + page));
+    v1::Campaign c = CampaignFromRow(*s);
+    c.clear_spec();  // lists stay small; GetCampaign has it
+    // A page ends at `page` campaigns or before it would grow past max_page_bytes (but holds
+    // at least one campaign): every default client can read it.
+    const bool full = out.campaigns_size() == page ||
+                      (out.campaigns_size() > 0 && out.ByteSizeLong() + c.ByteSizeLong() + 8 >
+                                                       max_page_bytes);
+    if (full) {
+      out.set_next_page_token(std::to_string(offset + out.campaigns_size()));
       break;
     }
-    *out.add_campaigns() = CampaignFromRow(*s);
-    out.mutable_campaigns()->rbegin()->clear_spec();  // lists stay small; GetCampaign has it
+    *out.add_campaigns() = std::move(c);
   }
   return out;
 }

@@ -30,9 +30,11 @@ namespace conelab::storage {
 inline constexpr int kSchemaVersion = 2;
 inline constexpr int kTraceChunkSamples = 4096;
 
-// Applies the migrations the database lacks, in order. FAILED_PRECONDITION for a database newer
-// than this program.
-Status Migrate(Database* db);
+
+// Applies the migrations the database lacks, in order, up to `target_version` (tests stop at an
+// older schema to check the migrations after it). FAILED_PRECONDITION for a database newer than
+// this program.
+Status Migrate(Database* db, int target_version = kSchemaVersion);
 
 // One recorded stream of a run: named columns and row-major samples.
 struct TraceData {
@@ -101,7 +103,10 @@ class CampaignStore {
   StatusOr<std::optional<std::string>> FindRequest(const std::string& rig_id,
                                                    const std::string& submitter,
                                                    const std::string& request_id);
-  StatusOr<v1::ListCampaignsResponse> ListCampaigns(const v1::ListCampaignsRequest& request);
+  // A page of campaigns, newest first, at most `max_page_bytes` serialized (at least one
+  // campaign). INVALID_ARGUMENT for a page token this store did not make, unknown states.
+  StatusOr<v1::ListCampaignsResponse> ListCampaigns(const v1::ListCampaignsRequest& request,
+                                                    size_t max_page_bytes = 1 << 20);
   // Queued campaigns of a rig in run order: priority (high first), then submission time.
   StatusOr<std::vector<std::string>> QueuedCampaigns(const std::string& rig_id);
   // (point_index, replicate) of the runs already stored.

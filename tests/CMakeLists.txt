@@ -41,10 +41,12 @@ conelab_unit_test(rig_test unit/rig/simulated_rig_test.cc unit/rig/test_point_te
   unit/rig/watchdog_test.cc unit/rig/stop_safety_test.cc)
 target_link_libraries(rig_test PRIVATE conelab::rig)
 
-conelab_unit_test(storage_test unit/storage/fault_vfs_test.cc unit/storage/trace_codec_test.cc)
+conelab_unit_test(storage_test unit/storage/fault_vfs_test.cc unit/storage/trace_codec_test.cc
+  unit/storage/campaign_store_test.cc)
 target_link_libraries(storage_test PRIVATE conelab::storage)
 
-conelab_unit_test(server_test unit/server/auth_test.cc unit/server/event_queue_test.cc)
+conelab_unit_test(server_test unit/server/auth_test.cc unit/server/event_queue_test.cc
+  unit/server/config_test.cc)
 target_link_libraries(server_test PRIVATE conelab::server)
 
 conelab_unit_test(paper_test paper/paper_reproduction_test.cc)

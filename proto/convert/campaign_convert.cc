@@ -147,7 +147,7 @@ Status CheckDuration(const rig::TestPointSpec& point, const rig::RigBounds& boun
                      const FieldError& e) {
   const rig::Timeline t = rig::TimelineOf(point);
   if (t.total_s <= bounds.max_point_duration_s) return Status::Ok();
-  return e.Message("the point runs " + FormatNumber(t.total_s) + " s (ramps 2 x " +
+  return e.Message("periods: the point runs " + FormatNumber(t.total_s) + " s (ramps 2 x " +
                    FormatNumber(t.ramp_s) + " s, settle " + FormatNumber(t.settle_s) +
                    " s, window " + FormatNumber(t.window_s) + " s), more than the rig's limit of " +
                    FormatNumber(bounds.max_point_duration_s) +
@@ -164,7 +164,7 @@ Status CheckDeviceRate(const DeviceProfile& device, const rig::TestPointSpec& po
   if (!(rate_hz > 0.0)) return Status::Ok();  // every physics step
   const double f_hz = FastestFrequency(point.motion);
   if (rate_hz >= 8.0 * f_hz) return Status::Ok();
-  return e.Message("device " + QuoteForMessage(device.name) + " reports at " +
+  return e.Message("device: " + QuoteForMessage(device.name) + " reports at " +
                    FormatNumber(rate_hz) + " Hz, too slow for " + FormatNumber(f_hz) +
                    " Hz motion (at least 8 readings per period)");
 }

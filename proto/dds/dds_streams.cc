@@ -19,7 +19,12 @@ dds_qos_t* QosFor(Topic t) {
   if (Reliable(t)) {
     dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
     dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
-    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, t == Topic::kStatus ? 1 : 256);
+    const int32_t depth = t == Topic::kStatus ? 1 : 256;
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, depth);
+    // What a transient-local writer keeps for late joiners comes from the durability-service
+    // QoS in Cyclone (default: keep-last 1), not from the history: the same depth.
+    dds_qset_durability_service(qos, 0, DDS_HISTORY_KEEP_LAST, depth, DDS_LENGTH_UNLIMITED,
+                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   } else {
     dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
     dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);

@@ -12,6 +12,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view json(reinterpret_cast<const char*>(data), size);
   conelab::v1::RigConfig config;
   if (!conelab::ParseJsonMessage(json, "config", &config).ok()) return 0;
-  (void)conelab::server::ResolveConfig(&config, "fuzz");
+  // Literal addresses only: a fuzzed host name must never become a DNS query.
+  (void)conelab::server::ResolveConfig(&config, "fuzz", conelab::server::NumericResolve);
   return 0;
 }

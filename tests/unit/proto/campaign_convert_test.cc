@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/kinematics/envelope.h"
 #include "core/math/units.h"
 #include "proto/convert/json_message.h"
 
@@ -59,6 +60,112 @@ TEST(PlanCampaign, ErrorsNameTheFieldPathAndRange) {
     ASSERT_FALSE(c.ok()) << k.json;
     EXPECT_NE(c.status().message().find(k.needle), std::string::npos) << c.status().message();
   }
+}
+
+TEST(PlanCampaign, TheRigsBoundsMayOnlyBeTightened) {
+  const std::string point =
+      R"({"motion": "MOTION_CLASSICAL", "freq_hz": 1, "cone_angle_deg": 2, )";
+  // A looser following-error bound than the rig's is refused, naming the rig's bound.
+  StatusOr<rig::Campaign> c = PlanJson(R"({"points": [)" + point + R"("max_tracking_error_m": 0.06}]})");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("points[0].max_tracking_error_m 0.06 m is looser than the "
+                                      "rig's bound 0.03 m"), std::string::npos)
+      << c.status().message();
+  // A tighter one is kept; none given is the rig's.
+  c = PlanJson(R"({"points": [)" + point + R"("max_tracking_error_m": 0.01}]})");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_DOUBLE_EQ(c->points[0].point.max_tracking_error_m, 0.01);
+  v1::CampaignSpec spec;
+  ASSERT_TRUE(ParseJsonMessage(R"({"points": [)" + point + R"("periods": 2}]})", "s", &spec).ok());
+  rig::RigBounds bounds;
+  bounds.max_tracking_error_m = 0.02;
+  bounds.stroke_margin_m = 0.001;
+  c = PlanCampaign(spec, DefaultGeometry(), bounds);
+  ASSERT_TRUE(c.ok());
+  EXPECT_DOUBLE_EQ(c->points[0].point.max_tracking_error_m, 0.02);
+  EXPECT_DOUBLE_EQ(c->points[0].point.stroke_margin_m, 0.001);
+}
+
+TEST(PlanCampaign, DurationsAreBoundedByTheRig) {
+  // The hostile campaign: 0.005 Hz x 10000 periods (23 days of motion) is refused up front.
+  StatusOr<rig::Campaign> c = PlanJson(
+      R"({"points": [{"motion": "MOTION_CLASSICAL", "freq_hz": 0.005, "cone_angle_deg": 5,
+                      "periods": 10000}]})");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("points[0].periods: the point runs 2000220.2 s"),
+            std::string::npos) << c.status().message();
+  EXPECT_NE(c.status().message().find("safety.max_point_duration_s"), std::string::npos);
+  // Points that are each allowed but together too long.
+  v1::CampaignSpec spec;
+  ASSERT_TRUE(ParseJsonMessage(R"({"replicates": 50, "points": [{"motion": "MOTION_CLASSICAL",
+      "freq_hz": 0.1, "cone_angle_deg": 5, "periods": 300}]})", "s", &spec).ok());
+  rig::RigBounds bounds;
+  bounds.max_campaign_motion_s = 10000.0;
+  c = PlanCampaign(spec, DefaultGeometry(), bounds);
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("safety.max_campaign_motion_s"), std::string::npos)
+      << c.status().message();
+  spec.set_replicates(1);
+  c = PlanCampaign(spec, DefaultGeometry(), bounds);
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_NEAR(c->motion_s, 3030.2, 1e-6);  // ramps 2 x 10 s, settle 10 s, window 3000 s, tail 0.2 s
+}
+
+TEST(PlanCampaign, WhatFailsAtRunTimeForAKnownReasonIsRefusedAtSubmission) {
+  struct Case {
+    std::string json, needle;
+  };
+  const std::string cone = R"("motion": "MOTION_CLASSICAL", "freq_hz": 1, "cone_angle_deg": 2)";
+  for (const Case& k : std::vector<Case>{
+           {R"({"points": [{"motion": "MOTION_TURNTABLE", "axis": 99, "freq_hz": 1,
+                            "cone_angle_deg": 1}]})", "axis must be SWING_AXIS_ROLL"},
+           {R"({"points": [{"motion": "MOTION_CLASSICAL", "freq_hz": 1, "cone_angle_deg": 0}]})",
+            "cone_angle_deg must be in (0, 45] deg, got 0"},
+           {R"({"device": "lowpass:fc=1e-300", "points": [{)" + cone + "}]}", "fc must be"},
+           {R"({"device": "bw-vg500:bias_noise=1e308", "points": [{)" + cone + "}]}",
+            "bias_noise must be in [1e-9, 1]"},
+           {R"({"device": "bw-vg500:up_noise=1e308", "points": [{)" + cone + "}]}", "up_noise"},
+           {R"({"device": "bw-vg500:output_hz=1e-300", "points": [{)" + cone + "}]}", "output_hz"},
+           {R"({"points": [{"motion": "MOTION_TURNTABLE", "axis": "SWING_AXIS_ROLL",
+                "freq_hz": 100, "cone_angle_deg": 1}]})", "turntable's capability at 100 Hz"},
+           {R"({"points": [{"motion": "MOTION_CLASSICAL", "freq_hz": 20, "cone_angle_deg": 0.01}]})",
+            "too slow for 20 Hz motion"},
+           {R"({"name": ")" + std::string(300, 'n') + R"(", "points": [{)" + cone + "}]}",
+            "name must be at most 256 bytes, got 300"},
+       }) {
+    const StatusOr<rig::Campaign> c = PlanJson(k.json);
+    ASSERT_FALSE(c.ok()) << k.json;
+    EXPECT_NE(c.status().message().find(k.needle), std::string::npos) << c.status().message();
+  }
+}
+
+TEST(PlanCampaign, AFixedAngleIsCheckedAsItWillRun) {
+  // GIVEN the analytic envelope at 0.1 Hz (stroke-limited), asked for exactly
+  const double envelope_deg =
+      RadToDeg(CapabilityEnvelope(DefaultGeometry(), ClassicalCone{0.0, 0.1},
+                                  Eigen::Vector3d(0, 0, 0.1)).max_amplitude_rad);
+  auto plan = [](double angle_deg) {
+    v1::CampaignSpec spec;
+    v1::TestPoint* p = spec.add_points();
+    p->set_motion(v1::MOTION_CLASSICAL);
+    p->set_freq_hz(0.1);
+    p->set_cone_angle_deg(angle_deg);
+    p->set_periods(1);
+    return PlanCampaign(spec, DefaultGeometry());
+  };
+  // WHEN it is planned, THEN the spline's overshoot past the stroke is found before anything
+  // runs, and the refusal names the largest angle that runs
+  const StatusOr<rig::Campaign> edge = plan(envelope_deg);
+  ASSERT_FALSE(edge.ok());
+  EXPECT_EQ(edge.status().code(), StatusCode::kOutOfRange);
+  const std::string& m = edge.status().message();
+  EXPECT_NE(m.find("outside its stroke"), std::string::npos) << m;
+  const size_t at = m.find("at most ");
+  ASSERT_NE(at, std::string::npos) << m;
+  const double largest_deg = std::stod(m.substr(at + 8));
+  EXPECT_LT(largest_deg, envelope_deg);
+  EXPECT_GT(largest_deg, envelope_deg - 0.01);
+  EXPECT_TRUE(plan(largest_deg).ok());
 }
 
 TEST(JsonErrors, NameTheLine) {

@@ -73,6 +73,21 @@ TEST(Watchdog, TrackingErrorStopsTheMotionAndRampsHome) {
   EXPECT_LT(f.final_tilt_rad, DegToRad(0.01));
 }
 
+TEST(Watchdog, AMeasuredLegBeyondItsStrokeStopsTheMotionWhateverTheCommand) {
+  // GIVEN a cone at the edge of the stroke (0.5 Hz, 21.7 deg: the legs reach 0.79 m) and an
+  // encoder that reads 15 mm long on leg 1 from 1 s on — inside the 30 mm following-error bound
+  Fixture f;
+  f.platform.InjectLegOffset(0, 0.015, 1.0);
+  // WHEN the point runs
+  const StatusOr<PointResult> r = f.Run(ClassicalCone{DegToRad(21.7), 0.5});
+  // THEN the measured length, checked against the stroke on its own, stops it
+  EXPECT_EQ(r.status().code(), StatusCode::kAborted) << r.status().ToString();
+  EXPECT_NE(r.status().message().find("leg 1 measured length"), std::string::npos)
+      << r.status().message();
+  EXPECT_NE(r.status().message().find("outside its stroke"), std::string::npos);
+  EXPECT_LT(f.final_tilt_rad, DegToRad(0.01));
+}
+
 TEST(Watchdog, LostMeasurementsStopTheMotion) {
   Fixture f;
   f.platform.FailReadsFrom(1.5);

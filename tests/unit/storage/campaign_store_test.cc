@@ -1,0 +1,216 @@
+// The campaign store on a real SQLite file: the schema-2 migration over a schema-1 database with
+// data in it, request ids per submitter, strict page tokens and byte-bounded pages, trace chunks
+// streamed during a run and taken into it, the crash count and the durable rig state.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <unistd.h>
+
+#include "storage/campaign_store.h"
+#include "storage/sqlite.h"
+
+namespace conelab::storage {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TempDb {
+  TempDb() {
+    dir = fs::temp_directory_path() / ("conelab-store-" + std::to_string(::getpid()) + "-" +
+                                       std::to_string(counter++));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~TempDb() { fs::remove_all(dir); }
+  std::string path() const { return (dir / "rig.db").string(); }
+  fs::path dir;
+  static inline int counter = 0;
+};
+
+v1::Campaign MakeCampaign(const std::string& id, const std::string& submitter,
+                          const std::string& request_id, const std::string& name = "c") {
+  v1::Campaign c;
+  c.set_campaign_id(id);
+  c.set_rig_id("rig");
+  c.set_request_id(request_id);
+  c.set_name(name);
+  c.set_submitter(submitter);
+  c.set_state(v1::CAMPAIGN_STATE_QUEUED);
+  c.set_runs_total(1);
+  c.set_pacing(v1::PACING_FAST);
+  c.mutable_spec()->set_name(name);
+  return c;
+}
+
+int64_t Count(Database* db, const std::string& sql) {
+  StatusOr<Statement> s = db->Prepare(sql);
+  EXPECT_TRUE(s.ok());
+  EXPECT_TRUE(s->Step().ok());
+  return s->ColumnInt(0);
+}
+
+TEST(CampaignStore, MigratesASchemaOneDatabaseKeepingItsData) {
+  // GIVEN a schema-1 database with a campaign, a point, a run, its results and a trace chunk
+  TempDb t;
+  {
+    StatusOr<std::unique_ptr<Database>> db = Database::Open(t.path());
+    ASSERT_TRUE(db.ok());
+    ASSERT_TRUE(Migrate(db->get(), 1).ok());
+    ASSERT_TRUE((*db)->Execute(R"sql(
+      INSERT INTO campaigns (campaign_id, rig_id, request_id, name, state, pacing, submitter,
+        submitted_unix_s, runs_total, spec, spec_json)
+      VALUES ('cmp-1', 'rig', 'r1', 'old', 'CAMPAIGN_STATE_FINISHED', 'PACING_FAST', 'alice', 1, 1,
+              x'', '{}');
+      INSERT INTO points VALUES ('cmp-1', 0, 'classical', 1, 0, 0, 5);
+      INSERT INTO runs VALUES ('cmp-1', 0, 0, 7, 12.5, 2);
+      INSERT INTO axis_results VALUES ('cmp-1', 0, 0, 'roll', 1, 5, 5, -0.01, -30, 0.01, 0.001,
+                                       5, 1, 0, 0, 0);
+      INSERT INTO trace_chunks VALUES ('cmp-1', 0, 0, 'platform', 0, 't_s', 0, x'');
+    )sql").ok());
+  }
+  // WHEN the store opens it
+  StatusOr<std::unique_ptr<CampaignStore>> store = CampaignStore::Open(t.path());
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  // THEN every row is there, the view still joins them, the foreign keys hold, and request ids
+  // are per submitter
+  StatusOr<std::unique_ptr<Database>> db = Database::Open(t.path());
+  ASSERT_TRUE(db.ok());
+  EXPECT_EQ(Count(db->get(), "SELECT value FROM meta WHERE key = 'schema_version'"), 2);
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM point_results WHERE campaign_id = 'cmp-1'"), 1);
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM trace_chunks"), 1);
+  EXPECT_EQ(Count(db->get(), "SELECT crashes FROM campaigns WHERE campaign_id = 'cmp-1'"), 0);
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM pragma_foreign_key_check"), 0);
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM pragma_foreign_keys"), 1);
+  StatusOr<v1::Campaign> old = (*store)->GetCampaign("cmp-1");
+  ASSERT_TRUE(old.ok());
+  EXPECT_EQ(old->submitter(), "alice");
+  EXPECT_EQ(old->request_id(), "r1");
+  EXPECT_TRUE((*store)->InsertCampaign(MakeCampaign("cmp-2", "bob", "r1")).ok());
+  EXPECT_EQ((*store)->InsertCampaign(MakeCampaign("cmp-3", "alice", "r1")).code(),
+            StatusCode::kAlreadyExists);
+  // Deleting the campaign still cascades to its rows (the rebuilt table is the parent).
+  ASSERT_TRUE((*db)->Execute("DELETE FROM campaigns WHERE campaign_id = 'cmp-1'").ok());
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM runs"), 0);
+}
+
+TEST(CampaignStore, RequestIdsBelongToTheirSubmitter) {
+  TempDb t;
+  StatusOr<std::unique_ptr<CampaignStore>> store = CampaignStore::Open(t.path());
+  ASSERT_TRUE(store.ok());
+  ASSERT_TRUE((*store)->InsertCampaign(MakeCampaign("cmp-a", "alice", "same")).ok());
+  ASSERT_TRUE((*store)->InsertCampaign(MakeCampaign("cmp-b", "bob", "same")).ok());
+  EXPECT_EQ(*(*store)->FindRequest("rig", "alice", "same"), std::optional<std::string>("cmp-a"));
+  EXPECT_EQ(*(*store)->FindRequest("rig", "bob", "same"), std::optional<std::string>("cmp-b"));
+  EXPECT_FALSE((*(*store)->FindRequest("rig", "carol", "same")).has_value());
+}
+
+TEST(CampaignStore, PageTokensAreStrictAndPagesAreBoundedInBytes) {
+  TempDb t;
+  StatusOr<std::unique_ptr<CampaignStore>> store = CampaignStore::Open(t.path());
+  ASSERT_TRUE(store.ok());
+  // GIVEN 30 campaigns with 200-byte names
+  for (int i = 0; i < 30; ++i) {
+    v1::Campaign c = MakeCampaign("cmp-" + std::to_string(i), "alice", "", std::string(200, 'n'));
+    c.set_submitted_unix_s(i);
+    ASSERT_TRUE((*store)->InsertCampaign(c).ok());
+  }
+  // WHEN pages are read with a 2 KiB bound, THEN each page stays under it and together they
+  // hold every campaign once
+  v1::ListCampaignsRequest request;
+  request.set_page_size(1000);
+  std::set<std::string> seen;
+  int pages = 0;
+  while (true) {
+    StatusOr<v1::ListCampaignsResponse> page = (*store)->ListCampaigns(request, 2048);
+    ASSERT_TRUE(page.ok()) << page.status().ToString();
+    EXPECT_LE(page->ByteSizeLong(), 2048u);
+    EXPECT_GE(page->campaigns_size(), 1);
+    for (const v1::Campaign& c : page->campaigns()) EXPECT_TRUE(seen.insert(c.campaign_id()).second);
+    ++pages;
+    if (page->next_page_token().empty()) break;
+    request.set_page_token(page->next_page_token());
+  }
+  EXPECT_EQ(seen.size(), 30u);
+  EXPECT_GT(pages, 2);
+  // Tokens the store did not make, and unknown states, are refused.
+  for (const char* token : {"5abc", " 7", "1e3", "-1", "+3", "99999999999999999999"}) {
+    v1::ListCampaignsRequest bad;
+    bad.set_page_token(token);
+    EXPECT_EQ((*store)->ListCampaigns(bad).status().code(), StatusCode::kInvalidArgument) << token;
+  }
+  v1::ListCampaignsRequest bad_state;
+  bad_state.add_states(static_cast<v1::CampaignState>(99));
+  EXPECT_EQ((*store)->ListCampaigns(bad_state).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(CampaignStore, StreamedChunksJoinTheirRunAndDropWhenItDoesNotFinish) {
+  TempDb t;
+  StatusOr<std::unique_ptr<CampaignStore>> store = CampaignStore::Open(t.path());
+  ASSERT_TRUE(store.ok());
+  ASSERT_TRUE((*store)->InsertCampaign(MakeCampaign("cmp-1", "alice", "")).ok());
+  const std::vector<std::string> columns = {"t_s", "x"};
+  auto chunk = [&](int index) {
+    std::vector<double> rows;
+    for (int k = 0; k < kTraceChunkSamples; ++k) {
+      const int n = index * kTraceChunkSamples + k;
+      rows.insert(rows.end(), {n * 1e-3, std::sin(n * 0.1)});
+    }
+    return rows;
+  };
+  // GIVEN a run that streamed two full chunks and keeps 100 samples for its end
+  (*store)->QueueTraceChunk("cmp-1", 0, 0, "platform", 0, columns, chunk(0));
+  (*store)->QueueTraceChunk("cmp-1", 0, 0, "platform", 1, columns, chunk(1));
+  RunRecord run;
+  run.campaign_id = "cmp-1";
+  run.point.set_motion("classical");
+  TraceData rest{"platform", columns, {}};
+  for (int k = 0; k < 100; ++k) {
+    const int n = 2 * kTraceChunkSamples + k;
+    rest.row_major.insert(rest.row_major.end(), {n * 1e-3, std::sin(n * 0.1)});
+  }
+  rest.first_chunk = 2;
+  run.traces.push_back(rest);
+  // WHEN the run is stored
+  ASSERT_TRUE((*store)->InsertRun(run).ok());
+  // THEN its trace reads back whole and in order
+  v1::GetPointTraceRequest request;
+  request.set_campaign_id("cmp-1");
+  request.set_stream("platform");
+  StatusOr<v1::PointTrace> trace = (*store)->Trace(request);
+  ASSERT_TRUE(trace.ok()) << trace.status().ToString();
+  ASSERT_EQ(trace->values_size(), 2 * (2 * kTraceChunkSamples + 100));
+  for (int n = 0; n < 2 * kTraceChunkSamples + 100; n += 997) {
+    EXPECT_DOUBLE_EQ(trace->values(2 * n), n * 1e-3) << n;
+    EXPECT_DOUBLE_EQ(trace->values(2 * n + 1), std::sin(n * 0.1)) << n;
+  }
+  // ... and chunks of a run that never finished are dropped
+  (*store)->QueueTraceChunk("cmp-1", 1, 0, "platform", 0, columns, chunk(0));
+  ASSERT_TRUE((*store)->DropPendingTraces().ok());
+  StatusOr<std::unique_ptr<Database>> db = Database::Open(t.path());
+  ASSERT_TRUE(db.ok());
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM pending_trace_chunks"), 0);
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM trace_chunks"), 3);
+}
+
+TEST(CampaignStore, CrashesAndRigStateAreDurable) {
+  TempDb t;
+  {
+    StatusOr<std::unique_ptr<CampaignStore>> store = CampaignStore::Open(t.path());
+    ASSERT_TRUE(store.ok());
+    ASSERT_TRUE((*store)->InsertCampaign(MakeCampaign("cmp-1", "alice", "")).ok());
+    EXPECT_EQ(*(*store)->RecordCrash("cmp-1"), 1);
+    EXPECT_EQ(*(*store)->RecordCrash("cmp-1"), 2);
+    EXPECT_EQ((*store)->RecordCrash("cmp-nope").status().code(), StatusCode::kNotFound);
+    ASSERT_TRUE((*store)->SetMeta("latched_fault", "watchdog: leg 1").ok());
+  }
+  StatusOr<std::unique_ptr<CampaignStore>> again = CampaignStore::Open(t.path());
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(*(*again)->GetMeta("latched_fault"), "watchdog: leg 1");
+  EXPECT_EQ(*(*again)->RecordCrash("cmp-1"), 3);
+  ASSERT_TRUE((*again)->SetMeta("latched_fault", "").ok());
+  EXPECT_EQ(*(*again)->GetMeta("latched_fault"), "");
+}
+
+}  // namespace
+}  // namespace conelab::storage
