@@ -42,7 +42,7 @@ conelab_unit_test(rig_test unit/rig/simulated_rig_test.cc unit/rig/test_point_te
 target_link_libraries(rig_test PRIVATE conelab::rig)
 
 conelab_unit_test(storage_test unit/storage/fault_vfs_test.cc unit/storage/trace_codec_test.cc
-  unit/storage/campaign_store_test.cc)
+  unit/storage/campaign_store_test.cc unit/storage/power_loss_vfs.cc unit/storage/power_loss_test.cc)
 target_link_libraries(storage_test PRIVATE conelab::storage)
 
 conelab_unit_test(server_test unit/server/auth_test.cc unit/server/event_queue_test.cc
@@ -85,6 +85,10 @@ conelab_server_test(server_integration_test 61 600 -m unittest -v test_server)
 conelab_server_test(server_security_test 62 300 -m unittest -v test_security)
 # Failure paths: storage faults, platform faults through the server, the interrupt policy.
 conelab_server_test(server_reliability_test 63 600 -m unittest -v test_reliability)
+# The hostile cases: crash loops, latches across restarts, stops from the ramp-in, the guard
+# never tripped by an accepted campaign, bounds, atomic admission, stalled watchers, DDS history
+# and duplicate rig ids, memory over a long run.
+conelab_server_test(server_hostile_test 65 600 -m unittest -v test_hostile)
 # A bounded load test: 8 clients for 15 s, a realtime campaign and a slow DDS subscriber
 # (tests/load/load_test.py; longer runs by hand, see the README).
 conelab_server_test(server_load_test 64 300 ${CMAKE_CURRENT_SOURCE_DIR}/load/load_test.py

@@ -1,6 +1,9 @@
 #include "proto/convert/campaign_convert.h"
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <thread>
 
 #include "core/common/format.h"
 #include "core/kinematics/envelope.h"
@@ -324,12 +327,29 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
     }
     campaign.points.push_back(std::move(sim));
   }
-  // What runs is checked as it will run, after the cheap checks of every point passed.
-  for (size_t i = 0; i < campaign.points.size(); ++i) {
-    CONELAB_RETURN_IF_ERROR(CheckRunnable(spec.points(static_cast<int>(i)), geometry,
-                                          FieldError("points[" + std::to_string(i) + "]."),
-                                          &campaign.points[i]));
+  // What runs is checked as it will run, after the cheap checks of every point passed. Points
+  // are independent: checked on every core, the first failing point (by index) reported.
+  const size_t n = campaign.points.size();
+  std::vector<Status> checked(n, Status::Ok());
+  auto check = [&](size_t i) {
+    checked[i] = CheckRunnable(spec.points(static_cast<int>(i)), geometry,
+                               FieldError("points[" + std::to_string(i) + "]."),
+                               &campaign.points[i]);
+  };
+  const size_t jobs = std::min<size_t>(n, std::max(1u, std::thread::hardware_concurrency()));
+  if (jobs <= 1) {
+    for (size_t i = 0; i < n; ++i) check(i);
+  } else {
+    std::atomic<size_t> next{0};
+    std::vector<std::thread> workers;
+    for (size_t j = 0; j < jobs; ++j) {
+      workers.emplace_back([&] {
+        for (size_t i = next++; i < n; i = next++) check(i);
+      });
+    }
+    for (std::thread& w : workers) w.join();
   }
+  for (const Status& s : checked) CONELAB_RETURN_IF_ERROR(s);
   return campaign;
 }
 

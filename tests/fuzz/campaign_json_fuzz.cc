@@ -7,6 +7,7 @@
 
 #include "conelab/v1/campaign.pb.h"
 #include "proto/convert/campaign_convert.h"
+#include "fuzz_bounds.h"
 #include "proto/convert/json_message.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -16,6 +17,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // Each point costs an envelope search: keep inputs small so that the fuzzer explores the
   // validation's branches rather than repeating them (the 2000-point limit has its own test).
   if (spec.points_size() > 16) return 0;
-  (void)conelab::PlanCampaign(spec, conelab::DefaultGeometry());
+  (void)conelab::PlanCampaign(spec, conelab::DefaultGeometry(), conelab::FuzzBounds());
   return 0;
 }

@@ -6,6 +6,7 @@
 
 #include "conelab/v1/rig_service.pb.h"
 #include "proto/convert/campaign_convert.h"
+#include "fuzz_bounds.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   conelab::v1::SubmitCampaignRequest request;
@@ -19,6 +20,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // Each point costs an envelope search: keep inputs small so that the fuzzer explores the
   // validation's branches rather than repeating them (the 2000-point limit has its own test).
   if (spec.points_size() > 16) return 0;
-  (void)conelab::PlanCampaign(spec, conelab::DefaultGeometry());
+  (void)conelab::PlanCampaign(spec, conelab::DefaultGeometry(), conelab::FuzzBounds());
   return 0;
 }

@@ -1,0 +1,19 @@
+// The rig the campaign fuzzers plan for: the default platform with short bounds. Planning generates
+// every servo cycle's command of every point (the submission check), so a point's cost is its
+// duration: the slowest allowed servo rate and 5 s points keep one input to a millisecond or so,
+// and the fuzzer explores the validation's branches instead of repeating one long plan.
+#pragma once
+
+#include "rig/campaign.h"
+
+namespace conelab {
+
+inline rig::RigBounds FuzzBounds() {
+  rig::RigBounds bounds;
+  bounds.servo_rate_hz = 100.0;
+  bounds.max_point_duration_s = 5.0;
+  bounds.max_campaign_motion_s = 20.0;
+  return bounds;
+}
+
+}  // namespace conelab
