@@ -40,11 +40,10 @@ void Default(int32_t value, int32_t fallback, Setter set) {
 
 namespace {
 
-std::vector<std::string> Resolve(const std::string& host, int flags) {
+std::vector<std::string> Resolve(const std::string& host) {
   addrinfo hints{};
   hints.ai_family = AF_UNSPEC;
   hints.ai_socktype = SOCK_STREAM;
-  hints.ai_flags = flags;
   addrinfo* found = nullptr;
   std::vector<std::string> out;
   if (getaddrinfo(host.c_str(), nullptr, &hints, &found) != 0) return out;
@@ -68,9 +67,15 @@ bool IsLoopbackAddress(const std::string& address) {
 
 }  // namespace
 
-std::vector<std::string> SystemResolve(const std::string& host) { return Resolve(host, 0); }
+std::vector<std::string> SystemResolve(const std::string& host) { return Resolve(host); }
 std::vector<std::string> NumericResolve(const std::string& host) {
-  return Resolve(host, AI_NUMERICHOST);
+  // inet_pton, not getaddrinfo: no name service, no files read (the config fuzzer calls it).
+  in_addr v4{};
+  in6_addr v6{};
+  if (inet_pton(AF_INET, host.c_str(), &v4) == 1 || inet_pton(AF_INET6, host.c_str(), &v6) == 1) {
+    return {host};
+  }
+  return {};
 }
 
 bool IsLoopbackListen(const std::string& listen, const HostResolver& resolve) {

@@ -49,13 +49,17 @@ void RigServiceImpl::Shutdown() { shutting_down_.store(true); }
 StatusOr<std::shared_ptr<RigServiceImpl::WatchSlot>> RigServiceImpl::OpenWatch(
     grpc::ServerContext* context, const std::string& caller) {
   std::lock_guard<std::mutex> lock(watch_mutex_);
-  if (static_cast<int>(watches_.size()) >= limits_.max_watch_streams) {
+  // A stream its client cancelled holds no slot, even before its handler has noticed.
+  const auto live = std::count_if(watches_.begin(), watches_.end(),
+                                  [](const auto& w) { return !w->context->IsCancelled(); });
+  if (live >= limits_.max_watch_streams) {
     return ResourceExhausted("too many watch streams open (limit " +
                              std::to_string(limits_.max_watch_streams) +
                              "); poll GetCampaign instead");
   }
-  const auto mine = std::count_if(watches_.begin(), watches_.end(),
-                                  [&](const auto& w) { return w->caller == caller; });
+  const auto mine = std::count_if(watches_.begin(), watches_.end(), [&](const auto& w) {
+    return w->caller == caller && !w->context->IsCancelled();
+  });
   if (mine >= limits_.max_watch_streams_per_caller) {
     return ResourceExhausted(QuoteForMessage(caller) + " has " + std::to_string(mine) +
                              " watch streams open (limit " +

@@ -6,6 +6,7 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include "core/common/format.h"
 #include "storage/trace_codec.h"
 
 namespace conelab::storage {
@@ -825,7 +826,7 @@ StatusOr<v1::CampaignResults> CampaignStore::Results(const std::string& id) {
 StatusOr<v1::PointTrace> CampaignStore::Trace(const v1::GetPointTraceRequest& r) {
   const std::string stream = r.stream().empty() ? "platform" : r.stream();
   if (stream != "platform" && stream != "tilt") {
-    return InvalidArgument("stream must be 'platform' or 'tilt', got '" + stream + "'");
+    return InvalidArgument("stream must be 'platform' or 'tilt', got " + QuoteForMessage(stream));
   }
   const int decimation = std::max(1, r.decimation());
   std::lock_guard<std::mutex> lock(reader_mutex_);

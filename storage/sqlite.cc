@@ -144,6 +144,10 @@ Transaction::~Transaction() {
 }
 
 Status Transaction::Begin() {
+  // A transaction that a failed COMMIT and a failed ROLLBACK left open (memory exhausted, an I/O
+  // error) is rolled back first: the connection never wedges on "a transaction within a
+  // transaction" (found by tests/unit/storage/malloc_failure_test.cc).
+  if (sqlite3_get_autocommit(db_->handle()) == 0) CONELAB_RETURN_IF_ERROR(db_->Execute("ROLLBACK"));
   CONELAB_RETURN_IF_ERROR(db_->Execute("BEGIN IMMEDIATE"));
   open_ = true;
   return Status::Ok();

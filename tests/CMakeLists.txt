@@ -45,6 +45,10 @@ conelab_unit_test(storage_test unit/storage/fault_vfs_test.cc unit/storage/trace
   unit/storage/campaign_store_test.cc unit/storage/power_loss_vfs.cc unit/storage/power_loss_test.cc)
 target_link_libraries(storage_test PRIVATE conelab::storage)
 
+# SQLite's allocator replaced for the whole binary: its own target.
+conelab_unit_test(storage_nomem_test unit/storage/malloc_failure_test.cc)
+target_link_libraries(storage_nomem_test PRIVATE conelab::storage)
+
 conelab_unit_test(server_test unit/server/auth_test.cc unit/server/event_queue_test.cc
   unit/server/config_test.cc)
 target_link_libraries(server_test PRIVATE conelab::server)

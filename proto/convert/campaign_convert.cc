@@ -402,7 +402,7 @@ StatusOr<v1::CampaignSpec> PresetCampaign(std::string_view name) {
   } else {
     std::string list;
     for (const std::string& n : PresetNames()) list += (list.empty() ? "" : ", ") + n;
-    return NotFound("unknown preset '" + std::string(name) + "' (presets: " + list + ")");
+    return NotFound("unknown preset " + QuoteForMessage(name) + " (presets: " + list + ")");
   }
   return spec;
 }

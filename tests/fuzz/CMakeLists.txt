@@ -2,6 +2,8 @@
 # and from protobuf bytes, the server's config file, trace BLOB decoding. The seed corpus is in
 # corpus/<target>/; CTest runs each target for CONELAB_FUZZ_SECONDS on a copy of it.
 set(CONELAB_FUZZ_SECONDS 10 CACHE STRING "Seconds each fuzz target runs under CTest")
+set(CONELAB_FUZZ_RUNS -1 CACHE STRING "Executions each fuzz target runs (-1: until the time is up)")
+math(EXPR conelab_fuzz_timeout "${CONELAB_FUZZ_SECONDS} + 300")
 
 function(conelab_fuzz_target name)
   add_executable(${name} ${name}_fuzz.cc)
@@ -10,9 +12,9 @@ function(conelab_fuzz_target name)
   set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus-${name})
   add_test(NAME fuzz_${name}
     COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1
-      sh -c "mkdir -p '${work}' && exec \"$0\" -max_total_time=${CONELAB_FUZZ_SECONDS} -seed=1 -timeout=10 -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1 '${work}' '${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}'"
+      sh -c "mkdir -p '${work}' && exec \"$0\" -max_total_time=${CONELAB_FUZZ_SECONDS} -runs=${CONELAB_FUZZ_RUNS} -seed=1 -timeout=10 -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1 '${work}' '${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}'"
       $<TARGET_FILE:${name}>)
-  set_tests_properties(fuzz_${name} PROPERTIES TIMEOUT 300)
+  set_tests_properties(fuzz_${name} PROPERTIES TIMEOUT ${conelab_fuzz_timeout})
 endfunction()
 
 conelab_fuzz_target(campaign_json conelab::convert)

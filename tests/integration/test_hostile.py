@@ -360,6 +360,70 @@ class StalledWatcherTest(TempDir):
             server.stop()
 
 
+class GrpcInteropTest(TempDir):
+    """The gRPC interop cases that matter to a rig server: a stream cancelled right after it
+    began or after its first message frees its slot at once; a call whose deadline runs out while
+    the server works (cancel waits for the ramp home) fails on the client only; status messages
+    stay bounded whatever the request held."""
+
+    def test_cancelled_streams_deadlines_and_bounded_statuses(self):
+        import grpc
+        from conelab.v1 import rig_service_pb2, rig_service_pb2_grpc
+        config = self.config({"plaintext": True, "limits": {"max_watch_streams": 2}})
+        server = Server(self.db, pacing="realtime", args=["--config", config])
+        try:
+            rig = server.client
+            spec = {"points": [{"motion": "MOTION_CLASSICAL", "freq_hz": 0.5,
+                                "cone_angle_deg": 5, "periods": 4}], "device": "ideal"}
+            cid = rig.submit(spec=spec)
+            wait_for(lambda: rig.get(cid)["state"] == "running", what="running")
+            channel = grpc.insecure_channel(server.target)
+            stub = rig_service_pb2_grpc.RigServiceStub(channel)
+            request = rig_service_pb2.WatchCampaignRequest(campaign_id=cid)
+            # Cancel after begin and after the first response, 20 times each, with 2 slots:
+            # every stream's slot comes back (else the next watch is refused).
+            for k in range(40):
+                stream = stub.WatchCampaign(request)
+                if k % 2:
+                    self.assertEqual(next(stream).WhichOneof("event"), "snapshot")
+                stream.cancel()
+            def watch_snapshot():
+                try:
+                    s = stub.WatchCampaign(request)
+                    kind = next(s).WhichOneof("event")
+                    s.cancel()
+                    return kind == "snapshot"
+                except grpc.RpcError:
+                    return False
+            wait_for(watch_snapshot, timeout_s=5, what="a free slot after cancelled streams")
+            # A deadline that runs out while the server works: the client gets DEADLINE_EXCEEDED,
+            # the server goes on (the platform ramps home) and ends the campaign cancelled.
+            with self.assertRaises(grpc.RpcError) as e:
+                stub.CancelCampaign(rig_service_pb2.CancelCampaignRequest(campaign_id=cid),
+                                    timeout=0.05)
+            self.assertEqual(e.exception.code(), grpc.StatusCode.DEADLINE_EXCEEDED)
+            final = wait_for(lambda: (lambda c: c if c["state"] == "cancelled" else None)(
+                rig.get(cid)), what="the cancellation to end")
+            self.assertGreaterEqual(final["finished_unix_s"], final["started_unix_s"])
+            self.assertNotIn("fault", rig.info())
+            # Status messages are bounded whatever the request held.
+            huge = "p" * 1_000_000
+            for call in (
+                    lambda: stub.SubmitCampaign(rig_service_pb2.SubmitCampaignRequest(preset=huge)),
+                    lambda: stub.GetPointTrace(rig_service_pb2.GetPointTraceRequest(
+                        campaign_id=cid, stream=huge)),
+                    lambda: stub.GetCampaign(rig_service_pb2.GetCampaignRequest(campaign_id=huge)),
+                    lambda: stub.ListCampaigns(rig_service_pb2.ListCampaignsRequest(
+                        name_contains=huge))):
+                with self.assertRaises(grpc.RpcError) as e:
+                    call()
+                self.assertLess(len(e.exception.details()), 1024)
+            channel.close()
+            self.assertEqual(server.proc.poll(), None)
+        finally:
+            server.stop()
+
+
 class DdsTest(TempDir):
     def test_late_joiners_get_the_event_history_and_a_duplicate_rig_id_is_refused(self):
         server = Server(self.db)
