@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 
 #include <google/protobuf/util/json_util.h>
 
@@ -362,7 +363,14 @@ void CampaignStore::WriterLoop() {
         continue;
       }
       Status s = db->Execute("SAVEPOINT task");
-      if (s.ok()) s = task.run(db);
+      if (s.ok()) {
+        // Nothing leaves the writer thread: a task that throws (memory exhausted) fails alone.
+        try {
+          s = task.run(db);
+        } catch (const std::exception& e) {
+          s = Internal(std::string("store write failed: ") + e.what());
+        }
+      }
       if (s.ok()) {
         s = db->Execute("RELEASE task");
       } else {

@@ -62,31 +62,40 @@ StewartGeometry DefaultGeometry() {
   return g;
 }
 
+namespace {
+constexpr double kMaxJointCoordinate_m = 10.0;
+}  // namespace
+
 Status ValidateGeometry(const StewartGeometry& g) {
   for (int i = 0; i < kLegCount; ++i) {
     const auto& a = g.p_BA_B[static_cast<size_t>(i)];
     const auto& b = g.p_PB_P[static_cast<size_t>(i)];
-    if (!a.allFinite()) {
-      return InvalidArgument("base_joints_m[" + std::to_string(i) + "] must be finite");
+    // Physical bounds: a hexapod fits in a 20 m cube; beyond, the numbers are typos or attacks
+    // (1e300 limits would overflow the envelope and the kinematics).
+    if (!a.allFinite() || a.cwiseAbs().maxCoeff() > kMaxJointCoordinate_m) {
+      return InvalidArgument("base_joints_m[" + std::to_string(i) + "] must be finite, within " +
+                             FormatNumber(kMaxJointCoordinate_m) + " m of the origin");
     }
-    if (!b.allFinite()) {
-      return InvalidArgument("platform_joints_m[" + std::to_string(i) + "] must be finite");
+    if (!b.allFinite() || b.cwiseAbs().maxCoeff() > kMaxJointCoordinate_m) {
+      return InvalidArgument("platform_joints_m[" + std::to_string(i) + "] must be finite, within " +
+                             FormatNumber(kMaxJointCoordinate_m) + " m of the origin");
     }
   }
   struct Positive {
     const char* name;
     double value;
+    double max;
     const char* unit;
   };
-  for (const Positive& p : {Positive{"home_height_m", g.home_height_m, "m"},
-                            Positive{"leg_min_m", g.leg_min_m, "m"},
-                            Positive{"leg_max_m", g.leg_max_m, "m"},
-                            Positive{"leg_speed_max_m_s", g.leg_speed_max_m_s, "m/s"},
+  for (const Positive& p : {Positive{"home_height_m", g.home_height_m, 10.0, "m"},
+                            Positive{"leg_min_m", g.leg_min_m, 20.0, "m"},
+                            Positive{"leg_max_m", g.leg_max_m, 20.0, "m"},
+                            Positive{"leg_speed_max_m_s", g.leg_speed_max_m_s, 10.0, "m/s"},
                             Positive{"leg_acceleration_max_m_s2", g.leg_acceleration_max_m_s2,
-                                     "m/s^2"}}) {
-    if (!(std::isfinite(p.value) && p.value > 0.0)) {
-      return InvalidArgument(std::string(p.name) + " must be a finite number > 0 " + p.unit +
-                             ", got " + FormatNumber(p.value));
+                                     1000.0, "m/s^2"}}) {
+    if (!(std::isfinite(p.value) && p.value > 0.0 && p.value <= p.max)) {
+      return InvalidArgument(std::string(p.name) + " must be in (0, " + FormatNumber(p.max) + "] " +
+                             p.unit + ", got " + FormatNumber(p.value));
     }
   }
   if (!(g.leg_max_m > g.leg_min_m)) {

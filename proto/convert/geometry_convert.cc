@@ -21,8 +21,8 @@ v1::Point3 ToPoint(const Eigen::Vector3d& v) {
 }
 
 Status CheckPositive(const char* field, double value_m) {
-  if (std::isfinite(value_m) && value_m > 0.0) return Status::Ok();
-  return InvalidArgument(std::string(field) + " must be a finite number > 0 m, got " +
+  if (std::isfinite(value_m) && value_m > 0.0 && value_m <= 10.0) return Status::Ok();
+  return InvalidArgument(std::string(field) + " must be in (0, 10] m, got " +
                          FormatNumber(value_m));
 }
 

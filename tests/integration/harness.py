@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import time
 
 BIN = os.environ["CONELAB_BIN"]
 RIGD = os.environ["CONELAB_RIGD"]
@@ -18,6 +19,25 @@ from conelab_client import RigClient  # noqa: E402
 SHORT_SPEC = {"name": "short", "device": "bw-vg500", "points": [
     {"motion": "MOTION_CLASSICAL", "freq_hz": 2.0, "cone_angle_deg": 3, "periods": 1,
      "settle_s": 0}]}
+
+
+def wait_for(predicate, timeout_s=30.0, what="condition"):
+    """Polls predicate every 50 ms until it returns something true, which it returns."""
+    deadline = time.time() + timeout_s
+    while time.time() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.05)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def new_token(name, role):
+    """A new bearer token from `conelab token new`: (token, its config entry)."""
+    out = subprocess.run([BIN, "token", "new", "--name", name, "--role", role, "--json"],
+                         capture_output=True, text=True, check=True)
+    j = json.loads(out.stdout)
+    return j["token"], j["entry"]
 
 
 class Server:

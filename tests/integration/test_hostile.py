@@ -11,22 +11,11 @@ import os
 import signal
 import subprocess
 import tempfile
-import threading
 import time
 import unittest
 
-from harness import BIN, DOMAIN, RIGD, SHORT_SPEC, Server
+from harness import BIN, DOMAIN, RIGD, SHORT_SPEC, Server, new_token, wait_for
 from conelab_client import RigClient, RigError
-
-
-def wait_for(predicate, timeout_s=60.0, what="condition"):
-    deadline = time.time() + timeout_s
-    while time.time() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.05)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 def wait_death(server, timeout_s=60):
@@ -36,13 +25,6 @@ def wait_death(server, timeout_s=60):
     server.proc.stdout.close()
     server.log.close()
     return code
-
-
-def new_token(name, role):
-    out = subprocess.run([BIN, "token", "new", "--name", name, "--role", role, "--json"],
-                         capture_output=True, text=True, check=True)
-    j = json.loads(out.stdout)
-    return j["token"], j["entry"]
 
 
 class TempDir(unittest.TestCase):
@@ -343,7 +325,7 @@ class StalledWatcherTest(TempDir):
             self.assertEqual(e.exception.code, "RESOURCE_EXHAUSTED")
             # WHEN the campaign ends
             final = wait_for(lambda: (lambda c: c if c["state"] == "finished" else None)(
-                server.client.get(cid)), what="the campaign to finish")
+                server.client.get(cid)), timeout_s=60, what="the campaign to finish")
             ended = time.time()
             # THEN the stalled streams are ended within the deadline and new watches get slots
             def watch_works():

@@ -8,20 +8,10 @@ import tempfile
 import time
 import unittest
 
-from harness import SHORT_SPEC, Server
+from harness import SHORT_SPEC, Server, wait_for
 from conelab_client import RigError
 
 MULTI_SPEC = dict(SHORT_SPEC, points=SHORT_SPEC["points"] * 40)
-
-
-def wait_for(predicate, timeout_s=30.0, what="condition"):
-    deadline = time.time() + timeout_s
-    while time.time() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.05)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 class StorageFaultTest(unittest.TestCase):

@@ -8,7 +8,7 @@ import tempfile
 import time
 import unittest
 
-from harness import BIN, RIGD, SHORT_SPEC, Server
+from harness import BIN, RIGD, SHORT_SPEC, Server, new_token
 from conelab_client import RigClient, RigError
 
 LONG_SPEC = dict(SHORT_SPEC, name="long", pacing="PACING_REALTIME",
@@ -35,13 +35,6 @@ def make_pki(d):
         openssl("x509", "-req", "-in", f"{name}.csr", "-CA", "ca.crt", "-CAkey", "ca.key",
                 "-CAcreateserial", "-out", f"{name}.crt", "-days", "2", "-extfile", f"{name}.ext",
                 cwd=d)
-
-
-def new_token(name, role):
-    out = subprocess.run([BIN, "token", "new", "--name", name, "--role", role, "--json"],
-                         capture_output=True, text=True, check=True)
-    j = json.loads(out.stdout)
-    return j["token"], j["entry"]
 
 
 class SecurityTest(unittest.TestCase):

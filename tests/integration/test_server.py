@@ -133,9 +133,13 @@ class ServerTest(unittest.TestCase):
         import random
         kill_points = int(os.environ.get("CONELAB_KILL_POINTS", "20"))
         rng = random.Random(5)
-        args = ["--preset", "paper-classical", "--freqs", "0.2,0.5,1,2,3,4", "--replicates", "5"]
+        if kill_points <= 20:
+            args = ["--preset", "paper-classical", "--freqs", "0.2,0.5,1,2,3,4", "--replicates", "5"]
+            total = 30
+        else:  # the long check: a campaign long enough for every kill
+            args = ["--preset", "paper-classical", "--replicates", "10"]
+            total = 400
         cid = self.server.cli_json("campaign", "submit", *args)["campaign_id"]
-        total = 30
         kills, progress_at_kill = 0, []
         for _ in range(kill_points):
             if rng.random() < 0.5:  # anywhere inside a run
@@ -180,7 +184,7 @@ class ServerTest(unittest.TestCase):
                          json.loads(local.stdout)["points"])
         # The kills fell at many different moments of the campaign.
         print(f"\nkill -9: {kills} kills, runs done at each: {progress_at_kill}", file=sys.stderr)
-        self.assertGreaterEqual(kills, min(kill_points, 10))
+        self.assertGreaterEqual(kills, min(kill_points, 10) if kill_points <= 20 else kill_points)
         self.assertGreaterEqual(len(set(progress_at_kill)), 4)
 
     def test_invalid_input_is_refused_with_the_field(self):

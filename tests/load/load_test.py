@@ -66,7 +66,7 @@ class SlowSubscriber:
 
 def client_loop(target, deadline, seed, stats, submitted, lock, max_submissions):
     rng = random.Random(seed)
-    rig = RigClient(target, timeout_s=30)
+    rig = RigClient(target, timeout_s=30, own_connection=True)  # a client is a connection
     known = []
     while time.time() < deadline:
         action = rng.choices(["submit", "get", "list", "results", "watch", "info"],

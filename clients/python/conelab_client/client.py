@@ -64,10 +64,12 @@ class RigClient:
 
     token: the bearer token (default $CONELAB_TOKEN, or the file $CONELAB_TOKEN_FILE names).
     ca_file: PEM CA of the server's certificate; given, the channel uses TLS (default
-    $CONELAB_CA). cert_file / key_file: a client certificate for mutual TLS."""
+    $CONELAB_CA). cert_file / key_file: a client certificate for mutual TLS. own_connection:
+    a TCP connection of its own (gRPC shares one between channels to the same target by
+    default; the server counts watch streams per connection when it has no tokens)."""
 
     def __init__(self, target="127.0.0.1:50051", timeout_s=30.0, token=None, ca_file=None,
-                 cert_file=None, key_file=None):
+                 cert_file=None, key_file=None, own_connection=False):
         self.target = target
         self.timeout_s = timeout_s
         if token is None:
@@ -79,6 +81,8 @@ class RigClient:
         options = [("grpc.max_receive_message_length", 64 << 20),
                    ("grpc.keepalive_time_ms", 30000), ("grpc.keepalive_timeout_ms", 10000),
                    ("grpc.keepalive_permit_without_calls", 1)]
+        if own_connection:
+            options.append(("grpc.use_local_subchannel_pool", 1))
         if (cert_file is None) != (key_file is None):
             raise ValueError("a client certificate needs both cert_file and key_file")
         if ca_file:

@@ -70,6 +70,20 @@ TEST(GeometryFile, ErrorsNameTheFileAndTheField) {
   EXPECT_NE(message.find("symmetric.base_radius_m"), std::string::npos) << message;
   EXPECT_NE(message.find("-0.5"), std::string::npos) << message;
 
+  // Limits beyond any hexapod (typos, or 1e300 that would overflow the envelope) are refused.
+  for (const char* field : {"leg_max_m", "leg_speed_max_m_s", "leg_acceleration_max_m_s2",
+                            "home_height_m"}) {
+    v1::StewartGeometry huge = GeometryToProto(DefaultGeometry(), "huge");
+    const google::protobuf::FieldDescriptor* f = huge.GetDescriptor()->FindFieldByName(field);
+    ASSERT_NE(f, nullptr) << field;
+    huge.GetReflection()->SetDouble(&huge, f, 1e300);
+    const std::string refused = GeometryFromProto(huge).status().message();
+    EXPECT_NE(refused.find(std::string(field) + " must be in (0, "), std::string::npos) << refused;
+  }
+  v1::StewartGeometry far = GeometryToProto(DefaultGeometry(), "far");
+  far.mutable_joints()->mutable_base_joints_m(2)->set_x_m(1e300);
+  EXPECT_NE(GeometryFromProto(far).status().message().find("base_joints_m[2]"), std::string::npos);
+
   v1::StewartGeometry five = GeometryToProto(DefaultGeometry(), "five");
   five.mutable_joints()->mutable_base_joints_m()->RemoveLast();
   EXPECT_NE(GeometryFromProto(five).status().message().find("exactly 6"), std::string::npos);

@@ -13,6 +13,7 @@
 
 #include "storage/campaign_store.h"
 #include "storage/sqlite.h"
+#include "store_fixtures.h"
 
 namespace conelab::storage {
 namespace {
@@ -58,35 +59,10 @@ void Arm(int64_t nth, bool persistent) {
 }
 void Disarm() { g_countdown.store(-1); }
 
-RunRecord MakeRun(int replicate) {
-  RunRecord run;
-  run.campaign_id = "cmp-1";
-  run.point.set_motion("classical");
-  run.replicate = replicate;
-  v1::AxisResult a;
-  a.set_axis("roll");
-  run.axes.push_back(a);
-  TraceData t{"platform", {"t_s", "x"}, {}};
-  for (int k = 0; k < 5000; ++k) t.row_major.insert(t.row_major.end(), {k * 1e-3, std::sin(k * 0.1)});
-  run.traces.push_back(std::move(t));
-  return run;
-}
-
-v1::Campaign MakeCampaign(int runs_done) {
-  v1::Campaign c;
-  c.set_campaign_id("cmp-1");
-  c.set_rig_id("rig");
-  c.set_state(v1::CAMPAIGN_STATE_RUNNING);
-  c.set_runs_total(100);
-  c.set_runs_done(runs_done);
-  c.set_pacing(v1::PACING_FAST);
-  return c;
-}
-
 // A slice of what the server does: a run, a state transition, statistics, reads.
 void Workload(CampaignStore* store, int replicate) {
-  (void)store->InsertRun(MakeRun(replicate));
-  (void)store->UpdateCampaign(MakeCampaign(replicate + 1));
+  (void)store->InsertRun(testing::SineRun(replicate, 5000));
+  (void)store->UpdateCampaign(testing::RunningCampaign(100, replicate + 1));
   v1::AxisStatistics stats;
   stats.set_axis("roll");
   (void)store->InsertStatistics("cmp-1", 0, {stats});
@@ -104,7 +80,7 @@ TEST(MallocFailure, EveryFailingAllocationIsAnErrorNeverACrash) {
   const std::string path = (dir / "rig.db").string();
   StatusOr<std::unique_ptr<CampaignStore>> store = CampaignStore::Open(path);
   ASSERT_TRUE(store.ok());
-  ASSERT_TRUE((*store)->InsertCampaign(MakeCampaign(0)).ok());
+  ASSERT_TRUE((*store)->InsertCampaign(testing::RunningCampaign(100, 0)).ok());
   int replicate = 0;
   // How many allocations the workload makes, so that every one of them fails in turn.
   constexpr int64_t kMany = int64_t{1} << 40;
@@ -124,7 +100,7 @@ TEST(MallocFailure, EveryFailingAllocationIsAnErrorNeverACrash) {
       Workload(store->get(), replicate++);
       Disarm();
       // THEN it still works: a fresh run goes in whole
-      const Status after = (*store)->InsertRun(MakeRun(replicate++));
+      const Status after = (*store)->InsertRun(testing::SineRun(replicate++, 5000));
       ASSERT_TRUE(after.ok()) << "k = " << k << (persistent ? " (persistent): " : ": ")
                               << after.ToString();
     }

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "power_loss_vfs.h"
+#include "store_fixtures.h"
 #include "storage/campaign_store.h"
 #include "storage/sqlite.h"
 
@@ -25,35 +26,6 @@ using testing::PowerLossMode;
 constexpr int kRuns = 8;
 constexpr int kChunksPerRun = 2;
 
-RunRecord MakeRun(int replicate) {
-  RunRecord run;
-  run.campaign_id = "cmp-1";
-  run.point.set_point_index(0);
-  run.point.set_motion("classical");
-  run.replicate = replicate;
-  v1::AxisResult a;
-  a.set_axis("roll");
-  a.set_sensitivity_db(-0.01 * replicate);
-  run.axes.push_back(a);
-  TraceData t{"platform", {"t_s", "x"}, {}};
-  for (int k = 0; k < kChunksPerRun * kTraceChunkSamples; ++k) {
-    t.row_major.insert(t.row_major.end(), {k * 1e-3, std::sin(k * 0.37 + replicate)});
-  }
-  run.traces.push_back(std::move(t));
-  return run;
-}
-
-v1::Campaign MakeCampaign(int runs_done) {
-  v1::Campaign c;
-  c.set_campaign_id("cmp-1");
-  c.set_rig_id("rig");
-  c.set_state(v1::CAMPAIGN_STATE_RUNNING);
-  c.set_runs_total(kRuns);
-  c.set_runs_done(runs_done);
-  c.set_pacing(v1::PACING_FAST);
-  return c;
-}
-
 // What the workload was told had succeeded before the power went (acknowledged and not crashed).
 struct Acknowledged {
   bool campaign = false;
@@ -65,14 +37,14 @@ struct Acknowledged {
 Acknowledged RunWorkload(CampaignStore* store) {
   Acknowledged ack;
   auto durable = [](const Status& s) { return s.ok() && !testing::Crashed(); };
-  ack.campaign = durable(store->InsertCampaign(MakeCampaign(0)));
+  ack.campaign = durable(store->InsertCampaign(testing::RunningCampaign(kRuns, 0)));
   for (int r = 0; r < kRuns; ++r) {
-    if (durable(store->InsertRun(MakeRun(r)))) ack.runs.insert(r);
+    if (durable(store->InsertRun(testing::SineRun(r, kChunksPerRun * kTraceChunkSamples)))) ack.runs.insert(r);
     v1::AxisStatistics stats;
     stats.set_axis("roll");
     stats.set_replicates(r + 1);
     (void)store->InsertStatistics("cmp-1", 0, {stats});  // NORMAL: may be lost
-    if (durable(store->UpdateCampaign(MakeCampaign(r + 1)))) ack.runs_done = r + 1;
+    if (durable(store->UpdateCampaign(testing::RunningCampaign(kRuns, r + 1)))) ack.runs_done = r + 1;
   }
   return ack;
 }
