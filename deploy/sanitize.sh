@@ -30,7 +30,7 @@ case "$mode" in
       -DCONELAB_SANITIZE=thread -DCONELAB_BUILD_BENCHMARKS=OFF >/dev/null
     cmake --build "$dir" -j "$(nproc)"
     TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/deploy/tsan.supp" \
-      ctest --test-dir "$dir" --output-on-failure -R 'RunCampaign|SimulatedStewartRig|EventQueue|Authorizer|FaultVfs|server_(integration|security|reliability)_test'
+      ctest --test-dir "$dir" --output-on-failure -R 'RunCampaign|SimulatedStewartRig|EventQueue|Authorizer|FaultVfs|CampaignStore|PlanCampaign|server_(integration|security|reliability|hostile)_test'
     ;;
   *) echo "usage: deploy/sanitize.sh [address|thread|all]" >&2; exit 2 ;;
 esac

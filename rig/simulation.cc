@@ -20,7 +20,7 @@ Status CheckEnvelope(const StewartGeometry& geometry, const MotionSpec& motion,
     return OutOfRange("swing amplitude " + FormatNumber(RadToDeg(swing->amplitude_rad)) +
                       " deg is beyond the turntable's capability at " +
                       FormatNumber(swing->frequency_hz) + " Hz: at most " +
-                      FormatNumber(RadToDeg(limit)) + " deg (limit: axis speed and torque)");
+                      FormatNumberDown(RadToDeg(limit)) + " deg (limit: axis speed and torque)");
   }
   // One check at the requested amplitude; the whole envelope only to explain a refusal.
   const LimitCheck check = CheckSteadyStateLimits(geometry, motion, pivot_P);
@@ -30,7 +30,7 @@ Status CheckEnvelope(const StewartGeometry& geometry, const MotionSpec& motion,
   return OutOfRange("cone angle " + FormatNumber(RadToDeg(amplitude)) +
                     " deg is beyond the platform's envelope at " +
                     FormatNumber(FastestFrequency(motion)) + " Hz: at most " +
-                    FormatNumber(RadToDeg(envelope.max_amplitude_rad)) + " deg (limit: " +
+                    FormatNumberDown(RadToDeg(envelope.max_amplitude_rad)) + " deg (limit: " +
                     std::string(EnvelopeLimitName(envelope.limiting)) + ")");
 }
 

@@ -230,6 +230,10 @@ class CommandLimits {
   }
 
   void StartLimiting() { limiting_ = true; }
+  // The last command sent is `target` and the legs stand still.
+  bool AtRest(const LegVector& target) const {
+    return (sent_ - target).cwiseAbs().maxCoeff() < 1e-9 && sent_rate_.cwiseAbs().maxCoeff() < 1e-9;
+  }
   bool limiting() const { return limiting_; }
 
   // The next command towards `target` within speed and acceleration (braking in time to stop
@@ -382,9 +386,12 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
   Pose actual = g.HomePose();
   PosePredictor predictor(actual);
   std::string watchdog_fault;
+  bool own_bound_only = false;  // the fault is the point's tighter tracking bound alone
   double last_measured_s = -std::numeric_limits<double>::infinity();
   LegVector previous_command = InverseKinematics(g, actual);
+  const LegVector home_legs = previous_command;
   CommandLimits limits(g, dt, previous_command);
+  const long max_cycles = cycles + std::lround(30.0 / dt);
   LegVector measured;
   std::vector<TiltReading> readings;
   readings.reserve(64);
@@ -402,18 +409,26 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
     // Every command is checked before it is sent: stroke, speed and acceleration of each leg.
     // After a violation the motion ramps home as after a watchdog stop, and every command from
     // then on goes through a speed- and acceleration-limited tracker of the plan.
+    // A stop's own ramp (its envelope is the plan's times a decay) can ask for a few per cent
+    // more acceleration than the plan near a ramp: then the tracker takes it home inside the
+    // limits, and the stop stays a stop, not a fault.
     if (!limits.limiting()) {
       const std::string limit = limits.Check(legs, t);
       if (!limit.empty()) {
         limits.StartLimiting();
-        if (watchdog_fault.empty()) {
+        if (watchdog_fault.empty() && !stopped) {
           watchdog_fault = limit;
           stopped = true;
           cycles = std::min(cycles, std::lround(generator.Stop(t) / dt) + 1);
         }
       }
     }
-    if (limits.limiting()) legs = limits.Track(legs);
+    if (limits.limiting()) {
+      legs = limits.Track(legs);
+      // The tracker lags the plan: the run goes on until the platform is at rest at home
+      // (bounded: at most 30 s more).
+      if (k + 1 == cycles && !limits.AtRest(home_legs) && cycles < max_cycles) ++cycles;
+    }
     const LegVector rates = (legs - previous_command) / dt;
     previous_command = legs;
     limits.Sent(legs, rates);
@@ -439,6 +454,9 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
         fault = "leg " + std::to_string(worst + 1) + " tracking error " +
                 FormatNumber(error[worst]) + " m exceeds " +
                 FormatNumber(spec.max_tracking_error_m) + " m";
+        // Within the rig's own bound, only the point's tighter one: the point's choice, not a
+        // fault of the rig.
+        own_bound_only = error[worst] <= spec.rig_max_tracking_error_m;
       }
     }
     FkResult fk;
@@ -464,13 +482,18 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
   if (result.ok() && !watchdog_fault.empty()) {
     (void)platform.Deactivate();
     (void)inclinometer.Deactivate();
+    if (own_bound_only) {
+      return FailedPrecondition("watchdog: " + watchdog_fault + " (the point's own bound; the "
+                                "rig's is " + FormatNumber(spec.rig_max_tracking_error_m) +
+                                " m); the platform ramped home");
+    }
     return Status(StatusCode::kAborted, "watchdog: " + watchdog_fault + "; the platform ramped home");
   }
   return EndPoint(platform, inclinometer, result, stopped, analysis, cycles, dt);
 }
 
 Status CheckStewartCommands(const StewartGeometry& g, const TestPointSpec& spec,
-                            double servo_period_s) {
+                            double servo_period_s, const std::function<bool()>& cancelled) {
   CONELAB_RETURN_IF_ERROR(ValidateTestPoint(spec));
   if (!(servo_period_s > 0.0)) return InvalidArgument("servo period must be positive");
   const Timeline timeline = TimelineOf(spec);
@@ -481,6 +504,9 @@ Status CheckStewartCommands(const StewartGeometry& g, const TestPointSpec& spec,
   Pose command;
   LegVector legs;
   for (long k = 0; k < cycles; ++k) {
+    if (cancelled && k % 8192 == 0 && cancelled()) {
+      return Status(StatusCode::kCancelled, "the plan check was stopped");
+    }
     const double t = static_cast<double>(k) * servo_period_s;
     generator.At(t, &command, &legs);
     const std::string limit = limits.Check(legs, t);

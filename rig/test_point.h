@@ -42,6 +42,10 @@ struct TestPointSpec {
   // length departs from its command by more than this [m], when forward kinematics fails, or
   // when the legs stop being measured (a read fails or its time stamp does not advance).
   double max_tracking_error_m = 0.03;
+  // The rig's own bound (max_tracking_error_m is at most it): an error beyond it is a rig fault
+  // (ABORTED, latched by the server); one beyond only the point's tighter bound fails the point
+  // (FAILED_PRECONDITION) and holds nothing.
+  double rig_max_tracking_error_m = 0.03;
   // ... and when a measured leg leaves its stroke by more than this [m], whatever was commanded.
   double stroke_margin_m = 0.002;
 };
@@ -110,8 +114,10 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
 // themselves (the runner's guard allows 2 % more, for stops from phases the plan did not
 // foresee). OK means the guard will not trip on this point, run whole or stopped at any moment.
 // OUT_OF_RANGE names the leg, limit and time.
+// `cancelled`, when given, is polled every few thousand cycles: true stops the check (CANCELLED).
 Status CheckStewartCommands(const StewartGeometry& geometry, const TestPointSpec& spec,
-                            double servo_period_s);
+                            double servo_period_s,
+                            const std::function<bool()>& cancelled = nullptr);
 
 // Runs a turntable swing (spec.motion must be a TurntableSwing).
 StatusOr<PointResult> RunTurntablePoint(Turntable& table, Inclinometer& inclinometer,

@@ -55,21 +55,23 @@ void OnFatalSignal(int signal_number) {
 
 }  // namespace
 
-StatusOr<std::vector<CrashRecord>> TakeCrashJournal(const std::string& path) {
+std::vector<CrashRecord> ReadCrashJournal(const std::string& path) {
   std::vector<CrashRecord> records;
   std::ifstream in(path);
-  if (!in) return records;
   std::string line;
-  while (std::getline(in, line)) {
+  while (in && std::getline(in, line)) {
     std::istringstream fields(line);
     CrashRecord r;
     if (fields >> r.campaign_id >> r.cause) records.push_back(r);
   }
-  in.close();
+  return records;
+}
+
+Status ClearCrashJournal(const std::string& path) {
   if (std::ofstream(path, std::ios::trunc).fail()) {
     return Internal("cannot empty the crash journal " + path);
   }
-  return records;
+  return Status::Ok();
 }
 
 Status InstallCrashJournal(const std::string& path) {

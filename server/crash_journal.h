@@ -21,8 +21,10 @@ struct CrashRecord {
   std::string cause;  // the signal's name, e.g. "SIGABRT"
 };
 
-// Reads the journal at `path` (absent: no crash) and empties it.
-StatusOr<std::vector<CrashRecord>> TakeCrashJournal(const std::string& path);
+// Reads the journal at `path` (absent: no crash).
+std::vector<CrashRecord> ReadCrashJournal(const std::string& path);
+// Empties it, once what it held has been recorded.
+Status ClearCrashJournal(const std::string& path);
 
 // Opens the journal at `path` for appending and installs the fatal-signal handlers.
 Status InstallCrashJournal(const std::string& path);

@@ -143,7 +143,8 @@ grpc::Status RigServiceImpl::SubmitCampaign(grpc::ServerContext* context,
   who.name = caller->name;
   who.admin = caller->role == v1::ROLE_ADMIN;
   who.max_active = who.admin ? 0 : limits_.max_queued_per_submitter;
-  return Reply(scheduler_->Submit(*request, who), response);
+  return Reply(scheduler_->Submit(*request, who, [context] { return context->IsCancelled(); }),
+               response);
 }
 
 grpc::Status RigServiceImpl::GetCampaign(grpc::ServerContext* context,

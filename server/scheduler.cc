@@ -218,11 +218,14 @@ std::string Scheduler::fault() const {
 
 Status Scheduler::QuarantineCrashers() {
   if (options_.crash_journal.empty()) return Status::Ok();
-  StatusOr<std::vector<CrashRecord>> crashes = TakeCrashJournal(options_.crash_journal);
-  if (!crashes.ok()) return crashes.status();
-  for (const CrashRecord& crash : *crashes) {
+  // The journal is emptied only once every crash in it is counted: a store that refuses the
+  // count now finds it again at the next start.
+  const std::vector<CrashRecord> crashes = ReadCrashJournal(options_.crash_journal);
+  if (crashes.empty()) return Status::Ok();
+  for (const CrashRecord& crash : crashes) {
     StatusOr<int> count = store_->RecordCrash(crash.campaign_id);
-    if (!count.ok()) continue;  // not ours any more
+    if (count.status().code() == StatusCode::kNotFound) continue;  // not in this database
+    if (!count.ok()) return count.status();
     std::fprintf(stderr, "conelab-rigd: the server died (%s) while campaign %s ran (%d time%s)\n",
                  crash.cause.c_str(), crash.campaign_id.c_str(), *count, *count == 1 ? "" : "s");
     if (*count < 2) continue;  // once may be bad luck: it resumes
@@ -238,7 +241,7 @@ Status Scheduler::QuarantineCrashers() {
                    std::to_string(c->runs_done()) + " runs kept)");
     CONELAB_RETURN_IF_ERROR(store_->UpdateCampaign(*c));
   }
-  return Status::Ok();
+  return ClearCrashJournal(options_.crash_journal);
 }
 
 void Scheduler::LatchFault(const std::string& message) {
@@ -387,7 +390,8 @@ StatusOr<std::optional<v1::SubmitCampaignResponse>> Scheduler::ExistingRequest(
 }
 
 StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignRequest& request,
-                                                      const Submitter& who) {
+                                                      const Submitter& who,
+                                                      const std::function<bool()>& client_gone) {
   if (request.request_id().size() > 128) {
     return InvalidArgument("request_id must be at most 128 characters, got " +
                            std::to_string(request.request_id().size()));
@@ -404,8 +408,27 @@ StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignR
       ExistingRequest(request.request_id(), who, spec);
   if (!retry.ok()) return retry.status();
   if (*retry) return **retry;
-  // Validate the whole campaign against this rig before storing anything.
-  StatusOr<rig::Campaign> plan = PlanCampaign(spec, options_.geometry, options_.bounds);
+  // Validate the whole campaign against this rig before storing anything: one plan at a time,
+  // within the budget, while the client waits for it.
+  const auto budget_end = std::chrono::steady_clock::now() +
+                          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                              std::chrono::duration<double>(options_.plan_budget_s));
+  auto gone = [&] { return client_gone && client_gone(); };
+  auto over_budget = [&] { return std::chrono::steady_clock::now() > budget_end; };
+  const Status too_long = ResourceExhausted(
+      "checking the campaign's plan (every leg command of every point) takes more than " +
+      FormatNumber(options_.plan_budget_s) + " s; split it into smaller campaigns");
+  std::unique_lock<std::timed_mutex> planning(plan_mutex_, std::defer_lock);
+  while (!planning.try_lock_for(std::chrono::milliseconds(20))) {
+    if (gone()) return Status(StatusCode::kCancelled, "the client went away");
+    if (over_budget()) return too_long;
+  }
+  StatusOr<rig::Campaign> plan =
+      PlanCampaign(spec, options_.geometry, options_.bounds, [&] { return gone() || over_budget(); });
+  planning.unlock();
+  if (plan.status().code() == StatusCode::kCancelled) {
+    return gone() ? Status(StatusCode::kCancelled, "the client went away") : too_long;
+  }
   if (!plan.ok()) return plan.status();
 
   v1::Campaign c;
@@ -459,18 +482,23 @@ StatusOr<v1::Campaign> Scheduler::Cancel(const std::string& campaign_id,
     return FailedPrecondition("campaign '" + campaign_id + "' has already ended (" +
                               v1::CampaignState_Name(c->state()) + ")");
   }
+  bool queued = false;
   {
+    // Under the lock the executor takes a campaign with: either it has it (stop it) or it
+    // will find it cancelled when it looks again.
     std::lock_guard<std::mutex> lock(mutex_);
     if (running_ == campaign_id) {
       cancel_running_.store(true);
       point_stop_.store(true);
+    } else if (c->state() == v1::CAMPAIGN_STATE_QUEUED) {
+      c->set_state(v1::CAMPAIGN_STATE_CANCELLED);
+      c->set_finished_unix_s(NowUnix());
+      c->set_message("cancelled before it started");
+      CONELAB_RETURN_IF_ERROR(store_->UpdateCampaign(*c));
+      queued = true;
     }
   }
-  if (c->state() == v1::CAMPAIGN_STATE_QUEUED && running_campaign() != campaign_id) {
-    c->set_state(v1::CAMPAIGN_STATE_CANCELLED);
-    c->set_finished_unix_s(NowUnix());
-    c->set_message("cancelled before it started");
-    CONELAB_RETURN_IF_ERROR(store_->UpdateCampaign(*c));
+  if (queued) {
     v1::CampaignEvent e;
     *e.mutable_campaign_finished() = *c;
     Broadcast(campaign_id, e);
@@ -635,6 +663,13 @@ void Scheduler::RunCampaign(const std::string& id) {
     cancel_running_.store(false);
     point_stop_.store(false);
   }
+  // A cancel may have come between the read above and taking the campaign: look again.
+  if (StatusOr<v1::Campaign> again = store_->GetCampaign(id);
+      !again.ok() || again->state() != v1::CAMPAIGN_STATE_QUEUED) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    running_.clear();
+    return;
+  }
   auto finish = [&](v1::CampaignState state, const std::string& message) {
     c.set_state(state);
     c.set_message(message);
@@ -655,7 +690,16 @@ void Scheduler::RunCampaign(const std::string& id) {
     point_index_.store(-1);
   };
 
-  StatusOr<rig::Campaign> plan = PlanCampaign(c.spec(), options_.geometry, options_.bounds);
+  StatusOr<rig::Campaign> plan = PlanCampaign(c.spec(), options_.geometry, options_.bounds,
+                                              [this] { return point_stop_.load(); });
+  if (plan.status().code() == StatusCode::kCancelled) {  // stopped during the check
+    if (cancel_running_.load()) {
+      finish(v1::CAMPAIGN_STATE_CANCELLED, "cancelled before it started");
+    } else {
+      finish(v1::CAMPAIGN_STATE_QUEUED, "interrupted by a server stop; resumes at the next start");
+    }
+    return;
+  }
   if (!plan.ok()) {
     finish(v1::CAMPAIGN_STATE_FAILED, plan.status().message());
     return;

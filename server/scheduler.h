@@ -14,6 +14,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -53,6 +54,8 @@ struct SchedulerOptions {
     double at_s = 0.0;
   };
   std::optional<InjectedCrash> crash;
+  // The longest a submission's plan check may take [s].
+  double plan_budget_s = 60.0;
 };
 
 // Who submits: the token's name, whether it is an admin (the top of the priority range, no queue
@@ -105,8 +108,12 @@ class Scheduler {
   // RESOURCE_EXHAUSTED when the submitter already has `max_active` campaigns queued or running;
   // admission is atomic (concurrent submissions never pass the limit together).
   // PERMISSION_DENIED for a priority above kMaxOperatorPriority from a non-admin.
+  // Plans run one at a time (hostile campaigns queue behind each other rather than take every
+  // core), stop when `client_gone` turns true (CANCELLED), and may take at most
+  // options().plan_budget_s (RESOURCE_EXHAUSTED: split the campaign).
   StatusOr<v1::SubmitCampaignResponse> Submit(const v1::SubmitCampaignRequest& request,
-                                              const Submitter& who);
+                                              const Submitter& who,
+                                              const std::function<bool()>& client_gone = nullptr);
   // Waits for a running campaign's point to ramp home, until `deadline` at most
   // (DEADLINE_EXCEEDED then: the cancellation goes on).
   StatusOr<v1::Campaign> Cancel(const std::string& campaign_id,
@@ -172,6 +179,7 @@ class Scheduler {
 
   mutable std::mutex mutex_;
   std::mutex admission_mutex_;  // one submission at a time from the request-id check to insert
+  std::timed_mutex plan_mutex_;  // one plan check at a time
   std::condition_variable wake_;
   bool stopping_ = false;
   std::string running_;

@@ -433,10 +433,8 @@ Status CampaignStore::UpdateCampaign(const v1::Campaign& c) {
 }
 
 Status CampaignStore::InsertRun(const RunRecord& run) {
-  // A chunk of this run that failed to stream fails the run: it would be incomplete.
-  if (Status streamed = TakeAsyncError(); !streamed.ok()) return streamed;
   // By reference: Write returns only once the task ran, and a run's traces are megabytes.
-  return Write([&run](Database* db) -> Status {
+  const Status stored = Write([&run](Database* db) -> Status {
     const v1::PointResult& p = run.point;
     StatusOr<Statement> point = db->Prepare(
         "INSERT OR IGNORE INTO points (campaign_id, point_index, motion, freq_hz, freq_x_hz, "
@@ -466,7 +464,45 @@ Status CampaignStore::InsertRun(const RunRecord& run) {
           .Bind(15, x.platform_drift_deg_s()).Bind(16, x.sensor_drift_deg_s());
       CONELAB_RETURN_IF_ERROR(a->Run());
     }
-    // The chunks streamed while the run went on join it here, in the run's transaction.
+    // The chunks streamed while the run went on join it here, in the run's transaction — all
+    // of them, or the run is not stored: a chunk whose write failed would leave it incomplete.
+    int streamed = 0;
+    for (const TraceData& trace : run.traces) {
+      StatusOr<Statement> count = db->Prepare(
+          "SELECT COUNT(*) FROM pending_trace_chunks WHERE campaign_id = ? AND point_index = ? "
+          "AND replicate = ? AND stream = ? AND chunk_index < ?");
+      if (!count.ok()) return count.status();
+      count->Bind(1, run.campaign_id).Bind(2, p.point_index()).Bind(3, run.replicate)
+          .Bind(4, trace.stream).Bind(5, trace.first_chunk);
+      StatusOr<bool> row = count->Step();
+      if (!row.ok()) return row.status();
+      if (count->ColumnInt(0) != trace.first_chunk) {
+        return Internal("the " + trace.stream + " trace streamed " +
+                        std::to_string(count->ColumnInt(0)) + " of its " +
+                        std::to_string(trace.first_chunk) + " chunks; the run is not stored");
+      }
+      streamed += trace.first_chunk;
+    }
+    {
+      StatusOr<Statement> all = db->Prepare(
+          "SELECT COUNT(*) FROM pending_trace_chunks WHERE campaign_id = ? AND point_index = ? "
+          "AND replicate = ?");
+      if (!all.ok()) return all.status();
+      all->Bind(1, run.campaign_id).Bind(2, p.point_index()).Bind(3, run.replicate);
+      StatusOr<bool> row = all->Step();
+      if (!row.ok()) return row.status();
+      if (all->ColumnInt(0) != streamed) {
+        return Internal("the run has streamed chunks its traces do not account for");
+      }
+    }
+    // A stored run is progress: the crash count starts again (quarantine is for crash loops).
+    {
+      StatusOr<Statement> progress = db->Prepare(
+          "UPDATE campaigns SET crashes = 0 WHERE campaign_id = ? AND crashes > 0");
+      if (!progress.ok()) return progress.status();
+      progress->Bind(1, run.campaign_id);
+      CONELAB_RETURN_IF_ERROR(progress->Run());
+    }
     for (const char* sql : {"INSERT INTO trace_chunks SELECT * FROM pending_trace_chunks WHERE "
                             "campaign_id = ? AND point_index = ? AND replicate = ?",
                             "DELETE FROM pending_trace_chunks WHERE campaign_id = ? AND "
@@ -498,6 +534,10 @@ Status CampaignStore::InsertRun(const RunRecord& run) {
     }
     return Status::Ok();
   });
+  // A failed chunk write is this run's failure (counted above) or none: either way it is spent.
+  const Status streamed = TakeAsyncError();
+  if (!stored.ok() && !streamed.ok()) return Status(stored.code(), stored.message() + " (" + streamed.message() + ")");
+  return stored;
 }
 
 Status CampaignStore::InsertStatistics(const std::string& campaign_id, int point_index,
@@ -838,6 +878,28 @@ StatusOr<v1::PointTrace> CampaignStore::Trace(const v1::GetPointTraceRequest& r)
   }
   const int decimation = std::max(1, r.decimation());
   std::lock_guard<std::mutex> lock(reader_mutex_);
+  {
+    // A response is bounded: past kMaxTraceResponseBytes the caller is told the decimation
+    // that fits, before anything is decoded.
+    StatusOr<Statement> size = reader_db_->Prepare(
+        "SELECT COALESCE(SUM(samples), 0), COALESCE(MAX(length(columns) - length(replace(columns, "
+        "',', '')) + 1), 0) FROM trace_chunks WHERE campaign_id = ? AND point_index = ? AND "
+        "replicate = ? AND stream = ?");
+    if (!size.ok()) return size.status();
+    size->Bind(1, r.campaign_id()).Bind(2, r.point_index()).Bind(3, r.replicate()).Bind(4, stream);
+    StatusOr<bool> row = size->Step();
+    if (!row.ok()) return row.status();
+    const int64_t samples = size->ColumnInt(0), columns = size->ColumnInt(1);
+    const int64_t bytes = (samples / decimation + 1) * columns * 8;
+    if (bytes > kMaxTraceResponseBytes) {
+      const int64_t fits = (samples * columns * 8) / kMaxTraceResponseBytes + 1;
+      return ResourceExhausted("the " + stream + " trace holds " + std::to_string(samples) +
+                               " samples of " + std::to_string(columns) + " columns (" +
+                               std::to_string(bytes >> 20) + " MiB at decimation " +
+                               std::to_string(decimation) + "); ask for decimation " +
+                               std::to_string(fits) + " or more");
+    }
+  }
   StatusOr<Statement> s = reader_db_->Prepare(
       "SELECT columns, data FROM trace_chunks WHERE campaign_id = ? AND point_index = ? AND "
       "replicate = ? AND stream = ? ORDER BY chunk_index");

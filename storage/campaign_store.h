@@ -29,6 +29,8 @@ namespace conelab::storage {
 
 inline constexpr int kSchemaVersion = 2;
 inline constexpr int kTraceChunkSamples = 4096;
+// The largest GetPointTrace answer (the values alone); larger traces need a decimation.
+inline constexpr int64_t kMaxTraceResponseBytes = 16 << 20;
 
 
 // Applies the migrations the database lacks, in order, up to `target_version` (tests stop at an
@@ -112,6 +114,8 @@ class CampaignStore {
   // (point_index, replicate) of the runs already stored.
   StatusOr<std::set<std::pair<int, int>>> FinishedRuns(const std::string& campaign_id);
   StatusOr<v1::CampaignResults> Results(const std::string& campaign_id);
+  // RESOURCE_EXHAUSTED, naming the decimation that fits, for an answer over
+  // kMaxTraceResponseBytes.
   StatusOr<v1::PointTrace> Trace(const v1::GetPointTraceRequest& request);
 
   const std::string& path() const { return path_; }

@@ -7,6 +7,8 @@
 namespace conelab {
 
 std::string FormatNumber(double value);
+// The same digits, never above `value`: for "at most X" (a rounded-up bound would be refused).
+std::string FormatNumberDown(double value);
 
 // A value echoed into a message, quoted and cut to `max_bytes` (at a UTF-8 boundary) with its
 // full size named: a refused 4 MB field never comes back whole in an error.

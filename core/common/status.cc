@@ -1,7 +1,10 @@
 #include "core/common/status.h"
-#include "core/common/format.h"
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+
+#include "core/common/format.h"
 
 namespace conelab {
 namespace internal {
@@ -60,6 +63,19 @@ std::string FormatNumber(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.9g", value);
   return buffer;
+}
+
+std::string FormatNumberDown(double value) {
+  std::string text = FormatNumber(value);
+  if (!std::isfinite(value)) return text;
+  // %.9g rounds to nearest: step down one unit in the last printed digit until it is not above.
+  double printed = std::strtod(text.c_str(), nullptr);
+  const double unit = std::pow(10.0, std::floor(std::log10(std::fabs(value))) - 8.0);
+  for (int k = 1; printed > value && k <= 2; ++k) {
+    text = FormatNumber(value - k * unit * 0.5);
+    printed = std::strtod(text.c_str(), nullptr);
+  }
+  return text;
 }
 
 std::string QuoteForMessage(std::string_view text, size_t max_bytes) {

@@ -113,7 +113,7 @@ StatusOr<double> AmplitudeOf(const v1::TestPoint& p, const MotionSpec& motion,
           return OutOfRange(e.path() + "cone_angle_deg " + FormatNumber(p.cone_angle_deg()) +
                             " is beyond the platform's envelope at " +
                             FormatNumber(FastestFrequency(motion)) + " Hz: at most " +
-                            FormatNumber(RadToDeg(env.max_amplitude_rad)) + " deg (limit: " +
+                            FormatNumberDown(RadToDeg(env.max_amplitude_rad)) + " deg (limit: " +
                             std::string(EnvelopeLimitName(env.limiting)) + ")");
         }
       }
@@ -184,37 +184,44 @@ double LargestPassing(double hi, Ok ok) {
 }
 
 // Stewart points: every leg command the runner will send, through the same generator, against
-// the runner's own guard — so that an accepted campaign never trips it. A fixed angle that fails
-// is refused naming the largest that passes; an automatic one is reduced to what passes, less
-// its margin.
+// the actuators' limits — so that an accepted campaign never trips the runner's guard. An
+// automatic angle that fails is reduced to the largest that passes, less its margin. A fixed one
+// is refused; with `name_largest` the refusal names the largest angle that passes (a bisection of
+// full checks: done for the first refused point only).
 Status CheckRunnable(const v1::TestPoint& p, const StewartGeometry& geometry, const FieldError& e,
-                     rig::SimulatedPoint* sim) {
+                     rig::SimulatedPoint* sim, bool name_largest,
+                     const std::function<bool()>& cancelled) {
   if (std::holds_alternative<TurntableSwing>(sim->point.motion)) {
     const Status capable = rig::CheckEnvelope(geometry, sim->point.motion, sim->point.pivot_P);
     if (!capable.ok()) return capable.WithPrefix(e.path() + "amplitude");
     return Status::Ok();
   }
   const double period_s = 1.0 / sim->servo_rate_hz;
-  const Status first = rig::CheckStewartCommands(geometry, sim->point, period_s);
+  const Status first = rig::CheckStewartCommands(geometry, sim->point, period_s, cancelled);
   if (first.ok()) return first;
   if (first.code() != StatusCode::kOutOfRange) return first.WithPrefix(e.path());
   const MotionSpec motion = sim->point.motion;
-  const double amplitude = MotionAmplitude(motion);
+  const bool automatic = p.amplitude_case() == v1::TestPoint::kAutoAngle;
+  const std::string refused = e.path() + "cone_angle_deg " + FormatNumber(p.cone_angle_deg()) +
+                              " cannot run as planned (" + first.message() + ")";
+  if (!automatic && !name_largest) return OutOfRange(refused);
+  bool stopped = false;
   auto passes = [&](double a) {
     rig::TestPointSpec trial = sim->point;
     trial.motion = WithAmplitude(motion, a);
-    return rig::CheckStewartCommands(geometry, trial, period_s).ok();
+    const Status s = rig::CheckStewartCommands(geometry, trial, period_s, cancelled);
+    stopped = stopped || s.code() == StatusCode::kCancelled;
+    return s.ok();
   };
-  const double largest = LargestPassing(amplitude, passes);
-  if (p.amplitude_case() == v1::TestPoint::kAutoAngle) {
+  const double largest = LargestPassing(MotionAmplitude(motion), passes);
+  if (stopped) return Status(StatusCode::kCancelled, "the plan check was stopped");
+  if (automatic) {
     const double margin =
         p.auto_angle().margin_fraction() > 0.0 ? p.auto_angle().margin_fraction() : kDefaultMargin;
     sim->point.motion = WithAmplitude(motion, (1.0 - margin) * largest);
     return Status::Ok();
   }
-  return OutOfRange(e.path() + "cone_angle_deg " + FormatNumber(p.cone_angle_deg()) +
-                    " cannot run as planned (" + first.message() + "): at most " +
-                    FormatNumber(RadToDeg(largest)) + " deg at " +
+  return OutOfRange(refused + ": at most " + FormatNumberDown(RadToDeg(largest)) + " deg at " +
                     FormatNumber(FastestFrequency(motion)) + " Hz with its ramps");
 }
 
@@ -244,7 +251,8 @@ std::string MotionName(const MotionSpec& motion) {
 }
 
 StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const StewartGeometry& geometry,
-                                     const rig::RigBounds& bounds) {
+                                     const rig::RigBounds& bounds,
+                                     const std::function<bool()>& cancelled) {
   const FieldError top("");
   if (spec.name().size() > kMaxNameBytes) {
     return top.Message("name must be at most " + std::to_string(kMaxNameBytes) + " bytes, got " +
@@ -295,6 +303,7 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
       sim.point.settle_s = p.settle_s();
     }
     sim.point.max_tracking_error_m = bounds.max_tracking_error_m;
+    sim.point.rig_max_tracking_error_m = bounds.max_tracking_error_m;
     sim.point.stroke_margin_m = bounds.stroke_margin_m;
     if (p.has_max_tracking_error_m()) {
       // The following-error bound is the rig's: a campaign may only tighten it.
@@ -334,7 +343,7 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
   auto check = [&](size_t i) {
     checked[i] = CheckRunnable(spec.points(static_cast<int>(i)), geometry,
                                FieldError("points[" + std::to_string(i) + "]."),
-                               &campaign.points[i]);
+                               &campaign.points[i], /*name_largest=*/false, cancelled);
   };
   const size_t jobs = std::min<size_t>(n, std::max(1u, std::thread::hardware_concurrency()));
   if (jobs <= 1) {
@@ -349,7 +358,14 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
     }
     for (std::thread& w : workers) w.join();
   }
-  for (const Status& s : checked) CONELAB_RETURN_IF_ERROR(s);
+  for (size_t i = 0; i < n; ++i) {
+    if (checked[i].ok()) continue;
+    if (checked[i].code() != StatusCode::kOutOfRange) return checked[i];
+    // The first refused point, again, naming the largest angle that runs.
+    return CheckRunnable(spec.points(static_cast<int>(i)), geometry,
+                         FieldError("points[" + std::to_string(i) + "]."), &campaign.points[i],
+                         /*name_largest=*/true, cancelled);
+  }
   return campaign;
 }
 

@@ -7,6 +7,7 @@
 // paper-turntable), as CampaignSpec messages — a preset is just a campaign file built in.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -25,8 +26,10 @@ inline constexpr int kMaxReplicates = 100;
 // and plans it. Every Stewart point's leg commands are generated and checked as they will run, so
 // an accepted campaign never trips the runner's command guard; each point's duration and the
 // campaign's motion time are bounded. Errors name the field path, the value and its range.
+// `cancelled`, when given, is polled during the command checks: true ends planning (CANCELLED).
 StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const StewartGeometry& geometry,
-                                     const rig::RigBounds& bounds = {});
+                                     const rig::RigBounds& bounds = {},
+                                     const std::function<bool()>& cancelled = nullptr);
 
 std::vector<std::string> PresetNames();
 // NOT_FOUND naming the presets for an unknown name.

@@ -208,6 +208,41 @@ class BoundsTest(TempDir):
             server.stop()
 
 
+class PlanCostTest(TempDir):
+    @staticmethod
+    def cpu_s(pid):
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+    def test_a_costly_plan_stops_with_its_client(self):
+        # GIVEN 24 long points just beyond what runs (each would take seconds of bisection)
+        server = Server(self.db)
+        try:
+            point = {"motion": "MOTION_CLASSICAL", "freq_hz": 1, "cone_angle_deg": 16.493,
+                     "periods": 3580}
+            impatient = RigClient(server.target, timeout_s=1.0)
+            started = time.time()
+            # WHEN the client gives up after 1 s
+            with self.assertRaises(RigError) as e:
+                impatient.submit(spec={"points": [point] * 24})
+            impatient.close()
+            self.assertEqual(e.exception.code, "DEADLINE_EXCEEDED")
+            # THEN the server stops working on it: the next 2 s cost it almost no CPU, and it
+            # answers at once
+            time.sleep(0.2)
+            before = self.cpu_s(server.proc.pid)
+            time.sleep(2.0)
+            self.assertLess(self.cpu_s(server.proc.pid) - before, 0.6)
+            self.assertLess(time.time() - started, 5.0)
+            t0 = time.time()
+            server.client.info()
+            self.assertLess(time.time() - t0, 0.5)
+            self.assertEqual(server.client.list(), [])
+        finally:
+            server.stop()
+
+
 class AdmissionTest(TempDir):
     def setUp(self):
         super().setUp()

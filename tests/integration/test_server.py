@@ -235,7 +235,10 @@ class ServerTest(unittest.TestCase):
         final = s.client.wait(cid)
         self.assertEqual((final["state"], final["runs_done"]), ("finished", 2))
 
-    def test_watchdog_fault_latches_until_reset(self):
+    def test_a_points_own_tight_bound_fails_the_point_and_holds_nothing(self):
+        # A campaign may tighten the following-error bound; crossing its own tighter bound stops
+        # and fails it, but the rig is not at fault: nothing latches, the queue goes on. (Faults
+        # beyond the rig's bound latch: test_reliability, test_hostile.)
         rig = self.server.client
         tight = {"points": [dict(SHORT_SPEC["points"][0], max_tracking_error_m=0.0001)]}
         bad = rig.submit(spec=tight)
@@ -243,13 +246,10 @@ class ServerTest(unittest.TestCase):
         self.assertEqual(final["state"], "failed")
         self.assertIn("watchdog", final["message"])
         self.assertIn("tracking error", final["message"])
-        info = self.server.cli_json("rig", "info")
-        self.assertIn("tracking error", info["fault"])
-        held = rig.submit(spec=SHORT_SPEC)
-        time.sleep(1.5)
-        self.assertEqual(rig.get(held)["state"], "queued")  # the fault holds the queue
-        self.assertEqual(self.server.cli_json("rig", "reset")["fault"], "")
-        self.assertEqual(rig.wait(held)["state"], "finished")
+        self.assertIn("the point's own bound", final["message"])
+        self.assertEqual(self.server.cli_json("rig", "info").get("fault", ""), "")
+        after = rig.submit(spec=SHORT_SPEC)
+        self.assertEqual(rig.wait(after)["state"], "finished")
 
     def test_raw_imu_stream_when_enabled(self):
         self.server.stop()

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/common/format.h"
 #include "core/kinematics/envelope.h"
 #include "core/math/units.h"
 #include "proto/convert/json_message.h"
@@ -166,6 +167,34 @@ TEST(PlanCampaign, AFixedAngleIsCheckedAsItWillRun) {
   EXPECT_LT(largest_deg, envelope_deg);
   EXPECT_GT(largest_deg, envelope_deg - 0.01);
   EXPECT_TRUE(plan(largest_deg).ok());
+}
+
+TEST(PlanCampaign, StopsWhenAskedAndNamesOnlyTheFirstRefusedPointsLargestAngle) {
+  v1::CampaignSpec spec;
+  for (int i = 0; i < 4; ++i) {
+    v1::TestPoint* p = spec.add_points();
+    p->set_motion(v1::MOTION_CLASSICAL);
+    p->set_freq_hz(0.1);
+    p->set_cone_angle_deg(21.75247);  // inside the analytic envelope, beyond what runs
+    p->set_periods(1);
+  }
+  // A cancelled plan stops at once.
+  const StatusOr<rig::Campaign> stopped =
+      PlanCampaign(spec, DefaultGeometry(), {}, [] { return true; });
+  EXPECT_EQ(stopped.status().code(), StatusCode::kCancelled);
+  // Four refused points: the refusal is the first's, with its largest angle, and the messages
+  // never round that angle up past what runs.
+  const StatusOr<rig::Campaign> refused = PlanCampaign(spec, DefaultGeometry());
+  ASSERT_EQ(refused.status().code(), StatusCode::kOutOfRange);
+  const std::string& m = refused.status().message();
+  EXPECT_EQ(m.rfind("points[0].cone_angle_deg", 0), 0u) << m;
+  const double largest = std::stod(m.substr(m.find("at most ") + 8));
+  spec.mutable_points()->DeleteSubrange(1, 3);
+  spec.mutable_points(0)->set_cone_angle_deg(largest);
+  EXPECT_TRUE(PlanCampaign(spec, DefaultGeometry()).ok()) << largest;
+  EXPECT_EQ(FormatNumberDown(5.937968235), "5.93796823");
+  EXPECT_EQ(FormatNumberDown(5.937968239), "5.93796823");
+  EXPECT_EQ(FormatNumberDown(2.0), "2");
 }
 
 TEST(JsonErrors, NameTheLine) {

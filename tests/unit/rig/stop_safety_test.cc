@@ -28,8 +28,10 @@ struct StopRun {
 
 // Runs `spec` on a fresh twin and asks it to stop once the rig's clock reaches `stop_at_s`;
 // records the largest speed and acceleration of the leg commands actually sent.
-StopRun RunAndStop(const TestPointSpec& spec, double stop_at_s) {
+StopRun RunAndStop(const TestPointSpec& spec, double stop_at_s,
+                   const StewartGeometry& geometry = DefaultGeometry()) {
   StewartTwinConfig config;
+  config.geometry = geometry;
   config.device = *ParseDeviceProfile("ideal");
   config.device_warmup_s = 0.0;
   SimulatedStewartRig rig(config);
@@ -60,13 +62,14 @@ StopRun RunAndStop(const TestPointSpec& spec, double stop_at_s) {
 }
 
 // The largest amplitude whose whole command plan passes the submission check.
-double EdgeAmplitude(const TestPointSpec& base, double hi_rad) {
+double EdgeAmplitude(const TestPointSpec& base, double hi_rad,
+                     const StewartGeometry& geometry = DefaultGeometry()) {
   double lo = 0.0, hi = hi_rad;
   for (int k = 0; k < 24; ++k) {
     TestPointSpec trial = base;
     const double mid = 0.5 * (lo + hi);
     trial.motion = WithAmplitude(base.motion, mid);
-    (CheckStewartCommands(DefaultGeometry(), trial, 1e-3).ok() ? lo : hi) = mid;
+    (CheckStewartCommands(geometry, trial, 1e-3).ok() ? lo : hi) = mid;
   }
   return lo;
 }
@@ -113,6 +116,32 @@ TEST(StopSafety, StopsFromEveryPhaseStayInsideTheLimits) {
     }
   }
   EXPECT_EQ(runs, 9 * 2 * 11);
+}
+
+TEST(StopSafety, AStopNearARampStaysInsideAnAccelerationLimitThatBindsAtLowFrequency) {
+  // GIVEN a platform whose legs may accelerate at only 0.5 m/s^2, so that acceleration binds at
+  // 0.5 Hz, and a cone at the edge of what the submission check accepts: there a stop's ramp
+  // (the plan's envelope times a decay) asks for up to ~10 % more acceleration than the plan
+  StewartGeometry g = DefaultGeometry();
+  g.leg_acceleration_max_m_s2 = 0.5;
+  TestPointSpec spec;
+  spec.motion = ClassicalCone{0.0, 0.5};
+  spec.periods = 1;
+  const double envelope = CapabilityEnvelope(g, spec.motion, spec.pivot_P).max_amplitude_rad;
+  spec.motion = ClassicalCone{EdgeAmplitude(spec, 1.2 * envelope, g), 0.5};
+  const Timeline t = TimelineOf(spec);
+  for (const double stop_at_s : {0.3, 0.6, 1.0, 1.2, 1.5, 1.8, t.window_start_s + 0.5,
+                                 t.total_s - t.ramp_s + 0.4, t.total_s - t.ramp_s + 1.0}) {
+    // WHEN it is stopped there
+    const StopRun r = RunAndStop(spec, stop_at_s, g);
+    // THEN the stop is a stop (the limited tracker takes over where the ramp would ask too
+    // much), inside the limits, and ends at home
+    const std::string where = "stop at " + std::to_string(stop_at_s) + " s: " + r.status.ToString();
+    EXPECT_TRUE(r.status.code() == StatusCode::kCancelled || r.status.ok()) << where;
+    EXPECT_LE(r.max_acceleration_m_s2, kGuardTolerance * g.leg_acceleration_max_m_s2) << where;
+    EXPECT_LE(r.max_speed_m_s, kGuardTolerance * g.leg_speed_max_m_s) << where;
+    EXPECT_LT(r.final_command_tilt_rad, 1e-6) << where;
+  }
 }
 
 TEST(StopSafety, TheEdgeOfTheSubmissionCheckRunsWithoutTrippingTheGuard) {

@@ -193,6 +193,58 @@ TEST(CampaignStore, StreamedChunksJoinTheirRunAndDropWhenItDoesNotFinish) {
   EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM trace_chunks"), 3);
 }
 
+TEST(CampaignStore, ARunWithAChunkMissingIsNotStored) {
+  TempDb t;
+  StatusOr<std::unique_ptr<CampaignStore>> store = CampaignStore::Open(t.path());
+  ASSERT_TRUE(store.ok());
+  ASSERT_TRUE((*store)->InsertCampaign(MakeCampaign("cmp-1", "alice", "")).ok());
+  // GIVEN a run whose traces say two chunks were streamed, of which only one reached the store
+  const std::vector<std::string> columns = {"t_s", "x"};
+  (*store)->QueueTraceChunk("cmp-1", 0, 0, "platform", 0, columns,
+                            std::vector<double>(2 * kTraceChunkSamples, 1.0));
+  RunRecord run;
+  run.campaign_id = "cmp-1";
+  run.point.set_motion("classical");
+  run.traces.push_back(TraceData{"platform", columns, {0.0, 1.0}});
+  run.traces.back().first_chunk = 2;
+  // WHEN it is stored, THEN it is refused whole, naming what is missing
+  const Status refused = (*store)->InsertRun(run);
+  EXPECT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find("streamed 1 of its 2 chunks"), std::string::npos)
+      << refused.message();
+  EXPECT_TRUE((*(*store)->FinishedRuns("cmp-1")).empty());
+  // ... and the next, complete run is not blamed for it
+  ASSERT_TRUE((*store)->DropPendingTraces().ok());
+  run.traces.back().first_chunk = 0;
+  EXPECT_TRUE((*store)->InsertRun(run).ok());
+}
+
+TEST(CampaignStore, ATraceAnswerIsBoundedAndNamesTheDecimationThatFits) {
+  TempDb t;
+  StatusOr<std::unique_ptr<CampaignStore>> store = CampaignStore::Open(t.path());
+  ASSERT_TRUE(store.ok());
+  ASSERT_TRUE((*store)->InsertCampaign(MakeCampaign("cmp-1", "alice", "")).ok());
+  // GIVEN a stored 21-column trace of 110,000 samples (17.6 MiB of values)
+  RunRecord run;
+  run.campaign_id = "cmp-1";
+  run.point.set_motion("classical");
+  std::vector<std::string> columns;
+  for (int c = 0; c < 21; ++c) columns.push_back("c" + std::to_string(c));
+  run.traces.push_back(TraceData{"platform", columns, std::vector<double>(21 * 110000, 0.5)});
+  ASSERT_TRUE((*store)->InsertRun(run).ok());
+  v1::GetPointTraceRequest request;
+  request.set_campaign_id("cmp-1");
+  // WHEN it is asked for whole, THEN the answer says which decimation fits
+  const StatusOr<v1::PointTrace> whole = (*store)->Trace(request);
+  ASSERT_EQ(whole.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(whole.status().message().find("ask for decimation 2 or more"), std::string::npos)
+      << whole.status().message();
+  request.set_decimation(2);
+  const StatusOr<v1::PointTrace> half = (*store)->Trace(request);
+  ASSERT_TRUE(half.ok()) << half.status().ToString();
+  EXPECT_EQ(half->samples(), 55000);
+}
+
 TEST(CampaignStore, CrashesAndRigStateAreDurable) {
   TempDb t;
   {
