@@ -418,14 +418,30 @@ StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignR
   const Status too_long = ResourceExhausted(
       "checking the campaign's plan (every leg command of every point) takes more than " +
       FormatNumber(options_.plan_budget_s) + " s; split it into smaller campaigns");
-  std::unique_lock<std::timed_mutex> planning(plan_mutex_, std::defer_lock);
-  while (!planning.try_lock_for(std::chrono::milliseconds(20))) {
-    if (gone()) return Status(StatusCode::kCancelled, "the client went away");
-    if (over_budget()) return too_long;
+  {
+    std::unique_lock<std::mutex> lock(plan_mutex_);
+    while (planning_) {
+      if (gone()) return Status(StatusCode::kCancelled, "the client went away");
+      if (over_budget()) return too_long;
+      plan_cv_.wait_for(lock, std::chrono::milliseconds(20));
+    }
+    planning_ = true;
   }
-  StatusOr<rig::Campaign> plan =
-      PlanCampaign(spec, options_.geometry, options_.bounds, [&] { return gone() || over_budget(); });
-  planning.unlock();
+  struct PlanSlot {  // given back however planning ends
+    Scheduler* s;
+    ~PlanSlot() {
+      {
+        std::lock_guard<std::mutex> lock(s->plan_mutex_);
+        s->planning_ = false;
+      }
+      s->plan_cv_.notify_one();
+    }
+  };
+  StatusOr<rig::Campaign> plan = [&] {
+    const PlanSlot slot{this};
+    return PlanCampaign(spec, options_.geometry, options_.bounds,
+                        [&] { return gone() || over_budget(); });
+  }();
   if (plan.status().code() == StatusCode::kCancelled) {
     return gone() ? Status(StatusCode::kCancelled, "the client went away") : too_long;
   }

@@ -179,7 +179,11 @@ class Scheduler {
 
   mutable std::mutex mutex_;
   std::mutex admission_mutex_;  // one submission at a time from the request-id check to insert
-  std::timed_mutex plan_mutex_;  // one plan check at a time
+  // One plan check at a time: planning_ under plan_mutex_ (a condition variable, not a
+  // timed_mutex: ThreadSanitizer does not see std::timed_mutex's timed lock on this toolchain).
+  std::mutex plan_mutex_;
+  std::condition_variable plan_cv_;
+  bool planning_ = false;
   std::condition_variable wake_;
   bool stopping_ = false;
   std::string running_;

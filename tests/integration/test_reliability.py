@@ -123,7 +123,8 @@ class SlowWatcherTest(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             config = os.path.join(d, "rigd.json")
             with open(config, "w") as f:
-                f.write('{"limits": {"max_watch_backlog": 10}}')
+                # The backlog cut-off alone (the write deadline has its own test, test_hostile).
+                f.write('{"limits": {"max_watch_backlog": 10, "watch_write_timeout_s": 3600}}')
             server = Server(os.path.join(d, "rig.db"), args=["--config", config])
             try:
                 cid = server.client.submit(spec=dict(SHORT_SPEC, points=SHORT_SPEC["points"] * 120))
