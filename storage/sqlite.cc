@@ -37,7 +37,9 @@ StatusOr<std::unique_ptr<Database>> Database::Open(const std::string& path, cons
   return out;
 }
 
-Database::~Database() { sqlite3_close(db_); }
+// close_v2: a statement still alive (destroyed after its database) defers the close to its own
+// finalization instead of leaving the connection open for good.
+Database::~Database() { sqlite3_close_v2(db_); }
 
 Status Database::Execute(std::string_view sql) {
   char* error = nullptr;
