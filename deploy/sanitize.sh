@@ -20,7 +20,7 @@ case "$mode" in
       -DCONELAB_SANITIZE=address,undefined -DCONELAB_BUILD_BENCHMARKS=OFF >/dev/null
     cmake --build "$dir" -j "$(nproc)"
     # Timing bounds mean nothing at a tenth of the speed: the load test checks correctness here.
-    CONELAB_LOAD_SLIP_MS=1000 \
+    CONELAB_LOAD_SLIP_MS=1000 CONELAB_SANITIZER=address \
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
       ctest --test-dir "$dir" --output-on-failure -j "$(nproc)"
     ;;

@@ -493,7 +493,9 @@ class MemoryTest(TempDir):
             peak_kb = self.rss_kb(server.proc.pid, "VmHWM")
             # THEN the peak stays near where it was (traces went to the store a chunk at a time)
             print(f"memory: {before_kb} kB before, peak {peak_kb} kB", flush=True)
-            self.assertLess(peak_kb - before_kb, 40_000, (before_kb, peak_kb))
+            # Under AddressSanitizer freed memory sits in its quarantine (256 MB): no bound there.
+            if os.environ.get("CONELAB_SANITIZER") != "address":
+                self.assertLess(peak_kb - before_kb, 40_000, (before_kb, peak_kb))
             trace = server.client.trace(cid, 0, stream="platform", decimation=100)
             self.assertGreater(len(trace["rows"]), 3000)  # 343,000 samples stored / 100
         finally:
