@@ -651,27 +651,35 @@ void Scheduler::RunGuarded(const std::string& id) {
   LatchFault(message + "; the rig holds until a reset");
   StatusOr<v1::Campaign> c = store_->GetCampaign(id);
   if (c.ok() && (c->state() == v1::CAMPAIGN_STATE_RUNNING || c->state() == v1::CAMPAIGN_STATE_QUEUED)) {
-    c->set_state(v1::CAMPAIGN_STATE_FAILED);
-    c->set_finished_unix_s(NowUnix());
-    c->set_message(message);
-    Persist(*c);
+    EndCampaign(&*c, v1::CAMPAIGN_STATE_FAILED, message);
+  } else {
+    std::lock_guard<std::mutex> lock(mutex_);
+    running_.clear();
+    point_index_.store(-1);
+  }
+}
+
+void Scheduler::EndCampaign(v1::Campaign* c, v1::CampaignState state, const std::string& message) {
+  c->set_state(state);
+  c->set_message(message);
+  if (state != v1::CAMPAIGN_STATE_QUEUED) c->set_finished_unix_s(NowUnix());
+  Persist(*c);
+  dds_->PublishEvent(c->campaign_id(), -1,
+                     state == v1::CAMPAIGN_STATE_QUEUED ? "campaign_interrupted" : "campaign_finished",
+                     "{\"state\": \"" + v1::CampaignState_Name(state) + "\"}");
+  if (state != v1::CAMPAIGN_STATE_QUEUED) {
     v1::CampaignEvent e;
     e.set_runs_done(c->runs_done());
     e.set_runs_total(c->runs_total());
     *e.mutable_campaign_finished() = *c;
-    Broadcast(id, e);
+    Broadcast(c->campaign_id(), e);
   }
-  dds_->PublishEvent(id, -1, "campaign_finished", "{\"state\": \"CAMPAIGN_STATE_FAILED\"}");
   std::lock_guard<std::mutex> lock(mutex_);
   running_.clear();
   point_index_.store(-1);
 }
 
 void Scheduler::RunCampaign(const std::string& id) {
-  StatusOr<v1::Campaign> loaded = store_->GetCampaign(id);
-  if (!loaded.ok()) return;
-  v1::Campaign c = *std::move(loaded);
-  if (c.state() != v1::CAMPAIGN_STATE_QUEUED) return;  // cancelled meanwhile
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (stopping_) return;
@@ -679,31 +687,17 @@ void Scheduler::RunCampaign(const std::string& id) {
     cancel_running_.store(false);
     point_stop_.store(false);
   }
-  // A cancel may have come between the read above and taking the campaign: look again.
-  if (StatusOr<v1::Campaign> again = store_->GetCampaign(id);
-      !again.ok() || again->state() != v1::CAMPAIGN_STATE_QUEUED) {
+  // Read once the campaign is taken: a cancel before that has stored CANCELLED (Cancel decides
+  // under the same lock), one after it stops the run.
+  StatusOr<v1::Campaign> loaded = store_->GetCampaign(id);
+  if (!loaded.ok() || loaded->state() != v1::CAMPAIGN_STATE_QUEUED) {
     std::lock_guard<std::mutex> lock(mutex_);
     running_.clear();
     return;
   }
+  v1::Campaign c = *std::move(loaded);
   auto finish = [&](v1::CampaignState state, const std::string& message) {
-    c.set_state(state);
-    c.set_message(message);
-    if (state != v1::CAMPAIGN_STATE_QUEUED) c.set_finished_unix_s(NowUnix());
-    Persist(c);
-    dds_->PublishEvent(id, -1, state == v1::CAMPAIGN_STATE_QUEUED ? "campaign_interrupted"
-                                                                  : "campaign_finished",
-                       "{\"state\": \"" + v1::CampaignState_Name(state) + "\"}");
-    if (state != v1::CAMPAIGN_STATE_QUEUED) {
-      v1::CampaignEvent e;
-      e.set_runs_done(c.runs_done());
-      e.set_runs_total(c.runs_total());
-      *e.mutable_campaign_finished() = c;
-      Broadcast(id, e);
-    }
-    std::lock_guard<std::mutex> lock(mutex_);
-    running_.clear();
-    point_index_.store(-1);
+    EndCampaign(&c, state, message);
   };
 
   StatusOr<rig::Campaign> plan = PlanCampaign(c.spec(), options_.geometry, options_.bounds,

@@ -152,6 +152,9 @@ class Scheduler {
   void Loop();
   void RunGuarded(const std::string& campaign_id);
   void RunCampaign(const std::string& campaign_id);
+  // Stores the campaign's end (or its return to the queue), tells watchers and DDS, and frees
+  // the executor's slot.
+  void EndCampaign(v1::Campaign* c, v1::CampaignState state, const std::string& message);
   void Broadcast(const std::string& campaign_id, const v1::CampaignEvent& event);
   void Heartbeat();
   // Persists `c` or keeps it pending (storage_error_) for the loop to retry.
