@@ -6,6 +6,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "core/kinematics/envelope.h"
 #include "core/kinematics/stewart_kinematics.h"
 #include "core/math/units.h"
 #include "core/motion/motion.h"
@@ -75,6 +76,19 @@ void BM_ForwardKinematicsColdFromHome(benchmark::State& state) {
   ReportIterations(state, iterations);
 }
 BENCHMARK(BM_ForwardKinematicsColdFromHome);
+
+// The envelope search behind an automatic cone angle: a 1 Hz classical cone, and a dual cone
+// (0.5 Hz and 2 Hz) whose steady state spans four slow periods.
+void BM_CapabilityEnvelope(benchmark::State& state, MotionSpec motion) {
+  const StewartGeometry g = DefaultGeometry();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(CapabilityEnvelope(g, motion, Eigen::Vector3d(0, 0, 0.1)));
+  }
+}
+BENCHMARK_CAPTURE(BM_CapabilityEnvelope, classical_1hz, MotionSpec(ClassicalCone{0.0, 1.0}))
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_CapabilityEnvelope, dual_0p5_2hz, MotionSpec(DualFrequencyCone{0.0, 2.0, 0.5}))
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace conelab

@@ -60,6 +60,19 @@ void BM_TestPoint(benchmark::State& state) {
 }
 BENCHMARK(BM_TestPoint)->Unit(benchmark::kMillisecond);
 
+// Submission-time planning: every point's envelope search (automatic angles) and the check of
+// every servo cycle's command (ramp-in, steady state, ramp-out) — what a SubmitCampaign waits for.
+void BM_PlanPreset(benchmark::State& state, const char* preset) {
+  const v1::CampaignSpec spec = *PresetCampaign(preset);
+  for (auto _ : state) {
+    const StatusOr<Campaign> campaign = PlanCampaign(spec, DefaultGeometry());
+    benchmark::DoNotOptimize(campaign.ok());
+  }
+  state.counters["points"] = spec.points_size();
+}
+BENCHMARK_CAPTURE(BM_PlanPreset, paper_classical, "paper-classical")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PlanPreset, paper_dual, "paper-dual")->Unit(benchmark::kMillisecond);
+
 void BM_PaperClassicalCampaign(benchmark::State& state) {
   const StatusOr<Campaign> campaign =
       PlanCampaign(*PresetCampaign("paper-classical"), DefaultGeometry());

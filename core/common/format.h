@@ -13,5 +13,7 @@ std::string FormatNumberDown(double value);
 // A value echoed into a message, quoted and cut to `max_bytes` (at a UTF-8 boundary) with its
 // full size named: a refused 4 MB field never comes back whole in an error.
 std::string QuoteForMessage(std::string_view text, size_t max_bytes = 64);
+// A message from elsewhere (a parser's, a peer's) cut the same way, unquoted.
+std::string CutForMessage(std::string_view text, size_t max_bytes);
 
 }  // namespace conelab

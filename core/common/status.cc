@@ -78,12 +78,27 @@ std::string FormatNumberDown(double value) {
   return text;
 }
 
-std::string QuoteForMessage(std::string_view text, size_t max_bytes) {
-  if (text.size() <= max_bytes) return "'" + std::string(text) + "'";
+namespace {
+
+// The first `max_bytes` of `text` at a UTF-8 boundary, and whether it was cut.
+std::string_view Cut(std::string_view text, size_t max_bytes) {
+  if (text.size() <= max_bytes) return text;
   size_t cut = max_bytes;
   while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
-  return "'" + std::string(text.substr(0, cut)) + "...' (" + std::to_string(text.size()) +
+  return text.substr(0, cut);
+}
+
+}  // namespace
+
+std::string QuoteForMessage(std::string_view text, size_t max_bytes) {
+  if (text.size() <= max_bytes) return "'" + std::string(text) + "'";
+  return "'" + std::string(Cut(text, max_bytes)) + "...' (" + std::to_string(text.size()) +
          " bytes)";
+}
+
+std::string CutForMessage(std::string_view text, size_t max_bytes) {
+  if (text.size() <= max_bytes) return std::string(text);
+  return std::string(Cut(text, max_bytes)) + "... (" + std::to_string(text.size()) + " bytes)";
 }
 
 }  // namespace conelab

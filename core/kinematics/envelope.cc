@@ -42,15 +42,26 @@ std::string_view EnvelopeLimitName(EnvelopeLimit limit) {
   return "unknown";
 }
 
-LimitCheck CheckSteadyStateLimits(const StewartGeometry& g, const MotionSpec& spec,
-                                  const Eigen::Vector3d& p_PC_P, int samples_per_period) {
+namespace {
+
+// The limits a scan is asked about, as a bit set of 1 << LimitIndex.
+using LimitMask = unsigned;
+constexpr LimitMask kWholeScan = 0;
+
+// Samples the steady state and records the worst values. Once every limit in `wanted` has been
+// broken the verdicts on them cannot change, so the scan stops there (the envelope's searches ask
+// about one or a few limits; a broken one is usually found in the first quarter period);
+// kWholeScan samples everything.
+LimitCheck ScanLimits(const StewartGeometry& g, const MotionSpec& spec,
+                      const Eigen::Vector3d& p_PC_P, int samples_per_period, LimitMask wanted) {
   const MotionSpec platform = PlatformMotion(spec);
   const SampleGrid grid = GridFor(platform, samples_per_period);
   const Eigen::Vector3d p_home = g.HomePose().p_BP_B;
   LimitCheck out;
   out.min_leg_m = std::numeric_limits<double>::infinity();
   out.max_leg_m = -std::numeric_limits<double>::infinity();
-  for (int k = 0; k < grid.count; ++k) {
+  LimitMask broken = 0;
+  for (int k = 0; k < grid.count && (wanted == kWholeScan || (broken & wanted) != wanted); ++k) {
     const double t = k * grid.step_s;
     const PoseSample pose = PoseAboutPivot(EvaluateMotion(platform, t), p_home, p_PC_P);
     const LegMotion legs = LegMotionOf(g, pose);
@@ -59,6 +70,9 @@ LimitCheck CheckSteadyStateLimits(const StewartGeometry& g, const MotionSpec& sp
     out.max_speed_m_s = std::max(out.max_speed_m_s, legs.speed_m_s.cwiseAbs().maxCoeff());
     out.max_acceleration_m_s2 =
         std::max(out.max_acceleration_m_s2, legs.acceleration_m_s2.cwiseAbs().maxCoeff());
+    if (!(out.min_leg_m >= g.leg_min_m && out.max_leg_m <= g.leg_max_m)) broken |= 1u << kStrokeIndex;
+    if (!(out.max_speed_m_s <= g.leg_speed_max_m_s)) broken |= 1u << kSpeedIndex;
+    if (!(out.max_acceleration_m_s2 <= g.leg_acceleration_max_m_s2)) broken |= 1u << kAccelerationIndex;
   }
   out.stroke_ok = out.min_leg_m >= g.leg_min_m && out.max_leg_m <= g.leg_max_m;
   out.speed_ok = out.max_speed_m_s <= g.leg_speed_max_m_s;
@@ -66,11 +80,20 @@ LimitCheck CheckSteadyStateLimits(const StewartGeometry& g, const MotionSpec& sp
   return out;
 }
 
+}  // namespace
+
+LimitCheck CheckSteadyStateLimits(const StewartGeometry& g, const MotionSpec& spec,
+                                  const Eigen::Vector3d& p_PC_P, int samples_per_period) {
+  // Every sample: the worst values are reported, not only the verdicts.
+  return ScanLimits(g, spec, p_PC_P, samples_per_period, kWholeScan);
+}
+
 EnvelopeResult CapabilityEnvelope(const StewartGeometry& g, const MotionSpec& spec,
                                   const Eigen::Vector3d& p_PC_P, const EnvelopeOptions& options) {
-  auto verdicts = [&](double amplitude_rad) {
-    const LimitCheck c = CheckSteadyStateLimits(g, WithAmplitude(spec, amplitude_rad), p_PC_P,
-                                                options.samples_per_period);
+  // The verdicts at one amplitude; those outside `wanted` may be left true.
+  auto verdicts = [&](double amplitude_rad, LimitMask wanted) {
+    const LimitCheck c = ScanLimits(g, WithAmplitude(spec, amplitude_rad), p_PC_P,
+                                    options.samples_per_period, wanted);
     return std::array<bool, 3>{c.stroke_ok, c.speed_ok, c.acceleration_ok};
   };
 
@@ -80,7 +103,11 @@ EnvelopeResult CapabilityEnvelope(const StewartGeometry& g, const MotionSpec& sp
   int open = 3;
   for (double a = options.scan_step_rad; open > 0; a += options.scan_step_rad) {
     const double amplitude = std::min(a, kMaxConeAngle_rad);
-    const auto ok = verdicts(amplitude);
+    LimitMask still_open = 0;
+    for (size_t i = 0; i < 3; ++i) {
+      if (fail[i] < 0.0) still_open |= 1u << i;
+    }
+    const auto ok = verdicts(amplitude, still_open);
     for (size_t i = 0; i < 3; ++i) {
       if (fail[i] >= 0.0) continue;
       if (ok[i]) {
@@ -91,19 +118,27 @@ EnvelopeResult CapabilityEnvelope(const StewartGeometry& g, const MotionSpec& sp
       }
     }
     if (amplitude >= kMaxConeAngle_rad) break;
+    // A limit still passing here allows at least this amplitude, more than a broken one can.
+    if (!options.every_limit && open < 3) break;
   }
 
-  // Bisection inside each bracket.
+  // Bisection inside each bracket; without every_limit, only inside the brackets that may hold
+  // the smallest maximum (a bracket starting at or above another's end cannot).
+  double first_fail = kMaxConeAngle_rad;
+  for (size_t i = 0; i < 3; ++i) {
+    if (fail[i] >= 0.0) first_fail = std::min(first_fail, fail[i]);
+  }
   std::array<double, 3> best{};
   for (size_t i = 0; i < 3; ++i) {
-    if (fail[i] < 0.0) {
-      best[i] = kMaxConeAngle_rad;
+    // Never broken: the scan's last amplitude (kMaxConeAngle_rad when it ran to the end).
+    if (fail[i] < 0.0 || (!options.every_limit && pass[i] >= first_fail)) {
+      best[i] = pass[i];
       continue;
     }
     double lo = pass[i], hi = fail[i];
     while (hi - lo > options.resolution_rad) {
       const double mid = 0.5 * (lo + hi);
-      (verdicts(mid)[i] ? lo : hi) = mid;
+      (verdicts(mid, 1u << i)[i] ? lo : hi) = mid;
     }
     best[i] = lo;
   }

@@ -38,12 +38,18 @@ struct EnvelopeOptions {
   int samples_per_period = 256;
   double scan_step_rad = 0.026179938779914945;  // 1.5 deg
   double resolution_rad = 1e-7;
+  // True: each limit's own maximum is searched to `resolution_rad`. False (planning, the rig's
+  // reported envelope): only the limits that may bind are, which gives the same max_amplitude_rad
+  // and limiting bit for bit in a fraction of the time; a limit that cannot bind reports a lower
+  // bound of its maximum (the end of the coarse scan, or the lower end of its bracket).
+  bool every_limit = false;
 };
 
 struct EnvelopeResult {
   double max_amplitude_rad = 0.0;
   EnvelopeLimit limiting = EnvelopeLimit::kMotionRange;
-  // The largest amplitude each limit alone allows (kMaxConeAngle_rad when it never binds).
+  // The largest amplitude each limit alone allows (kMaxConeAngle_rad when it never binds); with
+  // every_limit false, a lower bound of it for the limits that do not bind.
   double stroke_max_rad = 0.0;
   double leg_speed_max_rad = 0.0;
   double leg_acceleration_max_rad = 0.0;

@@ -2,30 +2,45 @@
 
 #include <cctype>
 
+#include "core/common/format.h"
+
 namespace conelab {
 namespace {
 
 class Scanner {
  public:
-  Scanner(std::string_view text, std::map<std::string, int, std::less<>>* lines)
-      : s_(text), lines_(lines) {}
+  // With a `target` path, remembers the line of the longest prefix of it that is a value.
+  explicit Scanner(std::string_view text) : s_(text) {}
+  Scanner(std::string_view text, std::string_view target)
+      : s_(text), target_(target), has_target_(true) {}
 
   std::string Run() {
     SkipSpace();
-    if (!Value("")) return error_;
+    if (!Value()) return error_;
     SkipSpace();
     if (i_ != s_.size()) return Error("unexpected text after the JSON value");
     return "";
   }
 
+  std::optional<int> target_line() const { return target_line_; }
+
  private:
-  bool Value(const std::string& path) {
+  // The current value's path is path_; each nested value appends its component and removes it
+  // when it returns.
+  bool Value() {
     SkipSpace();
-    (*lines_)[path] = line_;
+    NoteIfOnTarget();
     if (i_ >= s_.size()) return Fail("unexpected end of text");
     const char c = s_[i_];
-    if (c == '{') return Object(path);
-    if (c == '[') return Array(path);
+    if (c == '{' || c == '[') {
+      if (depth_ == kMaxJsonDepth) {
+        return Fail("nesting deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+      }
+      ++depth_;
+      const bool ok = c == '{' ? Object() : Array();
+      --depth_;
+      return ok;
+    }
     if (c == '"') return String(nullptr);
     if (c == '-' || std::isdigit(static_cast<unsigned char>(c))) return Number();
     for (const std::string_view word : {"true", "false", "null"}) {
@@ -37,7 +52,27 @@ class Scanner {
     return Fail(std::string("unexpected character '") + c + "'");
   }
 
-  bool Object(const std::string& path) {
+  void NoteIfOnTarget() {
+    if (!has_target_ || path_.size() > target_.size() || path_.size() < target_length_) return;
+    if (target_.compare(0, path_.size(), path_) != 0) return;
+    const bool whole_component = path_.empty() || path_.size() == target_.size() ||
+                                 target_[path_.size()] == '.' || target_[path_.size()] == '[';
+    if (!whole_component) return;
+    target_length_ = path_.size();
+    target_line_ = line_;
+  }
+
+  // Appends a path component for the nested value that follows and removes it afterwards.
+  bool Nested(std::string_view component, bool dotted) {
+    const size_t mark = path_.size();
+    if (dotted && !path_.empty()) path_ += '.';
+    path_ += component;
+    const bool ok = Value();
+    path_.resize(mark);
+    return ok;
+  }
+
+  bool Object() {
     Advance(1);
     SkipSpace();
     if (Peek('}')) return Advance(1), true;
@@ -47,25 +82,25 @@ class Scanner {
       if (!Peek('"')) return Fail("expected a \"key\"");
       if (!String(&key)) return false;
       SkipSpace();
-      if (!Peek(':')) return Fail("expected ':' after the key \"" + key + "\"");
+      if (!Peek(':')) return Fail("expected ':' after the key " + QuoteForMessage(key));
       Advance(1);
-      if (!Value(path.empty() ? key : path + "." + key)) return false;
+      if (!Nested(key, /*dotted=*/true)) return false;
       SkipSpace();
       if (Peek(',')) {
         Advance(1);
         continue;
       }
       if (Peek('}')) return Advance(1), true;
-      return Fail("expected ',' or '}' after the value of \"" + key + "\"");
+      return Fail("expected ',' or '}' after the value of " + QuoteForMessage(key));
     }
   }
 
-  bool Array(const std::string& path) {
+  bool Array() {
     Advance(1);
     SkipSpace();
     if (Peek(']')) return Advance(1), true;
     for (int index = 0;; ++index) {
-      if (!Value(path + "[" + std::to_string(index) + "]")) return false;
+      if (!Nested("[" + std::to_string(index) + "]", /*dotted=*/false)) return false;
       SkipSpace();
       if (Peek(',')) {
         Advance(1);
@@ -123,25 +158,27 @@ class Scanner {
   }
 
   std::string_view s_;
-  std::map<std::string, int, std::less<>>* lines_;
+  std::string_view target_;
+  bool has_target_ = false;
+  std::string path_;
+  size_t target_length_ = 0;
+  std::optional<int> target_line_;
   size_t i_ = 0;
-  int line_ = 1, column_ = 1;
+  int line_ = 1, column_ = 1, depth_ = 0;
   std::string error_;
 };
 
 }  // namespace
 
-JsonLocator::JsonLocator(std::string_view text) { syntax_error_ = Scanner(text, &lines_).Run(); }
+JsonLocator::JsonLocator(std::string_view text) : text_(text) {
+  syntax_error_ = Scanner(text).Run();
+}
 
 std::optional<int> JsonLocator::LineOf(std::string_view path) const {
-  std::string p(path);
-  while (true) {
-    if (const auto it = lines_.find(p); it != lines_.end()) return it->second;
-    if (p.empty()) return std::nullopt;
-    // Drop the last component: "a.b[2].c" -> "a.b[2]" -> "a.b" -> "a" -> "".
-    const size_t cut = p.find_last_of(".[");
-    p = cut == std::string::npos ? "" : p.substr(0, cut);
-  }
+  if (!syntax_error_.empty()) return std::nullopt;
+  Scanner scanner(text_, path);
+  (void)scanner.Run();
+  return scanner.target_line();
 }
 
 }  // namespace conelab

@@ -6,6 +6,7 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include "core/common/format.h"
 #include "proto/convert/json_locator.h"
 
 namespace conelab {
@@ -56,6 +57,8 @@ Status ParseJsonMessage(std::string_view json, std::string_view what,
   std::string detail(status.message().data(), status.message().size());
   // Keep the first line: the parser appends the offending text on later lines.
   if (const auto eol = detail.find('\n'); eol != std::string::npos) detail.resize(eol);
+  // The parser quotes the refused value; a huge one is not echoed whole.
+  detail = CutForMessage(detail, 400);
   return LocateFieldError(InvalidArgument(detail), json, what);
 }
 

@@ -14,9 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view json(reinterpret_cast<const char*>(data), size);
   conelab::v1::CampaignSpec spec;
   if (!conelab::ParseJsonMessage(json, "campaign", &spec).ok()) return 0;
-  // Each point costs an envelope search: keep inputs small so that the fuzzer explores the
-  // validation's branches rather than repeating them (the 2000-point limit has its own test).
-  if (spec.points_size() > 16) return 0;
+  if (spec.points_size() > conelab::kFuzzMaxPoints) return 0;
   (void)conelab::PlanCampaign(spec, conelab::DefaultGeometry(), conelab::FuzzBounds());
   return 0;
 }

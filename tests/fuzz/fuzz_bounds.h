@@ -8,6 +8,11 @@
 
 namespace conelab {
 
+// Each point also costs an envelope search (up to 4096 samples of a dual cone, some 40 times):
+// inputs of a few points explore the validation's branches; more points only repeat them (the
+// 2000-point limit has its own test).
+inline constexpr int kFuzzMaxPoints = 4;
+
 inline rig::RigBounds FuzzBounds() {
   rig::RigBounds bounds;
   bounds.servo_rate_hz = 100.0;

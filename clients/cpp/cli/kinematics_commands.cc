@@ -93,7 +93,9 @@ JsonValue Envelope(const ParsedArgs& args) {
   }
   const Status valid = ValidateMotion(spec);
   if (!valid.ok()) throw UsageError(valid.message());
-  const EnvelopeResult r = CapabilityEnvelope(g, spec, pivot);
+  EnvelopeOptions options;
+  options.every_limit = true;  // each limit's own maximum is reported
+  const EnvelopeResult r = CapabilityEnvelope(g, spec, pivot, options);
   JsonValue out;
   out.Set("max_cone_angle_deg", RadToDeg(r.max_amplitude_rad));
   out.Set("limiting", std::string(EnvelopeLimitName(r.limiting)));

@@ -5,6 +5,7 @@
 #include "core/common/format.h"
 #include "core/kinematics/envelope.h"
 #include "core/math/units.h"
+#include "proto/convert/json_locator.h"
 #include "proto/convert/json_message.h"
 
 namespace conelab {
@@ -210,6 +211,48 @@ TEST(JsonErrors, NameTheLine) {
   const Status unknown = ParseJsonMessage("{\n\"points\": [{\n\"motoin\": 1}]}", "f.json", &spec);
   EXPECT_NE(unknown.message().find("line 3"), std::string::npos) << unknown.message();
   EXPECT_NE(unknown.message().find("motoin"), std::string::npos) << unknown.message();
+}
+
+TEST(JsonErrors, HostileTextIsRefusedNotFollowed) {
+  v1::CampaignSpec spec;
+  // 200 000 levels of nesting: refused at the 65th, not a stack overflow or a quadratic scan.
+  const std::string deep = std::string(200000, '[') + std::string(200000, ']');
+  const Status nested = ParseJsonMessage(deep, "f.json", &spec);
+  EXPECT_EQ(nested.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(nested.message().find("line 1, column 65: nesting deeper than 64 levels"),
+            std::string::npos)
+      << nested.message();
+  std::string objects;
+  for (int i = 0; i < 100000; ++i) objects += "{\"a\":";
+  EXPECT_NE(ParseJsonMessage(objects + "1" + std::string(100000, '}'), "f.json", &spec)
+                .message()
+                .find("nesting deeper than 64"),
+            std::string::npos);
+  // 64 levels are valid JSON (protobuf then refuses the shape, naming it).
+  EXPECT_EQ(JsonLocator(std::string(64, '[') + std::string(64, ']')).syntax_error(), "");
+  // A 1 MB key is not echoed whole.
+  const Status key = ParseJsonMessage("{\"" + std::string(1 << 20, 'k') + "\" 1}", "f.json", &spec);
+  EXPECT_NE(key.message().find("(1048576 bytes)"), std::string::npos);
+  EXPECT_LT(key.message().size(), 300u);
+  const Status value = ParseJsonMessage(
+      "{\"points\": [{\"motion\": \"" + std::string(1 << 20, 'M') + "\"}]}", "f.json", &spec);
+  EXPECT_EQ(value.code(), StatusCode::kInvalidArgument);
+  EXPECT_LT(value.message().size(), 600u) << value.message().substr(0, 600);
+}
+
+TEST(JsonErrors, LineOfFindsTheValueOrItsNearestParent) {
+  const std::string text = "{\n\"points\": [\n{\"a\": 1},\n{\"a\": 2,\n\"a\": 3}]}";
+  const JsonLocator locator(text);
+  ASSERT_EQ(locator.syntax_error(), "");
+  EXPECT_EQ(locator.LineOf(""), 1);
+  EXPECT_EQ(locator.LineOf("points"), 2);
+  EXPECT_EQ(locator.LineOf("points[0]"), 3);
+  EXPECT_EQ(locator.LineOf("points[0].a"), 3);
+  EXPECT_EQ(locator.LineOf("points[1].a"), 5);  // the repeated key's last value, as protobuf keeps
+  EXPECT_EQ(locator.LineOf("points[1].b"), 4);  // no such field: its object
+  EXPECT_EQ(locator.LineOf("points[7].a"), 2);  // no such element: the array
+  EXPECT_EQ(locator.LineOf("pointsx"), 1);      // a longer name is not a prefix match
+  EXPECT_EQ(JsonLocator("[1,").LineOf("[0]"), std::nullopt);
 }
 
 TEST(Presets, ReproduceThePapersExperiments) {

@@ -57,12 +57,40 @@ TEST(CapabilityEnvelope, DefaultHexapodRunsThePaperCones) {
 
 TEST(CapabilityEnvelope, StrokeLimitIsIndependentOfFrequencyAndSpeedLimitScalesInversely) {
   const StewartGeometry g = DefaultGeometry();
-  const EnvelopeResult slow = CapabilityEnvelope(g, ClassicalCone{0.0, 0.2}, kPivot);
-  const EnvelopeResult fast = CapabilityEnvelope(g, ClassicalCone{0.0, 3.0}, kPivot);
+  EnvelopeOptions every;
+  every.every_limit = true;
+  const EnvelopeResult slow = CapabilityEnvelope(g, ClassicalCone{0.0, 0.2}, kPivot, every);
+  const EnvelopeResult fast = CapabilityEnvelope(g, ClassicalCone{0.0, 3.0}, kPivot, every);
   EXPECT_NEAR(slow.stroke_max_rad, fast.stroke_max_rad, 1e-6);
   // Leg speed of a small cone is ~ amplitude * frequency: doubling f halves the amplitude.
-  const EnvelopeResult f3 = CapabilityEnvelope(g, ClassicalCone{0.0, 6.0}, kPivot);
+  const EnvelopeResult f3 = CapabilityEnvelope(g, ClassicalCone{0.0, 6.0}, kPivot, every);
   EXPECT_NEAR(f3.leg_speed_max_rad / fast.leg_speed_max_rad, 0.5, 0.02);
+}
+
+TEST(CapabilityEnvelope, SearchingOnlyTheBindingLimitGivesTheSameEnvelopeBitForBit) {
+  // The exhaustive search (every limit to full resolution) is the reference.
+  const StewartGeometry g = DefaultGeometry();
+  EnvelopeOptions every;
+  every.every_limit = true;
+  std::vector<MotionSpec> motions;
+  for (const double f : {0.05, 0.1, 0.4, 1.0, 1.7, 2.5, 4.0, 7.0, 15.0}) {
+    motions.push_back(ClassicalCone{0.0, f});
+    motions.push_back(TurntableSwing{SwingAxis::kPitch, 0.0, f});
+  }
+  motions.push_back(DualFrequencyCone{0.0, 4.0, 0.1});
+  motions.push_back(DualFrequencyCone{0.0, 0.5, 2.0});
+  for (const Eigen::Vector3d& pivot : {kPivot, Eigen::Vector3d(0.05, -0.02, 0.4)}) {
+    for (const MotionSpec& m : motions) {
+      const EnvelopeResult fast = CapabilityEnvelope(g, m, pivot);
+      const EnvelopeResult reference = CapabilityEnvelope(g, m, pivot, every);
+      EXPECT_EQ(fast.max_amplitude_rad, reference.max_amplitude_rad) << FastestFrequency(m);
+      EXPECT_EQ(fast.limiting, reference.limiting) << FastestFrequency(m);
+      // The limits that do not bind report a lower bound of their own maximum.
+      EXPECT_LE(fast.stroke_max_rad, reference.stroke_max_rad);
+      EXPECT_LE(fast.leg_speed_max_rad, reference.leg_speed_max_rad);
+      EXPECT_LE(fast.leg_acceleration_max_rad, reference.leg_acceleration_max_rad);
+    }
+  }
 }
 
 TEST(CapabilityEnvelope, WorksForEveryMotionKind) {
