@@ -10,8 +10,9 @@
 #include "core/math/units.h"
 #include "proto/convert/campaign_convert.h"
 #include "rig/campaign.h"
-#include "rig/simulated_rig.h"
-#include "rig/simulation.h"
+#include "rig/twin/twin_rig.h"
+#include "rig/twin/simulated_rig.h"
+#include "rig/twin/simulation.h"
 
 namespace conelab::rig {
 namespace {
@@ -78,7 +79,8 @@ void BM_PaperClassicalCampaign(benchmark::State& state) {
       PlanCampaign(*PresetCampaign("paper-classical"), DefaultGeometry());
   const int jobs = static_cast<int>(std::thread::hardware_concurrency());
   for (auto _ : state) {
-    const StatusOr<CampaignResult> r = RunCampaign(*campaign, jobs, nullptr);
+    TwinRig twin({});
+    const StatusOr<CampaignResult> r = RunCampaign(twin, *campaign, jobs, nullptr);
     benchmark::DoNotOptimize(r->simulated_s);
     state.counters["simulated_s"] = r->simulated_s;
   }

@@ -1,5 +1,7 @@
 #include "rig/campaign.h"
 
+#include <algorithm>
+#include <exception>
 #include <mutex>
 #include <thread>
 
@@ -12,59 +14,122 @@ uint64_t ReplicateSeed(uint64_t point_seed, int replicate) {
   return Rng::Derive(point_seed, static_cast<uint64_t>(replicate));
 }
 
-StatusOr<CampaignResult> RunCampaign(const Campaign& campaign, int jobs,
-                                     const std::function<void(const CampaignProgress&)>& progress,
-                                     const std::atomic<bool>* cancel) {
+namespace {
+
+// A sink that only reports progress.
+class ProgressSink final : public RunSink {
+ public:
+  explicit ProgressSink(const std::function<void(const CampaignProgress&)>& progress)
+      : progress_(progress) {}
+  Status Finished(const PlannedPoint&, const PointResult&, const CampaignProgress& p) override {
+    if (progress_) progress_(p);
+    return Status::Ok();
+  }
+
+ private:
+  const std::function<void(const CampaignProgress&)>& progress_;
+};
+
+}  // namespace
+
+StatusOr<CampaignResult> RunCampaign(Rig& rig, const Campaign& campaign, const RunOptions& options,
+                                     RunSink* sink) {
   const int points = static_cast<int>(campaign.points.size());
-  const int total = points * campaign.replicates;
+  const int replicates = campaign.replicates;
+  const int total = points * replicates;
   CampaignResult out;
   out.results.assign(static_cast<size_t>(points),
-                     std::vector<PointResult>(static_cast<size_t>(campaign.replicates)));
-  std::atomic<int> next{0};
+                     std::vector<PointResult>(static_cast<size_t>(replicates)));
+  std::vector<int> pending;  // run = point * replicates + replicate, in order
+  std::vector<int> left(static_cast<size_t>(points), 0);  // replicates of each point not done
+  for (int run = 0; run < total; ++run) {
+    if (options.skip.count({run / replicates, run % replicates})) continue;
+    pending.push_back(run);
+    ++left[static_cast<size_t>(run / replicates)];
+  }
+  std::atomic<size_t> next{0};
   std::atomic<bool> failed{false};
-  std::mutex mutex;  // guards first_error, done and the progress callback
+  std::mutex mutex;  // guards everything below and serialises the sink
   Status first_error;
   int first_error_run = total;
-  int done = 0;
+  int done = total - static_cast<int>(pending.size());
 
   auto worker = [&] {
-    while (!failed.load()) {
-      if (cancel != nullptr && cancel->load()) return;
-      const int run = next.fetch_add(1);
-      if (run >= total) return;
-      const int i = run / campaign.replicates, r = run % campaign.replicates;
-      SimulatedPoint spec = campaign.points[static_cast<size_t>(i)];
-      spec.seed = ReplicateSeed(spec.seed, r);
-      StatusOr<PointResult> result = RunSimulatedPoint(spec);
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!result.ok()) {
-        // Keep the error of the earliest run so the message does not depend on scheduling.
-        if (run < first_error_run) {
-          first_error_run = run;
-          first_error = result.status().WithPrefix("point " + std::to_string(i) + ", replicate " +
-                                                   std::to_string(r));
-        }
-        failed.store(true);
-        return;
+    while (!failed.load() && !options.stop.stop_requested()) {
+      const size_t slot = next.fetch_add(1);
+      if (slot >= pending.size()) return;
+      const int run = pending[slot];
+      const int i = run / replicates, r = run % replicates;
+      PlannedPoint planned = campaign.points[static_cast<size_t>(i)];
+      planned.seed = ReplicateSeed(planned.seed, r);
+      PointObserver observer;
+      if (sink != nullptr) {
+        std::lock_guard<std::mutex> lock(mutex);
+        observer = sink->Starting(i, r, planned);
       }
-      out.results[static_cast<size_t>(i)][static_cast<size_t>(r)] = *std::move(result);
-      ++done;
-      if (progress) progress({done, total, i, r});
+      StatusOr<PointResult> result = rig.RunPoint(planned, observer, options.stop);
+      std::lock_guard<std::mutex> lock(mutex);
+      Status error = result.status();
+      if (result.ok()) {
+        ++done;
+        const CampaignProgress progress{done, total, i, r, --left[static_cast<size_t>(i)] == 0};
+        if (sink != nullptr) error = sink->Finished(planned, *result, progress);
+        if (error.ok()) {
+          out.results[static_cast<size_t>(i)][static_cast<size_t>(r)] = *std::move(result);
+          continue;
+        }
+      } else {
+        if (sink != nullptr) sink->Failed(i, r, error);
+        error = error.WithPrefix("point " + std::to_string(i) + ", replicate " + std::to_string(r));
+      }
+      // Keep the error of the earliest run so the message does not depend on scheduling.
+      if (run < first_error_run) {
+        first_error_run = run;
+        first_error = error;
+      }
+      failed.store(true);
+      return;
     }
   };
-  const int threads = std::max(1, std::min(jobs, total));
+  const int threads = std::clamp(std::min(options.jobs, rig.Capabilities().max_parallel_runs), 1,
+                                 std::max(1, static_cast<int>(pending.size())));
+  // An exception out of a run on a pool thread is carried to the caller's thread, where the
+  // caller's own runs would have thrown it.
+  std::exception_ptr thrown;
+  auto guarded = [&] {
+    try {
+      worker();
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!thrown) thrown = std::current_exception();
+      failed.store(true);
+    }
+  };
   std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
+  for (int t = 1; t < threads; ++t) pool.emplace_back(guarded);
+  guarded();
   for (std::thread& t : pool) t.join();
-  if (failed.load()) return first_error;
-  if (cancel != nullptr && cancel->load() && done < total) {
-    return Status(StatusCode::kCancelled, "campaign cancelled");
+  if (thrown) std::rethrow_exception(thrown);
+  if (failed.load()) {
+    // A run stopped on request is the campaign's stop, not its failure.
+    if (first_error.code() == StatusCode::kCancelled) {
+      return Status(StatusCode::kCancelled, "campaign stopped");
+    }
+    return first_error;
   }
+  if (done < total) return Status(StatusCode::kCancelled, "campaign stopped");
   for (const auto& point : out.results) {
     for (const PointResult& r : point) out.simulated_s += r.simulated_s;
   }
   return out;
+}
+
+StatusOr<CampaignResult> RunCampaign(Rig& rig, const Campaign& campaign, int jobs,
+                                     const std::function<void(const CampaignProgress&)>& progress) {
+  ProgressSink sink(progress);
+  RunOptions options;
+  options.jobs = jobs;
+  return RunCampaign(rig, campaign, options, &sink);
 }
 
 AxisStatistics Summarize(const std::vector<AxisResult>& replicates) {

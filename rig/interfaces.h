@@ -1,5 +1,5 @@
 // The rig's hardware interfaces. A real hexapod controller, a real turntable and a real
-// inclinometer driver implement exactly these; the digital twin (rig/simulated_rig.h) is one more
+// inclinometer driver implement exactly these; the digital twin (rig/twin/simulated_rig.h) is one more
 // implementation. Nothing above rig/ knows which it talks to.
 //
 // Time: every timestamp is seconds on the rig's one clock, zero at the start of a test point.

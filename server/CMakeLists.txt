@@ -8,7 +8,8 @@ add_library(conelab::token ALIAS conelab_token)
 target_link_libraries(conelab_token PUBLIC conelab::proto conelab::core gRPC::grpc++
   PRIVATE OpenSSL::Crypto conelab::warnings)
 
-add_library(conelab_server STATIC dds_publisher.cc scheduler.cc rig_service.cc crash_journal.cc)
+add_library(conelab_server STATIC dds_publisher.cc scheduler.cc rig_service.cc crash_journal.cc
+  campaign_events.cc realtime_pacer.cc run_recorder.cc test_hooks.cc)
 add_library(conelab::server ALIAS conelab_server)
 target_link_libraries(conelab_server PUBLIC conelab::rig conelab::storage conelab::convert
   conelab::dds conelab::proto conelab::token gRPC::grpc++ PRIVATE conelab::warnings)

@@ -9,7 +9,6 @@
 #include <cmath>
 
 #include "core/common/format.h"
-
 #include "server/auth.h"
 
 namespace conelab::server {
@@ -114,6 +113,11 @@ Status ResolveConfig(v1::RigConfig* c, const std::string& host_name, const HostR
   if (c->trace_decimation() == 0) c->set_trace_decimation(10);
   CONELAB_RETURN_IF_ERROR(IntInRange("trace_decimation", c->trace_decimation(), 1, 1000));
 
+  if (c->backend().empty()) c->set_backend("twin");
+  if (c->backend() != "twin") {
+    return InvalidArgument("backend: unknown rig backend " + QuoteForMessage(c->backend()) +
+                           " (backends: twin)");
+  }
   if (c->realtime_priority() == 0) c->set_realtime_priority(40);
   if (c->realtime_priority() != -1) {
     CONELAB_RETURN_IF_ERROR(IntInRange("realtime_priority", c->realtime_priority(), 1, 99));

@@ -3,6 +3,7 @@
 #include <time.h>
 
 #include <chrono>
+#include <cmath>
 #include <set>
 
 namespace conelab::server {
@@ -144,6 +145,65 @@ void DdsPublisher::Publish(const conelab_dds_PoseSample& s) { Enqueue(s, false);
 void DdsPublisher::Publish(const conelab_dds_LegSample& s) { Enqueue(s, false); }
 void DdsPublisher::Publish(const conelab_dds_TiltSample& s) { Enqueue(s, false); }
 void DdsPublisher::Publish(const conelab_dds_ImuSample& s) { Enqueue(s, false); }
+
+namespace {
+unsigned long long RigTimeNs(double t_s) {
+  return static_cast<unsigned long long>(std::llround(t_s * 1e9));
+}
+void CopyQuaternion(const Eigen::Quaterniond& q, double out[4]) {
+  out[0] = q.w();
+  out[1] = q.x();
+  out[2] = q.y();
+  out[3] = q.z();
+}
+}  // namespace
+
+void DdsPublisher::PublishCycle(const std::string& campaign_id, int point_index,
+                                const rig::CycleSample& s) {
+  conelab_dds_PoseSample pose{};
+  dds::CopyString(pose.campaign_id, campaign_id);
+  pose.point_index = point_index;
+  pose.t_ns = RigTimeNs(s.t_s);
+  for (int k = 0; k < 3; ++k) {
+    pose.commanded_position_m[k] = s.commanded.p_BP_B[k];
+    pose.actual_position_m[k] = s.actual.p_BP_B[k];
+  }
+  CopyQuaternion(s.commanded.q_BP, pose.commanded_quaternion);
+  CopyQuaternion(s.actual.q_BP, pose.actual_quaternion);
+  Publish(pose);
+  conelab_dds_LegSample legs{};
+  dds::CopyString(legs.campaign_id, campaign_id);
+  legs.point_index = point_index;
+  legs.t_ns = pose.t_ns;
+  for (int k = 0; k < kLegCount; ++k) {
+    legs.commanded_m[k] = s.commanded_legs_m[k];
+    legs.measured_m[k] = s.measured_legs_m[k];
+  }
+  Publish(legs);
+}
+
+void DdsPublisher::PublishTilt(const std::string& campaign_id, int point_index,
+                               const TiltReading& t) {
+  conelab_dds_TiltSample sample{};
+  dds::CopyString(sample.campaign_id, campaign_id);
+  sample.point_index = point_index;
+  sample.t_ns = RigTimeNs(t.t_s);
+  sample.roll_rad = t.roll_rad;
+  sample.pitch_rad = t.pitch_rad;
+  Publish(sample);
+}
+
+void DdsPublisher::PublishImu(const std::string& campaign_id, int point_index, const ImuSample& m) {
+  conelab_dds_ImuSample sample{};
+  dds::CopyString(sample.campaign_id, campaign_id);
+  sample.point_index = point_index;
+  sample.t_ns = RigTimeNs(m.t_s);
+  for (int k = 0; k < 3; ++k) {
+    sample.specific_force_m_s2[k] = m.specific_force_m_s2[k];
+    sample.angular_rate_rad_s[k] = m.angular_rate_rad_s[k];
+  }
+  Publish(sample);
+}
 
 void DdsPublisher::PublishEvent(const std::string& campaign_id, int point_index,
                                 const std::string& kind, const std::string& detail_json) {

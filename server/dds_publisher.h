@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "proto/dds/dds_streams.h"
+#include "rig/point_runner.h"
 
 namespace conelab::server {
 
@@ -48,6 +49,11 @@ class DdsPublisher {
   void Publish(const conelab_dds_LegSample& sample);
   void Publish(const conelab_dds_TiltSample& sample);
   void Publish(const conelab_dds_ImuSample& sample);
+  // A run's samples, marshalled here: a servo cycle's pose and legs, a tilt reading, a raw IMU
+  // sample (rig time t_s becomes t_ns).
+  void PublishCycle(const std::string& campaign_id, int point_index, const rig::CycleSample& s);
+  void PublishTilt(const std::string& campaign_id, int point_index, const TiltReading& t);
+  void PublishImu(const std::string& campaign_id, int point_index, const ImuSample& m);
   void PublishEvent(const std::string& campaign_id, int point_index, const std::string& kind,
                     const std::string& detail_json);
   void PublishStatus(const std::string& state, const std::string& campaign_id, int point_index,

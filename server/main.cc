@@ -34,7 +34,8 @@
 #include "server/rig_service.h"
 #include "server/crash_journal.h"
 #include "server/scheduler.h"
-#include "rig/simulation.h"
+#include "rig/twin/twin_rig.h"
+#include "server/test_hooks.h"
 #include "storage/campaign_store.h"
 #include "storage/fault_vfs.h"
 
@@ -80,29 +81,8 @@ const char* kUsage =
 struct TestHooks {
   std::string storage_fault_file;
   std::optional<rig::InjectedPlatformFault> platform_fault;
-  std::optional<SchedulerOptions::InjectedCrash> crash;
+  std::optional<InjectedCrash> crash;
 };
-
-// "abort@T" | "throw@T".
-std::optional<SchedulerOptions::InjectedCrash> ParseInjectedCrash(const std::string& text) {
-  const size_t at = text.find('@');
-  if (at == std::string::npos) return std::nullopt;
-  SchedulerOptions::InjectedCrash crash;
-  const std::string kind = text.substr(0, at);
-  if (kind == "abort") {
-    crash.kind = SchedulerOptions::InjectedCrash::Kind::kAbort;
-  } else if (kind == "throw") {
-    crash.kind = SchedulerOptions::InjectedCrash::Kind::kThrow;
-  } else {
-    return std::nullopt;
-  }
-  char* end = nullptr;
-  crash.at_s = std::strtod(text.c_str() + at + 1, &end);
-  if (end == text.c_str() + at + 1 || *end != '\0' || !(crash.at_s >= 0.0) || crash.at_s > 1e6) {
-    return std::nullopt;
-  }
-  return crash;
-}
 
 std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string* config_file,
                        TestHooks* hooks) {
@@ -226,25 +206,24 @@ StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentials(const v1::R
   return grpc::SslServerCredentials(options);
 }
 
-v1::RigInfo MakeInfo(const v1::RigConfig& config, const StewartGeometry& geometry,
+v1::RigInfo MakeInfo(const v1::RigConfig& config, const rig::RigCapabilities& rig,
                      const v1::StewartGeometry& geometry_message) {
   v1::RigInfo info;
   info.set_rig_id(config.rig_id());
   info.set_version(CONELAB_VERSION);
   *info.mutable_geometry() = geometry_message;
-  info.set_servo_rate_hz(config.servo_rate_hz());
+  info.set_backend(rig.kind);
+  info.set_servo_rate_hz(rig.servo_rate_hz);
   info.set_max_frequency_hz(kMaxMotionFrequency_hz);
-  for (const double f : {0.1, 0.2, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0, 8.0, 10.0}) {
-    const EnvelopeResult e =
-        CapabilityEnvelope(geometry, ClassicalCone{0.0, f}, Eigen::Vector3d(0, 0, 0.1));
+  for (const rig::EnvelopeSample& e : rig.envelope) {
     v1::EnvelopeSample* s = info.add_envelope();
-    s->set_freq_hz(f);
-    s->set_max_cone_angle_deg(RadToDeg(e.max_amplitude_rad));
+    s->set_freq_hz(e.frequency_hz);
+    s->set_max_cone_angle_deg(RadToDeg(e.max_cone_angle_rad));
     s->set_limiting(std::string(EnvelopeLimitName(e.limiting)));
   }
-  for (const std::string& d : DeviceProfileNames()) info.add_device_profiles(d);
+  for (const std::string& d : rig.device_profiles) info.add_device_profiles(d);
   for (const std::string& p : PresetNames()) info.add_presets(p);
-  info.set_has_turntable(true);
+  info.set_has_turntable(rig.has_turntable);
   info.set_default_pacing(config.pacing());
   info.set_max_points_per_campaign(kMaxCampaignPoints);
   *info.mutable_safety() = config.safety();
@@ -313,27 +292,33 @@ int Run(int argc, char** argv) {
       static_cast<uint32_t>(config.dds_domain()), dds_config, config.rig_id());
   if (!dds.ok()) return Fail(1, dds.status().message());
 
+  // The rig backend (config `backend`; the twin is the only one yet), wrapped in the test hooks.
+  rig::TwinOptions twin;
+  twin.geometry = geometry;
+  twin.servo_rate_hz = config.servo_rate_hz();
+  twin.platform_fault = hooks.platform_fault;
+  rig::TwinRig twin_rig(twin);
+  rig::Rig* rig = &twin_rig;
+  std::optional<CrashingRig> crashing;
+  if (hooks.crash) rig = &crashing.emplace(rig, *hooks.crash);
+
   SchedulerOptions options;
   options.rig_id = config.rig_id();
-  options.geometry = geometry;
-  options.servo_rate_hz = config.servo_rate_hz();
   options.default_pacing = config.pacing();
   options.trace_decimation = config.trace_decimation();
   options.publish_raw_imu = config.publish_raw_imu();
-  options.platform_fault = hooks.platform_fault;
   options.realtime_priority = std::max(0, config.realtime_priority());
   options.bounds.servo_rate_hz = config.servo_rate_hz();
   options.bounds.max_tracking_error_m = config.safety().max_tracking_error_m();
   options.bounds.stroke_margin_m = config.safety().stroke_margin_m();
   options.bounds.max_point_duration_s = config.safety().max_point_duration_s();
   options.bounds.max_campaign_motion_s = config.safety().max_campaign_motion_s();
-  options.crash = hooks.crash;
   // Which campaign was running if this process dies of a fatal error (crash-loop quarantine).
   options.crash_journal = config.db_path() + "-crashes";
   if (const Status s = InstallCrashJournal(options.crash_journal); !s.ok()) return Fail(1, s.message());
-  Scheduler scheduler(options, store->get(), dds->get());
+  Scheduler scheduler(options, rig, store->get(), dds->get());
   RigServiceImpl service(&scheduler, store->get(),
-                         MakeInfo(config, geometry, GeometryToProto(geometry, "platform")),
+                         MakeInfo(config, rig->Capabilities(), GeometryToProto(geometry, "platform")),
                          Authorizer({config.tokens().begin(), config.tokens().end()}), limits,
                          dds->get());
 

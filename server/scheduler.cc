@@ -18,97 +18,17 @@
 #include "proto/convert/campaign_convert.h"
 #include "proto/convert/results_convert.h"
 #include "rig/campaign.h"
-#include "rig/simulation.h"
+#include "rig/twin/simulation.h"
 #include "server/crash_journal.h"
 
 namespace conelab::server {
 namespace {
 
-// While a realtime campaign runs, its executor thread runs under SCHED_FIFO at `priority`, as a
-// physical rig's servo loop does, so that gRPC and DDS work never delays a servo cycle. It
-// sleeps every cycle, so it cannot starve the machine. Without the privilege (CAP_SYS_NICE) it
-// warns once and runs at normal priority.
-class RealtimePriority {
- public:
-  explicit RealtimePriority(int priority) {
-    if (priority <= 0) return;
-    pthread_t self = pthread_self();
-    if (pthread_getschedparam(self, &old_policy_, &old_param_) != 0) return;
-    sched_param param{};
-    param.sched_priority = priority;
-    const int rc = pthread_setschedparam(self, SCHED_FIFO, &param);
-    if (rc == 0) {
-      raised_ = true;
-    } else {
-      static std::once_flag warned;
-      std::call_once(warned, [rc] {
-        std::fprintf(stderr, "conelab-rigd: realtime pacing runs without SCHED_FIFO (%s); "
-                             "servo cycles may slip under load\n", std::strerror(rc));
-      });
-    }
-  }
-  ~RealtimePriority() {
-    if (raised_) pthread_setschedparam(pthread_self(), old_policy_, &old_param_);
-  }
-  RealtimePriority(const RealtimePriority&) = delete;
-  RealtimePriority& operator=(const RealtimePriority&) = delete;
-
- private:
-  bool raised_ = false;
-  int old_policy_ = SCHED_OTHER;
-  sched_param old_param_{};
-};
-
 double NowUnix() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
-const std::vector<std::string> kPlatformColumns = {
-    "t_s", "cmd_roll_deg", "cmd_pitch_deg", "act_x_m", "act_y_m", "act_z_m", "act_roll_deg",
-    "act_pitch_deg", "act_yaw_deg", "cmd_leg1_m", "cmd_leg2_m", "cmd_leg3_m", "cmd_leg4_m",
-    "cmd_leg5_m", "cmd_leg6_m", "leg1_m", "leg2_m", "leg3_m", "leg4_m", "leg5_m", "leg6_m"};
-const std::vector<std::string> kTiltColumns = {"t_s", "roll_deg", "pitch_deg"};
-
 constexpr const char* kLatchedFaultKey = "latched_fault";
-
-// A run's trace, streamed to the store a chunk at a time while the run goes on: memory stays one
-// chunk whatever the run's length. What is left at the end goes with the run (RunRecord).
-class TraceStream {
- public:
-  TraceStream(storage::CampaignStore* store, std::string campaign_id, int point, int replicate,
-              std::string stream, const std::vector<std::string>& columns)
-      : store_(store), campaign_id_(std::move(campaign_id)), point_(point), replicate_(replicate),
-        stream_(std::move(stream)), columns_(columns) {
-    rows_.reserve(Capacity());
-  }
-  void Add(const double* values, size_t count) {
-    rows_.insert(rows_.end(), values, values + count);
-    if (rows_.size() >= Capacity()) Flush();
-  }
-  storage::TraceData Rest() {
-    storage::TraceData data{stream_, columns_, std::move(rows_)};
-    data.first_chunk = chunk_;
-    return data;
-  }
-
- private:
-  size_t Capacity() const { return static_cast<size_t>(storage::kTraceChunkSamples) * columns_.size(); }
-  void Flush() {
-    std::vector<double> full;
-    full.reserve(Capacity());
-    full.swap(rows_);
-    store_->QueueTraceChunk(campaign_id_, point_, replicate_, stream_, chunk_++, columns_,
-                            std::move(full));
-  }
-
-  storage::CampaignStore* store_;
-  std::string campaign_id_;
-  int point_, replicate_;
-  std::string stream_;
-  const std::vector<std::string>& columns_;
-  std::vector<double> rows_;
-  int chunk_ = 0;
-};
 
 }  // namespace
 
@@ -126,62 +46,17 @@ std::string NewCampaignId() {
   return buffer;
 }
 
-// ---- EventQueue ----
-
-void EventQueue::Push(const v1::CampaignEvent& event) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (closed_) return;
-    if (events_.size() >= capacity_) {
-      overflowed_ = true;  // the watcher is cut off; what it has not read is dropped
-      closed_ = true;
-      events_.clear();
-    } else {
-      events_.push_back(event);
-    }
-  }
-  cv_.notify_all();
-}
-
-bool EventQueue::overflowed() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return overflowed_;
-}
-
-bool EventQueue::Pop(v1::CampaignEvent* event, int timeout_ms) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  if (!cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms),
-                    [&] { return !events_.empty() || closed_; })) {
-    return false;
-  }
-  if (events_.empty()) return false;
-  *event = std::move(events_.front());
-  events_.pop_front();
-  return true;
-}
-
-void EventQueue::Close() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    closed_ = true;
-  }
-  cv_.notify_all();
-}
-
-bool EventQueue::closed() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return closed_ && events_.empty();
-}
-
 // ---- Scheduler ----
 
-Scheduler::Scheduler(SchedulerOptions options, storage::CampaignStore* store, DdsPublisher* dds)
-    : options_(std::move(options)), store_(store), dds_(dds) {}
+Scheduler::Scheduler(SchedulerOptions options, rig::Rig* rig, storage::CampaignStore* store,
+                     DdsPublisher* dds)
+    : options_(std::move(options)), rig_(rig), store_(store), dds_(dds), watchers_(options_.rig_id) {
+  options_.bounds.servo_rate_hz = rig_->Capabilities().servo_rate_hz;
+}
 
 Scheduler::~Scheduler() { Stop(); }
 
 Status Scheduler::Start() {
-  options_.bounds.servo_rate_hz = options_.servo_rate_hz;
   // A latched fault survives restarts: only ResetFaults clears it.
   StatusOr<std::string> latched = store_->GetMeta(kLatchedFaultKey);
   if (!latched.ok()) return latched.status();
@@ -309,11 +184,6 @@ bool Scheduler::RetryPending() {
   return !pending_.has_value();
 }
 
-Scheduler::Timing Scheduler::realtime_timing() const {
-  return {realtime_cycles_.load(), realtime_late_cycles_.load(),
-          static_cast<double>(realtime_max_lag_ns_.load()) * 1e-9};
-}
-
 std::string Scheduler::running_campaign() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return running_;
@@ -439,7 +309,7 @@ StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignR
   };
   StatusOr<rig::Campaign> plan = [&] {
     const PlanSlot slot{this};
-    return PlanCampaign(spec, options_.geometry, options_.bounds,
+    return PlanCampaign(spec, rig_->Capabilities().geometry, options_.bounds,
                         [&] { return gone() || over_budget(); });
   }();
   if (plan.status().code() == StatusCode::kCancelled) {
@@ -517,7 +387,7 @@ StatusOr<v1::Campaign> Scheduler::Cancel(const std::string& campaign_id,
   if (queued) {
     v1::CampaignEvent e;
     *e.mutable_campaign_finished() = *c;
-    Broadcast(campaign_id, e);
+    watchers_.Broadcast(campaign_id, e);
     return *c;
   }
   // The executor finishes the cancellation (ramps home, stores the state); wait for it.
@@ -539,10 +409,7 @@ StatusOr<std::shared_ptr<EventQueue>> Scheduler::Watch(const std::string& campai
   StatusOr<v1::Campaign> c = store_->GetCampaign(campaign_id);
   if (!c.ok()) return c.status();
   auto queue = std::make_shared<EventQueue>(max_backlog);
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    watchers_.emplace(campaign_id, queue);
-  }
+  watchers_.Add(campaign_id, queue);
   // Read again after registering so no transition between the read and the registration is lost.
   c = store_->GetCampaign(campaign_id);
   if (!c.ok()) return c.status();
@@ -564,38 +431,7 @@ StatusOr<std::shared_ptr<EventQueue>> Scheduler::Watch(const std::string& campai
 }
 
 void Scheduler::Unwatch(const std::string& campaign_id, const std::shared_ptr<EventQueue>& queue) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  auto [begin, end] = watchers_.equal_range(campaign_id);
-  for (auto it = begin; it != end; ++it) {
-    if (it->second.lock() == queue) {
-      watchers_.erase(it);
-      return;
-    }
-  }
-}
-
-void Scheduler::Broadcast(const std::string& campaign_id, const v1::CampaignEvent& event_in) {
-  v1::CampaignEvent event = event_in;
-  event.set_campaign_id(campaign_id);
-  event.set_rig_id(options_.rig_id);
-  event.set_stamp_unix_s(NowUnix());
-  std::vector<std::shared_ptr<EventQueue>> targets;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    auto [begin, end] = watchers_.equal_range(campaign_id);
-    for (auto it = begin; it != end;) {
-      if (auto q = it->second.lock()) {
-        targets.push_back(std::move(q));
-        ++it;
-      } else {
-        it = watchers_.erase(it);
-      }
-    }
-  }
-  for (const auto& q : targets) {
-    q->Push(event);
-    if (event.has_campaign_finished()) q->Close();
-  }
+  watchers_.Remove(campaign_id, queue);
 }
 
 void Scheduler::Heartbeat() {
@@ -664,16 +500,7 @@ void Scheduler::EndCampaign(v1::Campaign* c, v1::CampaignState state, const std:
   c->set_message(message);
   if (state != v1::CAMPAIGN_STATE_QUEUED) c->set_finished_unix_s(NowUnix());
   Persist(*c);
-  dds_->PublishEvent(c->campaign_id(), -1,
-                     state == v1::CAMPAIGN_STATE_QUEUED ? "campaign_interrupted" : "campaign_finished",
-                     "{\"state\": \"" + v1::CampaignState_Name(state) + "\"}");
-  if (state != v1::CAMPAIGN_STATE_QUEUED) {
-    v1::CampaignEvent e;
-    e.set_runs_done(c->runs_done());
-    e.set_runs_total(c->runs_total());
-    *e.mutable_campaign_finished() = *c;
-    Broadcast(c->campaign_id(), e);
-  }
+  CampaignEvents(c->campaign_id(), &watchers_, dds_).Ended(*c);
   std::lock_guard<std::mutex> lock(mutex_);
   running_.clear();
   point_index_.store(-1);
@@ -700,7 +527,7 @@ void Scheduler::RunCampaign(const std::string& id) {
     EndCampaign(&c, state, message);
   };
 
-  StatusOr<rig::Campaign> plan = PlanCampaign(c.spec(), options_.geometry, options_.bounds,
+  StatusOr<rig::Campaign> plan = PlanCampaign(c.spec(), rig_->Capabilities().geometry, options_.bounds,
                                               [this] { return point_stop_.load(); });
   if (plan.status().code() == StatusCode::kCancelled) {  // stopped during the check
     if (cancel_running_.load()) {
@@ -727,188 +554,19 @@ void Scheduler::RunCampaign(const std::string& id) {
     finish(v1::CAMPAIGN_STATE_FAILED, "starting failed: " + s.message());
     return;
   }
-  dds_->PublishEvent(id, -1, "campaign_started", "{}");
+  CampaignEvents events(id, &watchers_, dds_);
+  events.Started();
   const bool realtime = c.pacing() == v1::PACING_REALTIME;
   const RealtimePriority priority(realtime ? options_.realtime_priority : 0);
-  const int64_t period_ns = std::llround(1e9 / options_.servo_rate_hz);
-  const int dds_every = realtime ? options_.dds_decimation : options_.fast_dds_decimation;
-
-  for (size_t i = 0; i < plan->points.size(); ++i) {
-    for (int r = 0; r < plan->replicates; ++r) {
-      if (done->count({static_cast<int>(i), r})) continue;
-      if (point_stop_.load()) break;
-      const int index = static_cast<int>(i);
-      point_index_.store(index);
-      rig::SimulatedPoint spec = plan->points[i];
-      spec.servo_rate_hz = options_.servo_rate_hz;
-      spec.seed = rig::ReplicateSeed(spec.seed, r);
-      spec.platform_fault = options_.platform_fault;
-      {
-        v1::CampaignEvent e;
-        e.set_runs_done(c.runs_done());
-        e.set_runs_total(c.runs_total());
-        e.mutable_point_started()->set_point_index(index);
-        e.mutable_point_started()->set_replicate(r);
-        Broadcast(id, e);
-        dds_->PublishEvent(id, index, "point_started", "{\"replicate\": " + std::to_string(r) + "}");
-      }
-      // Streamed to the store a chunk at a time: memory does not grow with the run's length.
-      TraceStream platform(store_, id, index, r, "platform", kPlatformColumns);
-      TraceStream tilt(store_, id, index, r, "tilt", kTiltColumns);
-      long cycle = 0;
-      auto wall_start = std::chrono::steady_clock::now();
-      rig::PointObserver observer;
-      observer.stop = &point_stop_;
-      observer.on_cycle = [&](const rig::CycleSample& s) {
-        if (cycle % options_.trace_decimation == 0) {
-          const TiltEstimate cmd = TiltOf(s.commanded.q_BP);
-          const EulerZyx act = EulerZyxFromQuaternion(s.actual.q_BP);
-          const double row[] = {s.t_s, RadToDeg(cmd.roll_rad), RadToDeg(cmd.pitch_rad),
-                                s.actual.p_BP_B.x(), s.actual.p_BP_B.y(), s.actual.p_BP_B.z(),
-                                RadToDeg(act.roll_rad), RadToDeg(act.pitch_rad), RadToDeg(act.yaw_rad)};
-          double full[std::size(row) + 2 * kLegCount];
-          std::copy(std::begin(row), std::end(row), full);
-          for (int k = 0; k < kLegCount; ++k) {
-            full[std::size(row) + static_cast<size_t>(k)] = s.commanded_legs_m[k];
-            full[std::size(row) + kLegCount + static_cast<size_t>(k)] = s.measured_legs_m[k];
-          }
-          platform.Add(full, std::size(full));
-        }
-        if (options_.crash && s.t_s >= options_.crash->at_s) {
-          // Test hook: a fatal error inside a run, or an exception out of it.
-          if (options_.crash->kind == SchedulerOptions::InjectedCrash::Kind::kAbort) std::abort();
-          throw std::runtime_error("injected exception at t = " + FormatNumber(s.t_s) + " s");
-        }
-        if (cycle % dds_every == 0) {
-          conelab_dds_PoseSample pose{};
-          dds::CopyString(pose.campaign_id, id);
-          pose.point_index = index;
-          pose.t_ns = static_cast<unsigned long long>(std::llround(s.t_s * 1e9));
-          for (int k = 0; k < 3; ++k) {
-            pose.commanded_position_m[k] = s.commanded.p_BP_B[k];
-            pose.actual_position_m[k] = s.actual.p_BP_B[k];
-          }
-          const double qc[4] = {s.commanded.q_BP.w(), s.commanded.q_BP.x(), s.commanded.q_BP.y(), s.commanded.q_BP.z()};
-          const double qa[4] = {s.actual.q_BP.w(), s.actual.q_BP.x(), s.actual.q_BP.y(), s.actual.q_BP.z()};
-          for (int k = 0; k < 4; ++k) {
-            pose.commanded_quaternion[k] = qc[k];
-            pose.actual_quaternion[k] = qa[k];
-          }
-          dds_->Publish(pose);
-          conelab_dds_LegSample legs{};
-          dds::CopyString(legs.campaign_id, id);
-          legs.point_index = index;
-          legs.t_ns = pose.t_ns;
-          for (int k = 0; k < kLegCount; ++k) {
-            legs.commanded_m[k] = s.commanded_legs_m[k];
-            legs.measured_m[k] = s.measured_legs_m[k];
-          }
-          dds_->Publish(legs);
-        }
-        ++cycle;
-        if (realtime) {
-          // The rig's clock follows the wall clock: wait for this cycle's moment, and count a
-          // cycle that comes more than one servo period late (the servo loop slipped).
-          // The rig's clock starts with the first servo cycle (building and warming up the
-          // twin before it is not part of the motion).
-          if (cycle == 1) wall_start = std::chrono::steady_clock::now() -
-                                       std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                           std::chrono::duration<double>(s.t_s));
-          const auto due = wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                            std::chrono::duration<double>(s.t_s));
-          const auto lag = std::chrono::steady_clock::now() - due;
-          const int64_t lag_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(lag).count();
-          realtime_cycles_.fetch_add(1, std::memory_order_relaxed);
-          if (lag_ns > period_ns) realtime_late_cycles_.fetch_add(1, std::memory_order_relaxed);
-          int64_t seen = realtime_max_lag_ns_.load(std::memory_order_relaxed);
-          while (lag_ns > seen && !realtime_max_lag_ns_.compare_exchange_weak(seen, lag_ns)) {
-          }
-          if (lag_ns < 0) std::this_thread::sleep_until(due);
-        }
-      };
-      observer.on_tilt = [&](const TiltReading& t) {
-        const double row[] = {t.t_s, RadToDeg(t.roll_rad), RadToDeg(t.pitch_rad)};
-        tilt.Add(row, std::size(row));
-        conelab_dds_TiltSample sample{};
-        dds::CopyString(sample.campaign_id, id);
-        sample.point_index = index;
-        sample.t_ns = static_cast<unsigned long long>(std::llround(t.t_s * 1e9));
-        sample.roll_rad = t.roll_rad;
-        sample.pitch_rad = t.pitch_rad;
-        dds_->Publish(sample);
-      };
-      if (options_.publish_raw_imu) {
-        observer.on_imu = [&](const ImuSample& m) {
-          conelab_dds_ImuSample sample{};
-          dds::CopyString(sample.campaign_id, id);
-          sample.point_index = index;
-          sample.t_ns = static_cast<unsigned long long>(std::llround(m.t_s * 1e9));
-          for (int k = 0; k < 3; ++k) {
-            sample.specific_force_m_s2[k] = m.specific_force_m_s2[k];
-            sample.angular_rate_rad_s[k] = m.angular_rate_rad_s[k];
-          }
-          dds_->Publish(sample);
-        };
-      }
-      const StatusOr<rig::PointResult> result = rig::RunSimulatedPoint(spec, &observer);
-      if (!result.ok()) {
-        (void)store_->DropPendingTraces();  // the run is not stored: nor is what it streamed
-        if (result.status().code() == StatusCode::kCancelled) break;  // stopped: see below
-        if (result.status().code() == StatusCode::kAborted) {
-          // The watchdog stopped the platform: latch the fault until an operator resets it.
-          LatchFault(result.status().message());
-          dds_->PublishEvent(id, index, "fault", "{}");
-          dds_->PublishStatus("fault", id, index, 1u);
-        }
-        finish(v1::CAMPAIGN_STATE_FAILED, "point " + std::to_string(index) + ", replicate " +
-                                              std::to_string(r) + ": " + result.status().message());
-        return;
-      }
-      storage::RunRecord run;
-      run.campaign_id = id;
-      run.point = PointHeaderMessage(index, spec.point.motion);
-      run.replicate = r;
-      run.seed = spec.seed;
-      run.simulated_s = result->simulated_s;
-      if (result->roll) run.axes.push_back(AxisResultMessage("roll", r, *result->roll));
-      if (result->pitch) run.axes.push_back(AxisResultMessage("pitch", r, *result->pitch));
-      run.traces.push_back(platform.Rest());
-      run.traces.push_back(tilt.Rest());
-      if (const Status s = store_->InsertRun(run); !s.ok()) {
-        // Nothing of the run was written (one transaction); the campaign ends FAILED.
-        LatchStorageError(s);
-        dds_->PublishEvent(id, index, "storage_error", "{}");
-        finish(v1::CAMPAIGN_STATE_FAILED, "storing point " + std::to_string(index) + ", replicate " +
-                                              std::to_string(r) + " failed: " + s.message());
-        return;
-      }
-      done->insert({index, r});
-      c.set_runs_done(c.runs_done() + 1);
-      (void)store_->UpdateCampaign(c);
-      // Replicate statistics once every replicate of the point is in.
-      bool all = true;
-      for (int k = 0; k < plan->replicates; ++k) all = all && done->count({index, k});
-      if (all) {
-        StatusOr<v1::CampaignResults> stored = store_->Results(id);
-        if (stored.ok()) {
-          for (v1::PointResult p : stored->points()) {
-            if (p.point_index() != index) continue;
-            SummarizePoint(&p);
-            (void)store_->InsertStatistics(id, index, {p.stats().begin(), p.stats().end()});
-          }
-        }
-      }
-      v1::CampaignEvent e;
-      e.set_runs_done(c.runs_done());
-      e.set_runs_total(c.runs_total());
-      v1::PointFinished* f = e.mutable_point_finished();
-      f->set_point_index(index);
-      f->set_replicate(r);
-      for (const v1::AxisResult& a : run.axes) *f->add_axes() = a;
-      Broadcast(id, e);
-      dds_->PublishEvent(id, index, "point_finished", "{\"replicate\": " + std::to_string(r) + "}");
-    }
-    if (point_stop_.load()) break;
+  Execution execution(this, &c, &events, realtime);
+  rig::RunOptions run;
+  run.skip = *std::move(done);
+  run.stop = rig::StopToken(&point_stop_);
+  const StatusOr<rig::CampaignResult> ran = rig::RunCampaign(*rig_, *plan, run, &execution);
+  // CANCELLED is a stop the executor asked for; anything else is the campaign's failure.
+  if (!ran.ok() && (ran.status().code() != StatusCode::kCancelled || !point_stop_.load())) {
+    finish(v1::CAMPAIGN_STATE_FAILED, ran.status().message());
+    return;
   }
   if (cancel_running_.load()) {
     finish(v1::CAMPAIGN_STATE_CANCELLED, "cancelled; " + std::to_string(c.runs_done()) + " of " +
@@ -924,14 +582,93 @@ void Scheduler::RunCampaign(const std::string& id) {
   } else {
     // Statistics of every point (again): a crash between a point's last run and its statistics
     // must not leave them missing after the resume.
-    StatusOr<v1::CampaignResults> stored = store_->Results(id);
-    if (stored.ok()) {
-      for (v1::PointResult p : stored->points()) {
-        SummarizePoint(&p);
-        (void)store_->InsertStatistics(id, p.point_index(), {p.stats().begin(), p.stats().end()});
-      }
-    }
+    SummarizeStored(id, std::nullopt);
     finish(v1::CAMPAIGN_STATE_FINISHED, "");
+  }
+}
+
+void Scheduler::SummarizeStored(const std::string& id, std::optional<int> point_index) {
+  StatusOr<v1::CampaignResults> stored = store_->Results(id);
+  if (!stored.ok()) return;
+  for (v1::PointResult p : stored->points()) {
+    if (point_index && p.point_index() != *point_index) continue;
+    SummarizePoint(&p);
+    (void)store_->InsertStatistics(id, p.point_index(), {p.stats().begin(), p.stats().end()});
+  }
+}
+
+// ---- Execution: one campaign's runs, as the runner reports them ----
+
+Scheduler::Execution::Execution(Scheduler* scheduler, v1::Campaign* campaign,
+                                CampaignEvents* events, bool realtime)
+    : scheduler_(scheduler), campaign_(campaign), events_(events), realtime_(realtime) {}
+
+rig::PointObserver Scheduler::Execution::Starting(int point_index, int replicate,
+                                                  const rig::PlannedPoint&) {
+  Scheduler& s = *scheduler_;
+  const std::string& id = campaign_->campaign_id();
+  s.point_index_.store(point_index);
+  events_->RunStarted(point_index, replicate, campaign_->runs_done(), campaign_->runs_total());
+  recorder_.emplace(s.store_, id, point_index, replicate, s.options_.trace_decimation);
+  pacer_.emplace(s.rig_->Capabilities().servo_rate_hz, &s.pacing_);
+  cycle_ = 0;
+  const int dds_every = realtime_ ? s.options_.dds_decimation : s.options_.fast_dds_decimation;
+  rig::PointObserver observer;
+  observer.on_cycle = [this, &s, &id, point_index, dds_every](const rig::CycleSample& sample) {
+    recorder_->AddCycle(sample);
+    if (cycle_++ % dds_every == 0) s.dds_->PublishCycle(id, point_index, sample);
+    if (realtime_) pacer_->Cycle(sample.t_s);
+  };
+  observer.on_tilt = [this, &s, &id, point_index](const TiltReading& t) {
+    recorder_->AddTilt(t);
+    s.dds_->PublishTilt(id, point_index, t);
+  };
+  if (s.options_.publish_raw_imu) {
+    observer.on_imu = [&s, &id, point_index](const ImuSample& m) {
+      s.dds_->PublishImu(id, point_index, m);
+    };
+  }
+  return observer;
+}
+
+Status Scheduler::Execution::Finished(const rig::PlannedPoint& run_point,
+                                      const rig::PointResult& result,
+                                      const rig::CampaignProgress& progress) {
+  Scheduler& s = *scheduler_;
+  const int index = progress.point_index, r = progress.replicate;
+  storage::RunRecord run;
+  run.campaign_id = campaign_->campaign_id();
+  run.point = PointHeaderMessage(index, run_point.point.motion);
+  run.replicate = r;
+  run.seed = run_point.seed;
+  run.simulated_s = result.simulated_s;
+  if (result.roll) run.axes.push_back(AxisResultMessage("roll", r, *result.roll));
+  if (result.pitch) run.axes.push_back(AxisResultMessage("pitch", r, *result.pitch));
+  run.traces = recorder_->Finish();
+  recorder_.reset();
+  if (const Status stored = s.store_->InsertRun(run); !stored.ok()) {
+    // Nothing of the run was written (one transaction); the campaign ends FAILED.
+    s.LatchStorageError(stored);
+    events_->StorageError(index);
+    return Status(stored.code(), "storing point " + std::to_string(index) + ", replicate " +
+                                     std::to_string(r) + " failed: " + stored.message());
+  }
+  campaign_->set_runs_done(progress.runs_done);
+  (void)s.store_->UpdateCampaign(*campaign_);
+  // Replicate statistics once every replicate of the point is in.
+  if (progress.point_complete) s.SummarizeStored(campaign_->campaign_id(), index);
+  events_->RunFinished(index, r, progress.runs_done, progress.runs_total, run.axes);
+  return Status::Ok();
+}
+
+void Scheduler::Execution::Failed(int point_index, int replicate, const Status& error) {
+  (void)replicate;
+  recorder_.reset();
+  (void)scheduler_->store_->DropPendingTraces();  // the run is not stored: nor is what it streamed
+  if (error.code() == StatusCode::kAborted) {
+    // The watchdog stopped the platform: latch the fault until an operator resets it.
+    scheduler_->LatchFault(error.message());
+    events_->Fault(point_index);
   }
 }
 

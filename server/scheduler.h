@@ -1,6 +1,6 @@
 // The rig's campaign scheduler: a persistent queue (in the store) and one executor thread that
 // runs one campaign on the platform at a time, highest priority first, then in submission order.
-// Each run of a point goes through the digital twin (rig/simulation.h); its samples stream live
+// Each run of a point goes through the digital twin (rig/twin/simulation.h); its samples stream live
 // on DDS, its results and traces go to the store atomically, and watchers get progress events.
 // Pacing: `realtime` keeps the rig's clock on the wall clock (as a physical rig), `fast` runs as
 // fast as the simulation goes.
@@ -23,37 +23,28 @@
 #include <thread>
 
 #include "conelab/v1/rig_service.pb.h"
-#include "core/kinematics/stewart_geometry.h"
 #include "rig/campaign.h"
-#include "rig/simulation.h"
+#include "rig/rig.h"
+#include "server/campaign_events.h"
 #include "server/dds_publisher.h"
+#include "server/realtime_pacer.h"
+#include "server/run_recorder.h"
 #include "storage/campaign_store.h"
 
 namespace conelab::server {
 
 struct SchedulerOptions {
   std::string rig_id;
-  StewartGeometry geometry = DefaultGeometry();
-  double servo_rate_hz = 1000.0;
   v1::Pacing default_pacing = v1::PACING_REALTIME;
   int trace_decimation = 10;     // platform trace: every Nth servo cycle
   int dds_decimation = 1;        // pose/legs on DDS in realtime pacing: every Nth servo cycle
   int fast_dds_decimation = 10;  // ... in fast pacing (hundreds of times real time)
   bool publish_raw_imu = false;  // raw accelerometer/gyro samples on conelab_imu
-  std::optional<rig::InjectedPlatformFault> platform_fault;  // test hook: every Stewart run
   int realtime_priority = 40;  // SCHED_FIFO priority of realtime campaigns' servo loop; 0 = off
-  // The rig's safety bounds (RigConfig.safety); bounds.servo_rate_hz follows servo_rate_hz.
+  // The rig's safety bounds (RigConfig.safety); bounds.servo_rate_hz is the rig's.
   rig::RigBounds bounds;
   // The crash journal (server/crash_journal.h): "" = none.
   std::string crash_journal;
-  // Test hook: every Stewart run fails `at_s` into its motion — an abort (a fatal error: the
-  // process dies) or an exception (caught: the campaign fails, the rig holds).
-  struct InjectedCrash {
-    enum class Kind { kAbort, kThrow };
-    Kind kind = Kind::kAbort;
-    double at_s = 0.0;
-  };
-  std::optional<InjectedCrash> crash;
   // The longest a submission's plan check may take [s].
   double plan_budget_s = 60.0;
 };
@@ -71,30 +62,11 @@ inline constexpr int kMinPriority = -100;
 inline constexpr int kMaxPriority = 100;
 inline constexpr int kMaxOperatorPriority = 50;
 
-// A watcher's mailbox of events for one campaign, bounded: a watcher that falls `capacity`
-// events behind is cut off (overflowed) rather than let the server's memory grow.
-class EventQueue {
- public:
-  explicit EventQueue(size_t capacity = 1000) : capacity_(capacity) {}
-  void Push(const v1::CampaignEvent& event);
-  // Waits up to `timeout_ms` for an event; false on timeout.
-  bool Pop(v1::CampaignEvent* event, int timeout_ms);
-  void Close();
-  bool closed() const;
-  bool overflowed() const;
-
- private:
-  const size_t capacity_;
-  mutable std::mutex mutex_;
-  std::condition_variable cv_;
-  std::deque<v1::CampaignEvent> events_;
-  bool closed_ = false;
-  bool overflowed_ = false;
-};
-
 class Scheduler {
  public:
-  Scheduler(SchedulerOptions options, storage::CampaignStore* store, DdsPublisher* dds);
+  // `rig` is the backend every campaign runs on; it outlives the scheduler.
+  Scheduler(SchedulerOptions options, rig::Rig* rig, storage::CampaignStore* store,
+            DdsPublisher* dds);
   ~Scheduler();
 
   // Starts the executor (after re-queueing campaigns a previous stop left running).
@@ -137,12 +109,8 @@ class Scheduler {
   std::optional<v1::Campaign> Unpersisted(const std::string& campaign_id) const;
 
   // Realtime pacing's timing since the start (RigCounters).
-  struct Timing {
-    int64_t cycles = 0;
-    int64_t late_cycles = 0;
-    double max_lag_s = 0.0;
-  };
-  Timing realtime_timing() const;
+  using Timing = PacingCounters::Timing;
+  Timing realtime_timing() const { return pacing_.timing(); }
 
   const SchedulerOptions& options() const { return options_; }
   std::string running_campaign() const;
@@ -152,10 +120,30 @@ class Scheduler {
   void Loop();
   void RunGuarded(const std::string& campaign_id);
   void RunCampaign(const std::string& campaign_id);
+  // Replicate statistics of one point (or of every point) from the stored runs.
+  void SummarizeStored(const std::string& campaign_id, std::optional<int> point_index);
+  // Where the runner reports a campaign's runs: traces, store, events, pacing.
+  class Execution final : public rig::RunSink {
+   public:
+    Execution(Scheduler* scheduler, v1::Campaign* campaign, CampaignEvents* events, bool realtime);
+    rig::PointObserver Starting(int point_index, int replicate,
+                                const rig::PlannedPoint& planned) override;
+    Status Finished(const rig::PlannedPoint& run, const rig::PointResult& result,
+                    const rig::CampaignProgress& progress) override;
+    void Failed(int point_index, int replicate, const Status& error) override;
+
+   private:
+    Scheduler* scheduler_;
+    v1::Campaign* campaign_;
+    CampaignEvents* events_;
+    bool realtime_;
+    std::optional<RunRecorder> recorder_;
+    std::optional<RealtimePacer> pacer_;
+    long cycle_ = 0;
+  };
   // Stores the campaign's end (or its return to the queue), tells watchers and DDS, and frees
   // the executor's slot.
   void EndCampaign(v1::Campaign* c, v1::CampaignState state, const std::string& message);
-  void Broadcast(const std::string& campaign_id, const v1::CampaignEvent& event);
   void Heartbeat();
   // Persists `c` or keeps it pending (storage_error_) for the loop to retry.
   void Persist(const v1::Campaign& c);
@@ -177,6 +165,7 @@ class Scheduler {
       const std::string& request_id, const Submitter& who, const v1::CampaignSpec& spec);
 
   SchedulerOptions options_;
+  rig::Rig* rig_;
   storage::CampaignStore* store_;
   DdsPublisher* dds_;
 
@@ -192,10 +181,9 @@ class Scheduler {
   std::string running_;
   std::atomic<bool> point_stop_{false};     // ramp the running point home
   std::atomic<bool> cancel_running_{false}; // ... and cancel its campaign
-  std::multimap<std::string, std::weak_ptr<EventQueue>> watchers_;
+  Watchers watchers_;
   std::atomic<int> point_index_{-1};
-  std::atomic<int64_t> realtime_cycles_{0}, realtime_late_cycles_{0};
-  std::atomic<int64_t> realtime_max_lag_ns_{0};
+  PacingCounters pacing_;
   std::string fault_;  // guarded by mutex_
   std::string storage_error_;                 // guarded by mutex_
   std::optional<v1::Campaign> pending_;       // guarded by mutex_

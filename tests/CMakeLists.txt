@@ -37,7 +37,8 @@ conelab_unit_test(core_sensor_test unit/core/sensor/imu_model_test.cc unit/core/
   unit/core/fusion/tilt_filter_test.cc)
 target_link_libraries(core_sensor_test PRIVATE conelab::core)
 
-conelab_unit_test(rig_test unit/rig/simulated_rig_test.cc unit/rig/test_point_test.cc
+conelab_unit_test(rig_test unit/rig/simulated_rig_test.cc unit/rig/point_runner_test.cc
+  unit/rig/campaign_runner_test.cc
   unit/rig/watchdog_test.cc unit/rig/stop_safety_test.cc)
 target_link_libraries(rig_test PRIVATE conelab::rig)
 

@@ -10,8 +10,8 @@
 #include "core/math/random.h"
 #include "core/math/units.h"
 #include "proto/convert/json_message.h"
-#include "rig/simulation.h"
-#include "rig/test_point.h"
+#include "rig/twin/simulation.h"
+#include "rig/point_runner.h"
 
 namespace conelab {
 namespace {
@@ -135,14 +135,15 @@ StatusOr<double> AmplitudeOf(const v1::TestPoint& p, const MotionSpec& motion,
 
 constexpr size_t kMaxNameBytes = 256;
 
-Status CheckDevice(const std::string& name, const std::string& path) {
+// The device under test a profile names, parsed once; INVALID_ARGUMENT naming `path`.
+StatusOr<rig::DeviceUnderTest> DeviceOf(const std::string& name, const std::string& path) {
   if (name.size() > kMaxNameBytes) {
     return InvalidArgument(path + " must be at most " + std::to_string(kMaxNameBytes) +
                            " bytes, got " + std::to_string(name.size()));
   }
-  const StatusOr<DeviceProfile> device = ParseDeviceProfile(name);
-  if (!device.ok()) return InvalidArgument(path + ": " + device.status().message());
-  return Status::Ok();
+  StatusOr<DeviceProfile> profile = ParseDeviceProfile(name);
+  if (!profile.ok()) return InvalidArgument(path + ": " + profile.status().message());
+  return rig::DeviceUnderTest{name, *std::move(profile)};
 }
 
 // A point's duration (ramps, settling, window, tail) against the rig's limit.
@@ -188,15 +189,15 @@ double LargestPassing(double hi, Ok ok) {
 // automatic angle that fails is reduced to the largest that passes, less its margin. A fixed one
 // is refused; with `name_largest` the refusal names the largest angle that passes (a bisection of
 // full checks: done for the first refused point only).
-Status CheckRunnable(const v1::TestPoint& p, const StewartGeometry& geometry, const FieldError& e,
-                     rig::SimulatedPoint* sim, bool name_largest,
+Status CheckRunnable(const v1::TestPoint& p, const StewartGeometry& geometry, double servo_rate_hz,
+                     const FieldError& e, rig::PlannedPoint* sim, bool name_largest,
                      const std::function<bool()>& cancelled) {
   if (std::holds_alternative<TurntableSwing>(sim->point.motion)) {
     const Status capable = rig::CheckEnvelope(geometry, sim->point.motion, sim->point.pivot_P);
     if (!capable.ok()) return capable.WithPrefix(e.path() + "amplitude");
     return Status::Ok();
   }
-  const double period_s = 1.0 / sim->servo_rate_hz;
+  const double period_s = 1.0 / servo_rate_hz;
   const Status first = rig::CheckStewartCommands(geometry, sim->point, period_s, cancelled);
   if (first.ok()) return first;
   if (first.code() != StatusCode::kOutOfRange) return first.WithPrefix(e.path());
@@ -265,8 +266,9 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
   }
   const int replicates = spec.replicates() == 0 ? 1 : spec.replicates();
   CONELAB_RETURN_IF_ERROR(top.Range("replicates", replicates, 1, false, kMaxReplicates, false, ""));
-  const std::string device = spec.device().empty() ? "bw-vg500" : spec.device();
-  CONELAB_RETURN_IF_ERROR(CheckDevice(device, "device"));
+  const StatusOr<rig::DeviceUnderTest> device =
+      DeviceOf(spec.device().empty() ? "bw-vg500" : spec.device(), "device");
+  if (!device.ok()) return device.status();
   const v1::Point3& o = spec.sensor_offset_m();
   const Eigen::Vector3d offset(o.x_m(), o.y_m(), o.z_m());
   if (!offset.allFinite() || offset.norm() > 1.0) {
@@ -282,9 +284,7 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
     const FieldError e("points[" + std::to_string(i) + "].");
     StatusOr<MotionSpec> motion = MotionOf(p, e);
     if (!motion.ok()) return motion.status();
-    rig::SimulatedPoint sim;
-    sim.geometry = geometry;
-    sim.check_envelope = false;  // AmplitudeOf has checked or derived it
+    rig::PlannedPoint sim;
     sim.sensor_offset_P = offset;
     sim.point.pivot_P = p.has_pivot_m()
                             ? Eigen::Vector3d(p.pivot_m().x_m(), p.pivot_m().y_m(), p.pivot_m().z_m())
@@ -318,15 +318,18 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
                                       bounds.max_tracking_error_m, false, "m"));
       sim.point.max_tracking_error_m = p.max_tracking_error_m();
     }
-    const std::string point_device = p.device().empty() ? device : p.device();
-    if (!p.device().empty()) CONELAB_RETURN_IF_ERROR(CheckDevice(point_device, e.path() + "device"));
-    sim.device = *ParseDeviceProfile(point_device);
+    if (p.device().empty()) {
+      sim.device = *device;
+    } else {
+      StatusOr<rig::DeviceUnderTest> own = DeviceOf(p.device(), e.path() + "device");
+      if (!own.ok()) return own.status();
+      sim.device = *std::move(own);
+    }
     sim.seed = p.has_seed() ? p.seed() : Rng::Derive(seed, static_cast<uint64_t>(i));
-    sim.servo_rate_hz = bounds.servo_rate_hz;
     const Status valid = rig::ValidateTestPoint(sim.point);
     if (!valid.ok()) return valid.WithPrefix("points[" + std::to_string(i) + "]");
     CONELAB_RETURN_IF_ERROR(CheckDuration(sim.point, bounds, e));
-    CONELAB_RETURN_IF_ERROR(CheckDeviceRate(sim.device, sim.point, e));
+    CONELAB_RETURN_IF_ERROR(CheckDeviceRate(sim.device.profile, sim.point, e));
     campaign.motion_s += rig::TimelineOf(sim.point).total_s * replicates;
     if (!(campaign.motion_s <= bounds.max_campaign_motion_s)) {
       return top.Message("the campaign's motion time reaches " + FormatNumber(campaign.motion_s) +
@@ -341,7 +344,7 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
   const size_t n = campaign.points.size();
   std::vector<Status> checked(n, Status::Ok());
   auto check = [&](size_t i) {
-    checked[i] = CheckRunnable(spec.points(static_cast<int>(i)), geometry,
+    checked[i] = CheckRunnable(spec.points(static_cast<int>(i)), geometry, bounds.servo_rate_hz,
                                FieldError("points[" + std::to_string(i) + "]."),
                                &campaign.points[i], /*name_largest=*/false, cancelled);
   };
@@ -362,7 +365,7 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
     if (checked[i].ok()) continue;
     if (checked[i].code() != StatusCode::kOutOfRange) return checked[i];
     // The first refused point, again, naming the largest angle that runs.
-    return CheckRunnable(spec.points(static_cast<int>(i)), geometry,
+    return CheckRunnable(spec.points(static_cast<int>(i)), geometry, bounds.servo_rate_hz,
                          FieldError("points[" + std::to_string(i) + "]."), &campaign.points[i],
                          /*name_largest=*/true, cancelled);
   }

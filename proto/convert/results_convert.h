@@ -9,7 +9,7 @@
 
 #include "conelab/v1/rig_service.pb.h"
 #include "core/motion/motion.h"
-#include "rig/test_point.h"
+#include "rig/point_runner.h"
 
 namespace conelab {
 

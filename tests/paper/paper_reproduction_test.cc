@@ -11,6 +11,7 @@
 
 #include "proto/convert/campaign_convert.h"
 #include "rig/campaign.h"
+#include "rig/twin/twin_rig.h"
 
 namespace conelab {
 namespace {
@@ -25,7 +26,8 @@ std::vector<std::pair<double, AxisMeans>> RunSpec(const v1::CampaignSpec& spec) 
   const StatusOr<rig::Campaign> campaign = PlanCampaign(spec, DefaultGeometry());
   EXPECT_TRUE(campaign.ok()) << campaign.status().ToString();
   if (!campaign.ok()) return {};
-  const StatusOr<rig::CampaignResult> result = rig::RunCampaign(*campaign, 2, nullptr);
+  rig::TwinRig twin({});
+  const StatusOr<rig::CampaignResult> result = rig::RunCampaign(twin, *campaign, 2, nullptr);
   EXPECT_TRUE(result.ok()) << result.status().ToString();
   if (!result.ok()) return {};
   std::vector<std::pair<double, AxisMeans>> out;

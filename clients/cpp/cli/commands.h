@@ -8,7 +8,7 @@
 #include "core/kinematics/stewart_geometry.h"
 #include "core/motion/motion.h"
 #include "core/sensor/inclinometer_model.h"
-#include "rig/test_point.h"
+#include "rig/point_runner.h"
 
 namespace conelab::cli {
 

@@ -6,7 +6,7 @@
 #include "core/math/rotation.h"
 #include "core/math/units.h"
 #include "proto/convert/results_convert.h"
-#include "rig/simulation.h"
+#include "rig/twin/simulation.h"
 
 namespace conelab::cli {
 namespace {

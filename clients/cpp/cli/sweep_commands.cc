@@ -11,6 +11,7 @@
 #include "proto/convert/campaign_convert.h"
 #include "proto/convert/json_message.h"
 #include "proto/convert/results_convert.h"
+#include "rig/twin/twin_rig.h"
 #include "clients/cpp/cli/results_json.h"
 
 namespace conelab::cli {
@@ -98,8 +99,12 @@ JsonValue::Array RunCampaignPoints(const v1::CampaignSpec& spec, const StewartGe
                      LocateFieldError(campaign.status(), source_text, source_path).message());
   }
   ProgressBar bar(label);
+  rig::TwinOptions twin_options;
+  twin_options.geometry = geometry;
+  rig::TwinRig twin(twin_options);
   const StatusOr<rig::CampaignResult> result = rig::RunCampaign(
-      *campaign, jobs, [&](const rig::CampaignProgress& p) { bar.Update(p.runs_done, p.runs_total); });
+      twin, *campaign, jobs,
+      [&](const rig::CampaignProgress& p) { bar.Update(p.runs_done, p.runs_total); });
   if (!result.ok()) throw std::runtime_error(result.status().ToString());
   std::vector<v1::PointResult> points;
   for (size_t i = 0; i < campaign->points.size(); ++i) {

@@ -1,4 +1,4 @@
-#include "rig/simulated_rig.h"
+#include "rig/twin/simulated_rig.h"
 
 #include <cmath>
 

@@ -9,8 +9,8 @@
 #include "core/kinematics/stewart_kinematics.h"
 #include "core/math/rotation.h"
 #include "core/math/units.h"
-#include "rig/simulated_rig.h"
-#include "rig/test_point.h"
+#include "rig/twin/simulated_rig.h"
+#include "rig/point_runner.h"
 
 namespace conelab::rig {
 namespace {

@@ -4,10 +4,10 @@
 #include "core/kinematics/stewart_kinematics.h"
 #include "core/math/rotation.h"
 #include "core/math/units.h"
-#include "rig/fault_injection.h"
-#include "rig/simulated_rig.h"
-#include "rig/simulation.h"
-#include "rig/test_point.h"
+#include "rig/twin/fault_injection.h"
+#include "rig/twin/simulated_rig.h"
+#include "rig/twin/simulation.h"
+#include "rig/point_runner.h"
 
 namespace conelab::rig {
 namespace {

@@ -11,11 +11,11 @@
 #include "core/kinematics/envelope.h"
 #include "core/kinematics/stewart_geometry.h"
 #include "core/sensor/inclinometer_model.h"
-#include "rig/test_point.h"
+#include "rig/point_runner.h"
 
 namespace conelab::rig {
 
-// A fault the twin's platform develops during a run (rig/fault_injection.h): a test hook that
+// A fault the twin's platform develops during a run (rig/twin/fault_injection.h): a test hook that
 // drives the watchdog paths through the whole stack, e.g. `conelab-rigd --inject-platform-fault`.
 struct InjectedPlatformFault {
   enum class Kind { kLegOffset, kReadFailure, kFrozen, kCorrupt };

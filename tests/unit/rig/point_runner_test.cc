@@ -1,4 +1,4 @@
-#include "rig/test_point.h"
+#include "rig/point_runner.h"
 
 #include <cmath>
 
@@ -7,7 +7,8 @@
 #include "core/math/rotation.h"
 #include "core/math/units.h"
 #include "rig/campaign.h"
-#include "rig/simulation.h"
+#include "rig/twin/twin_rig.h"
+#include "rig/twin/simulation.h"
 
 namespace conelab::rig {
 namespace {
@@ -121,12 +122,15 @@ TEST(RunCampaign, ParallelRunIsBitIdenticalToSerialAndReplicatesDiffer) {
   Campaign c;
   c.replicates = 3;
   for (const double f : {0.5, 2.0, 3.0}) {
-    SimulatedPoint p = Point(ClassicalCone{DegToRad(3.0), f}, "bw-vg500");
+    PlannedPoint p;
+    p.point.motion = ClassicalCone{DegToRad(3.0), f};
+    p.device = {"bw-vg500", *ParseDeviceProfile("bw-vg500")};
     p.seed = static_cast<uint64_t>(f * 10);
     c.points.push_back(p);
   }
-  const StatusOr<CampaignResult> serial = RunCampaign(c, 1, nullptr);
-  const StatusOr<CampaignResult> parallel = RunCampaign(c, 2, nullptr);
+  TwinRig twin({});
+  const StatusOr<CampaignResult> serial = RunCampaign(twin, c, 1, nullptr);
+  const StatusOr<CampaignResult> parallel = RunCampaign(twin, c, 2, nullptr);
   ASSERT_TRUE(serial.ok() && parallel.ok());
   for (size_t i = 0; i < c.points.size(); ++i) {
     for (int r = 0; r < 3; ++r) {

@@ -1,4 +1,4 @@
-#include "rig/test_point.h"
+#include "rig/point_runner.h"
 
 #include <algorithm>
 #include <limits>

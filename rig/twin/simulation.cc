@@ -1,4 +1,4 @@
-#include "rig/simulation.h"
+#include "rig/twin/simulation.h"
 
 #include <cstdlib>
 #include <string>
@@ -6,8 +6,8 @@
 #include "core/common/format.h"
 #include "core/math/units.h"
 #include "core/servo/servo_axis.h"
-#include "rig/fault_injection.h"
-#include "rig/simulated_rig.h"
+#include "rig/twin/fault_injection.h"
+#include "rig/twin/simulated_rig.h"
 
 namespace conelab::rig {
 
