@@ -824,6 +824,14 @@ StatusOr<v1::CampaignResults> CampaignStore::Results(const std::string& id) {
     p->set_freq_x_hz(points->ColumnDouble(3));
     p->set_freq_y_hz(points->ColumnDouble(4));
     p->set_cone_angle_deg(points->ColumnDouble(5));
+    // A swing's axis is in the campaign's spec (the points table predates it), as a local
+    // sweep reports it.
+    const int index = p->point_index();
+    if (p->motion() == "turntable" && index >= 0 && index < campaign->spec().points_size()) {
+      const v1::SwingAxis axis = campaign->spec().points(index).axis();
+      if (axis == v1::SWING_AXIS_ROLL) p->set_swing_axis("roll");
+      if (axis == v1::SWING_AXIS_PITCH) p->set_swing_axis("pitch");
+    }
     slot[p->point_index()] = out.points_size() - 1;
   }
   StatusOr<Statement> axes = reader_db_->Prepare(

@@ -33,6 +33,10 @@ class ServerTest(unittest.TestCase):
         info = s.cli_json("rig", "info")
         self.assertEqual(info["rig_id"], "rig-test")
         self.assertIn("paper-classical", info["presets"])
+        self.assertEqual(info["backend"], "twin")
+        self.assertEqual(info["safety"], {"max_tracking_error_m": 0.03, "stroke_margin_m": 0.002,
+                                          "max_point_duration_s": 3600,
+                                          "max_campaign_motion_s": 86400})
         args = ["--preset", "paper-classical", "--freqs", "0.5,4", "--replicates", "2"]
         submitted = s.cli_json("campaign", "submit", *args)
         cid = submitted["campaign_id"]
@@ -47,6 +51,15 @@ class ServerTest(unittest.TestCase):
         self.assertEqual(results["points"], json.loads(local.stdout)["points"])
         shown = s.cli_json("campaign", "show", cid)
         self.assertEqual((shown["runs_done"], shown["runs_total"]), (4, 4))
+        # Turntable swings too, their axis included.
+        table = ["--preset", "paper-turntable", "--freqs", "1", "--replicates", "1"]
+        tid = s.cli_json("campaign", "submit", *table)["campaign_id"]
+        s.cli("campaign", "watch", tid)
+        stored = s.cli_json("campaign", "results", tid)["points"]
+        local = subprocess.run([BIN, "sweep", *table, "--json"], capture_output=True, text=True,
+                               check=True)
+        self.assertEqual([p["axis"] for p in stored], ["roll", "pitch"])
+        self.assertEqual(stored, json.loads(local.stdout)["points"])
 
     def test_python_client_and_idempotent_submission(self):
         rig = self.server.client

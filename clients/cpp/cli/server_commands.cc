@@ -120,6 +120,14 @@ JsonValue InfoJson(const v1::RigInfo& info) {
   j.Set("queued", info.queued());
   j.Set("running_campaign_id", info.running_campaign_id());
   j.Set("fault", info.fault());
+  j.Set("storage_error", info.storage_error());
+  j.Set("backend", info.backend());
+  JsonValue safety;
+  safety.Set("max_tracking_error_m", info.safety().max_tracking_error_m());
+  safety.Set("stroke_margin_m", info.safety().stroke_margin_m());
+  safety.Set("max_point_duration_s", info.safety().max_point_duration_s());
+  safety.Set("max_campaign_motion_s", info.safety().max_campaign_motion_s());
+  j.Set("safety", std::move(safety));
   return j;
 }
 
