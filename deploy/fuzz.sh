@@ -12,7 +12,9 @@ deploy/setup.sh
 dir="${CONELAB_FUZZ_BUILD_DIR:-build-fuzz}"
 seconds="${CONELAB_FUZZ_SECONDS:-10}"
 runs="${CONELAB_FUZZ_RUNS:--1}"
+timeout="${CONELAB_FUZZ_TIMEOUT:-10}"
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCONELAB_FUZZ=ON -DCONELAB_FUZZ_SECONDS="$seconds" -DCONELAB_FUZZ_RUNS="$runs" >/dev/null
+  -DCONELAB_FUZZ=ON -DCONELAB_FUZZ_SECONDS="$seconds" -DCONELAB_FUZZ_RUNS="$runs" \
+  -DCONELAB_FUZZ_TIMEOUT="$timeout" >/dev/null
 cmake --build "$dir" -j "$(nproc)" --target campaign_json campaign_proto config_json trace_blob
 ctest --test-dir "$dir" --output-on-failure -j "$(nproc)"

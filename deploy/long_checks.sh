@@ -28,7 +28,7 @@ fi
 if [ "$what" = fuzz ] || [ "$what" = all ]; then
   echo "== fuzzing, ${CONELAB_FUZZ_RUNS:-10000000} executions per target"
   CONELAB_FUZZ_RUNS="${CONELAB_FUZZ_RUNS:-10000000}" CONELAB_FUZZ_SECONDS="${CONELAB_FUZZ_SECONDS:-36000}" \
-    deploy/fuzz.sh
+    CONELAB_FUZZ_TIMEOUT="${CONELAB_FUZZ_TIMEOUT:-120}" deploy/fuzz.sh
   grep -h "stat::number_of_executed_units\|Done [0-9]* runs" \
     "${CONELAB_FUZZ_BUILD_DIR:-build-fuzz}/Testing/Temporary/LastTest.log" || true
 fi

@@ -183,13 +183,15 @@ void DdsPublisher::PublishCycle(const std::string& campaign_id, int point_index,
 }
 
 void DdsPublisher::PublishTilt(const std::string& campaign_id, int point_index,
-                               const TiltReading& t) {
+                               const TiltReading& t, const TiltEstimate& truth) {
   conelab_dds_TiltSample sample{};
   dds::CopyString(sample.campaign_id, campaign_id);
   sample.point_index = point_index;
   sample.t_ns = RigTimeNs(t.t_s);
   sample.roll_rad = t.roll_rad;
   sample.pitch_rad = t.pitch_rad;
+  sample.true_roll_rad = truth.roll_rad;
+  sample.true_pitch_rad = truth.pitch_rad;
   Publish(sample);
 }
 

@@ -52,7 +52,9 @@ class DdsPublisher {
   // A run's samples, marshalled here: a servo cycle's pose and legs, a tilt reading, a raw IMU
   // sample (rig time t_s becomes t_ns).
   void PublishCycle(const std::string& campaign_id, int point_index, const rig::CycleSample& s);
-  void PublishTilt(const std::string& campaign_id, int point_index, const TiltReading& t);
+  // `truth`: the sensor frame's tilt from the platform's actual pose and the mount.
+  void PublishTilt(const std::string& campaign_id, int point_index, const TiltReading& t,
+                   const TiltEstimate& truth);
   void PublishImu(const std::string& campaign_id, int point_index, const ImuSample& m);
   void PublishEvent(const std::string& campaign_id, int point_index, const std::string& kind,
                     const std::string& detail_json);

@@ -1,7 +1,5 @@
 #include "server/scheduler.h"
 
-#include <pthread.h>
-#include <sched.h>
 
 #include <chrono>
 #include <cmath>
@@ -18,7 +16,6 @@
 #include "proto/convert/campaign_convert.h"
 #include "proto/convert/results_convert.h"
 #include "rig/campaign.h"
-#include "rig/twin/simulation.h"
 #include "server/crash_journal.h"
 
 namespace conelab::server {
@@ -604,7 +601,7 @@ Scheduler::Execution::Execution(Scheduler* scheduler, v1::Campaign* campaign,
     : scheduler_(scheduler), campaign_(campaign), events_(events), realtime_(realtime) {}
 
 rig::PointObserver Scheduler::Execution::Starting(int point_index, int replicate,
-                                                  const rig::PlannedPoint&) {
+                                                  const rig::PlannedPoint& planned) {
   Scheduler& s = *scheduler_;
   const std::string& id = campaign_->campaign_id();
   s.point_index_.store(point_index);
@@ -612,16 +609,20 @@ rig::PointObserver Scheduler::Execution::Starting(int point_index, int replicate
   recorder_.emplace(s.store_, id, point_index, replicate, s.options_.trace_decimation);
   pacer_.emplace(s.rig_->Capabilities().servo_rate_hz, &s.pacing_);
   cycle_ = 0;
+  q_PS_ = MountRotation(planned.point.motion);
+  q_BP_actual_ = Eigen::Quaterniond::Identity();
   const int dds_every = realtime_ ? s.options_.dds_decimation : s.options_.fast_dds_decimation;
   rig::PointObserver observer;
   observer.on_cycle = [this, &s, &id, point_index, dds_every](const rig::CycleSample& sample) {
     recorder_->AddCycle(sample);
+    q_BP_actual_ = sample.actual.q_BP;
     if (cycle_++ % dds_every == 0) s.dds_->PublishCycle(id, point_index, sample);
     if (realtime_) pacer_->Cycle(sample.t_s);
   };
   observer.on_tilt = [this, &s, &id, point_index](const TiltReading& t) {
     recorder_->AddTilt(t);
-    s.dds_->PublishTilt(id, point_index, t);
+    // The truth for the sensor frame: the platform's actual pose (this cycle's) and the mount.
+    s.dds_->PublishTilt(id, point_index, t, TiltOf(q_BP_actual_ * q_PS_));
   };
   if (s.options_.publish_raw_imu) {
     observer.on_imu = [&s, &id, point_index](const ImuSample& m) {

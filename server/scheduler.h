@@ -140,6 +140,8 @@ class Scheduler {
     std::optional<RunRecorder> recorder_;
     std::optional<RealtimePacer> pacer_;
     long cycle_ = 0;
+    Eigen::Quaterniond q_PS_ = Eigen::Quaterniond::Identity();       // the mount
+    Eigen::Quaterniond q_BP_actual_ = Eigen::Quaterniond::Identity();  // the last cycle's pose
   };
   // Stores the campaign's end (or its return to the queue), tells watchers and DDS, and frees
   // the executor's slot.

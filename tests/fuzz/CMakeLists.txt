@@ -3,6 +3,9 @@
 # corpus/<target>/; CTest runs each target for CONELAB_FUZZ_SECONDS on a copy of it.
 set(CONELAB_FUZZ_SECONDS 10 CACHE STRING "Seconds each fuzz target runs under CTest")
 set(CONELAB_FUZZ_RUNS -1 CACHE STRING "Executions each fuzz target runs (-1: until the time is up)")
+# One input's wall-clock bound [s]; the long checks raise it (a busy machine may deschedule a
+# fuzzer for seconds: that is not a hang).
+set(CONELAB_FUZZ_TIMEOUT 10 CACHE STRING "Seconds one fuzz input may take")
 math(EXPR conelab_fuzz_timeout "${CONELAB_FUZZ_SECONDS} + 300")
 
 function(conelab_fuzz_target name)
@@ -12,7 +15,7 @@ function(conelab_fuzz_target name)
   set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus-${name})
   add_test(NAME fuzz_${name}
     COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1
-      sh -c "mkdir -p '${work}' && exec \"$0\" -max_total_time=${CONELAB_FUZZ_SECONDS} -runs=${CONELAB_FUZZ_RUNS} -seed=1 -timeout=10 -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1 '${work}' '${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}'"
+      sh -c "mkdir -p '${work}' && exec \"$0\" -max_total_time=${CONELAB_FUZZ_SECONDS} -runs=${CONELAB_FUZZ_RUNS} -seed=1 -timeout=${CONELAB_FUZZ_TIMEOUT} -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1 '${work}' '${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}'"
       $<TARGET_FILE:${name}>)
   set_tests_properties(fuzz_${name} PROPERTIES TIMEOUT ${conelab_fuzz_timeout})
 endfunction()

@@ -301,11 +301,14 @@ class ServerTest(unittest.TestCase):
         events_sink = tempfile.TemporaryFile("w+")
         events = subprocess.Popen([BIN, "stream", "--topic", "events", "--json", "--dds-domain",
                                    DOMAIN, "--timeout", "30"], stdout=events_sink, text=True)
+        tilt_sink = tempfile.TemporaryFile("w+")
+        tilt = subprocess.Popen([BIN, "stream", "--topic", "tilt", "--json", "--dds-domain",
+                                 DOMAIN, "--timeout", "30"], stdout=tilt_sink, text=True)
         time.sleep(2.0)  # discovery
         cid = s.client.submit(spec=SHORT_SPEC, pacing="realtime")
         s.client.wait(cid)
         time.sleep(0.5)
-        for proc in (sub, events):
+        for proc in (sub, events, tilt):
             proc.terminate()
             proc.wait()
         def read(f):
@@ -322,6 +325,15 @@ class ServerTest(unittest.TestCase):
         self.assertGreater(len(mine), 2000)
         self.assertTrue(all(p["rig_id"] == "rig-test" for p in mine))
         self.assertEqual(len(mine[0]["actual_quaternion"]), 4)
+        # Tilt samples carry the truth: the 3 deg cone's roll and pitch as the platform drew it
+        # (the servo's gain at 2 Hz is a little under 1), level at rest.
+        tilts = [t for t in read(tilt_sink) if t["campaign_id"] == cid]
+        self.assertGreater(len(tilts), 100)
+        for axis in ("true_roll_deg", "true_pitch_deg"):
+            peak = max(abs(t[axis]) for t in tilts)
+            self.assertGreater(peak, 2.5, axis)
+            self.assertLess(peak, 3.05, axis)
+        self.assertLess(abs(tilts[0]["true_roll_deg"]), 0.05)
         kinds = [e["kind"] for e in read(events_sink) if e["campaign_id"] == cid]
         for kind in ("campaign_queued", "campaign_started", "point_started", "point_finished",
                      "campaign_finished"):

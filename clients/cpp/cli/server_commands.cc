@@ -294,6 +294,8 @@ JsonValue SampleJson(dds::Topic topic, const void* data) {
       j.Set("t_s", static_cast<double>(s.t_ns) * 1e-9);
       j.Set("roll_deg", RadToDeg(s.roll_rad));
       j.Set("pitch_deg", RadToDeg(s.pitch_rad));
+      j.Set("true_roll_deg", RadToDeg(s.true_roll_rad));
+      j.Set("true_pitch_deg", RadToDeg(s.true_pitch_rad));
       break;
     }
     case dds::Topic::kEvents: {
