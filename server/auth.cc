@@ -1,5 +1,7 @@
 #include "server/auth.h"
 
+#include "core/common/format.h"
+
 #include <set>
 
 #include "server/token.h"
@@ -7,11 +9,18 @@
 namespace conelab::server {
 
 Status ValidateTokens(const google::protobuf::RepeatedPtrField<v1::TokenEntry>& tokens) {
-  std::set<std::string> names;
+  std::set<std::string> names, hashes;
   for (int i = 0; i < tokens.size(); ++i) {
     const v1::TokenEntry& t = tokens[i];
     const std::string where = "tokens[" + std::to_string(i) + "]";
     if (t.name().empty()) return InvalidArgument(where + ".name is required");
+    // A name is a submitter's identity in the store and in messages: short and printable.
+    bool printable = t.name().size() <= 64;
+    for (const char c : t.name()) printable = printable && c > 0x20 && c < 0x7f;
+    if (!printable) {
+      return InvalidArgument(where + ".name must be 1 to 64 printable ASCII characters without "
+                             "spaces, got " + QuoteForMessage(t.name()));
+    }
     if (!names.insert(t.name()).second) {
       return InvalidArgument(where + ".name '" + t.name() + "' is used twice");
     }
@@ -23,6 +32,10 @@ Status ValidateTokens(const google::protobuf::RepeatedPtrField<v1::TokenEntry>& 
     for (const char c : h) hex = hex && ((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'));
     if (!hex) {
       return InvalidArgument(where + ".sha256_hex must be 64 lower-case hex digits (conelab token new)");
+    }
+    // One token, one identity: the same token twice would give whichever role came last.
+    if (!hashes.insert(h).second) {
+      return InvalidArgument(where + ".sha256_hex is the same token as an earlier entry's");
     }
   }
   return Status::Ok();

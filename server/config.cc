@@ -6,6 +6,7 @@
 #include <sys/socket.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 
 #include "core/common/format.h"
@@ -95,10 +96,26 @@ bool IsLoopbackListen(const std::string& listen, const HostResolver& resolve) {
 Status ResolveConfig(v1::RigConfig* c, const std::string& host_name, const HostResolver& resolve) {
   if (c->rig_id().empty()) c->set_rig_id("rig-" + (host_name.empty() ? "localhost" : host_name));
   if (c->rig_id().size() > 63) return InvalidArgument("rig_id is at most 63 characters");
+  // It names the rig on DDS, in the store and in file names: letters, digits, '-', '_', '.'.
+  for (const char ch : c->rig_id()) {
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_' && ch != '.') {
+      return InvalidArgument("rig_id may hold letters, digits, '-', '_' and '.' only, got " +
+                             QuoteForMessage(c->rig_id()));
+    }
+  }
   if (c->listen().empty()) c->set_listen("127.0.0.1:50051");
   const size_t colon = c->listen().rfind(':');
   if (colon == std::string::npos || colon + 1 == c->listen().size()) {
     return InvalidArgument("listen must be HOST:PORT, got " + QuoteForMessage(c->listen()));
+  }
+  {
+    // The port: digits, 0 (pick a free one) to 65535 — gRPC would take 70000 modulo 65536.
+    const std::string port = c->listen().substr(colon + 1);
+    bool digits = port.size() <= 5;
+    for (const char ch : port) digits = digits && ch >= '0' && ch <= '9';
+    if (!digits || std::stol(port) > 65535) {
+      return InvalidArgument("listen: the port must be 0 to 65535, got " + QuoteForMessage(port));
+    }
   }
   if (c->db_path().empty()) c->set_db_path("conelab.db");
   CONELAB_RETURN_IF_ERROR(IntInRange("dds_domain", c->dds_domain(), 0, 232));

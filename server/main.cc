@@ -13,9 +13,12 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <map>
@@ -284,6 +287,16 @@ int Run(int argc, char** argv) {
     vfs = storage::kFaultVfsName;
     std::fprintf(stderr, "conelab-rigd: test hook: storage faults while %s exists\n",
                  hooks.storage_fault_file.c_str());
+  }
+  // One server per database: a second one would take the first one's running campaign and run
+  // it again. The lock is the kernel's (flock on DB-lock): it goes with the process, kill -9
+  // included.
+  const std::string lock_path = config.db_path() + "-lock";
+  const int lock_fd = open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_fd < 0) return Fail(1, "database lock " + lock_path + ": " + std::strerror(errno));
+  if (flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
+    return Fail(1, "database " + config.db_path() + " is in use by another conelab-rigd (" +
+                       lock_path + " is locked); give each server its own --db");
   }
   StatusOr<std::unique_ptr<storage::CampaignStore>> store =
       storage::CampaignStore::Open(config.db_path(), vfs);

@@ -103,20 +103,9 @@ StatusOr<double> AmplitudeOf(const v1::TestPoint& p, const MotionSpec& motion,
       if (table) {
         const Status capable = rig::CheckEnvelope(geometry, WithAmplitude(motion, amplitude), pivot);
         if (!capable.ok()) return capable.WithPrefix(e.path() + "cone_angle_deg");
-      } else {
-        // One check at the requested amplitude; the whole envelope only to explain a refusal.
-        const LimitCheck quick = CheckSteadyStateLimits(geometry, WithAmplitude(motion, amplitude), pivot);
-        const bool feasible = quick.stroke_ok && quick.speed_ok && quick.acceleration_ok;
-        const EnvelopeResult env =
-            feasible ? EnvelopeResult{} : CapabilityEnvelope(geometry, motion, pivot);
-        if (!feasible) {
-          return OutOfRange(e.path() + "cone_angle_deg " + FormatNumber(p.cone_angle_deg()) +
-                            " is beyond the platform's envelope at " +
-                            FormatNumber(FastestFrequency(motion)) + " Hz: at most " +
-                            FormatNumberDown(RadToDeg(env.max_amplitude_rad)) + " deg (limit: " +
-                            std::string(EnvelopeLimitName(env.limiting)) + ")");
-        }
       }
+      // A Stewart cone beyond the envelope is refused by the check of its commands
+      // (CheckRunnable), which names the largest angle that runs — not the steady state's.
       return amplitude;
     }
     case v1::TestPoint::kAutoAngle: {
@@ -151,6 +140,22 @@ Status CheckDuration(const rig::TestPointSpec& point, const rig::RigBounds& boun
                      const FieldError& e) {
   const rig::Timeline t = rig::TimelineOf(point);
   if (t.total_s <= bounds.max_point_duration_s) return Status::Ok();
+  rig::TestPointSpec one_period = point;
+  one_period.periods = 1;
+  const rig::Timeline shortest = rig::TimelineOf(one_period);
+  if (shortest.total_s > bounds.max_point_duration_s) {
+    // Not the periods' fault: the motion itself is too slow (or the settling too long).
+    const double slow = SlowestFrequency(point.motion);
+    const auto* dual = std::get_if<DualFrequencyCone>(&point.motion);
+    const std::string field =
+        dual == nullptr ? "freq_hz" : dual->frequency_x_hz <= dual->frequency_y_hz ? "freq_x_hz" : "freq_y_hz";
+    return e.Message(field + " " + FormatNumber(slow) + " Hz: even one period's point runs " +
+                     FormatNumber(shortest.total_s) + " s (ramps 2 x " + FormatNumber(shortest.ramp_s) +
+                     " s, settle " + FormatNumber(shortest.settle_s) + " s, window " +
+                     FormatNumber(shortest.window_s) + " s), more than the rig's limit of " +
+                     FormatNumber(bounds.max_point_duration_s) +
+                     " s per point (rig configuration safety.max_point_duration_s)");
+  }
   return e.Message("periods: the point runs " + FormatNumber(t.total_s) + " s (ramps 2 x " +
                    FormatNumber(t.ramp_s) + " s, settle " + FormatNumber(t.settle_s) +
                    " s, window " + FormatNumber(t.window_s) + " s), more than the rig's limit of " +
@@ -203,8 +208,17 @@ Status CheckRunnable(const v1::TestPoint& p, const StewartGeometry& geometry, do
   if (first.code() != StatusCode::kOutOfRange) return first.WithPrefix(e.path());
   const MotionSpec motion = sim->point.motion;
   const bool automatic = p.amplitude_case() == v1::TestPoint::kAutoAngle;
-  const std::string refused = e.path() + "cone_angle_deg " + FormatNumber(p.cone_angle_deg()) +
-                              " cannot run as planned (" + first.message() + ")";
+  const LimitCheck steady = CheckSteadyStateLimits(geometry, motion, sim->point.pivot_P);
+  const bool beyond_envelope = !(steady.stroke_ok && steady.speed_ok && steady.acceleration_ok);
+  const std::string refused =
+      e.path() + "cone_angle_deg " + FormatNumber(p.cone_angle_deg()) +
+      (beyond_envelope && !automatic
+           ? " is beyond the platform's envelope at " + FormatNumber(FastestFrequency(motion)) +
+                 " Hz (limit: " +
+                 std::string(EnvelopeLimitName(
+                     CapabilityEnvelope(geometry, motion, sim->point.pivot_P).limiting)) +
+                 ")"
+           : " cannot run as planned (" + first.message() + ")");
   if (!automatic && !name_largest) return OutOfRange(refused);
   bool stopped = false;
   auto passes = [&](double a) {
@@ -258,6 +272,13 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
   if (spec.name().size() > kMaxNameBytes) {
     return top.Message("name must be at most " + std::to_string(kMaxNameBytes) + " bytes, got " +
                        std::to_string(spec.name().size()));
+  }
+  // A name is printed in lists and tables: no control characters (a newline forges a row, an
+  // escape sequence takes over the reader's terminal).
+  for (const char c : spec.name()) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      return top.Message("name must not hold control characters (newline, tab, escape ...)");
+    }
   }
   if (spec.points_size() == 0) return top.Message("points: a campaign needs at least one point");
   if (spec.points_size() > kMaxCampaignPoints) {

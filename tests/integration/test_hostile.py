@@ -464,8 +464,20 @@ class DdsTest(TempDir):
                                   text=True, timeout=60)
             self.assertEqual(twin.returncode, 1, twin.stderr)
             self.assertIn("another conelab-rigd with rig id 'rig-test'", twin.stderr)
+            # A second server on the same database (another rig id, another domain) refuses too:
+            # it would take the first one's running campaign and run it again.
+            same_db = subprocess.run([RIGD, "--listen", "127.0.0.1:0", "--plaintext", "--db",
+                                      self.db, "--dds-domain", str(int(DOMAIN) + 1),
+                                      "--rig-id", "rig-other"], capture_output=True, text=True,
+                                     timeout=60)
+            self.assertEqual(same_db.returncode, 1, same_db.stderr)
+            self.assertIn("is in use by another conelab-rigd", same_db.stderr)
+            self.assertEqual(server.client.info()["rig_id"], "rig-test")  # the first one is fine
         finally:
             server.stop()
+        # Once the first server is gone the database is free again.
+        again = Server(self.db)
+        again.stop()
 
 
 class MemoryTest(TempDir):

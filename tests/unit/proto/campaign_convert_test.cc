@@ -240,6 +240,60 @@ TEST(JsonErrors, HostileTextIsRefusedNotFollowed) {
   EXPECT_LT(value.message().size(), 600u) << value.message().substr(0, 600);
 }
 
+TEST(PlanCampaign, AnAngleBeyondTheEnvelopeIsRefusedNamingOneThatRuns) {
+  // A review found the steady-state envelope named (12.8606815 deg at 1.3 Hz), which the check
+  // of the commands then refused too (the spline adds a little leg speed).
+  auto plan = [](double angle_deg) {
+    v1::CampaignSpec spec;
+    v1::TestPoint* p = spec.add_points();
+    p->set_motion(v1::MOTION_CLASSICAL);
+    p->set_freq_hz(1.3);
+    p->set_cone_angle_deg(angle_deg);
+    p->set_periods(1);
+    return PlanCampaign(spec, DefaultGeometry());
+  };
+  const Status refused = plan(12.87).status();
+  EXPECT_EQ(refused.code(), StatusCode::kOutOfRange);
+  const std::string& m = refused.message();
+  EXPECT_NE(m.find("points[0].cone_angle_deg 12.87 is beyond the platform's envelope at 1.3 Hz "
+                   "(limit: leg_speed): at most "), std::string::npos) << m;
+  const double named = std::stod(m.substr(m.find("at most ") + 8));
+  EXPECT_TRUE(plan(named).ok()) << named;
+  EXPECT_GT(named, 12.85);
+}
+
+TEST(PlanCampaign, AMotionTooSlowForTheRigNamesItsFrequency) {
+  v1::CampaignSpec spec;
+  v1::TestPoint* p = spec.add_points();
+  p->set_motion(v1::MOTION_CLASSICAL);
+  p->set_freq_hz(1e-300);
+  p->set_cone_angle_deg(5);
+  const Status slow = PlanCampaign(spec, DefaultGeometry()).status();
+  EXPECT_NE(slow.message().find("points[0].freq_hz 1e-300 Hz: even one period's point runs"),
+            std::string::npos) << slow.message();
+  // A dual cone whose slow component is far too slow (its envelope's sample count once
+  // overflowed an int): the slow field is named.
+  p->set_motion(v1::MOTION_DUAL);
+  p->clear_freq_hz();
+  p->set_freq_x_hz(1.0);
+  p->set_freq_y_hz(1e-117);
+  p->clear_cone_angle_deg();
+  p->mutable_auto_angle()->set_max_deg(5);
+  EXPECT_NE(PlanCampaign(spec, DefaultGeometry()).status().message().find("points[0].freq_y_hz"),
+            std::string::npos) << PlanCampaign(spec, DefaultGeometry()).status().message();
+}
+
+TEST(PlanCampaign, NamesWithControlCharactersAreRefused) {
+  v1::CampaignSpec spec = *PresetCampaign("paper-classical");
+  spec.set_name("ok\n  | forged row");
+  EXPECT_NE(PlanCampaign(spec, DefaultGeometry()).status().message().find("control characters"),
+            std::string::npos);
+  spec.set_name("\x1b[31mred");
+  EXPECT_FALSE(PlanCampaign(spec, DefaultGeometry()).ok());
+  spec.set_name("Kalibrierung 0,1–4 Hz");  // UTF-8 is fine
+  EXPECT_TRUE(PlanCampaign(spec, DefaultGeometry()).ok());
+}
+
 TEST(JsonErrors, LineOfFindsTheValueOrItsNearestParent) {
   const std::string text = "{\n\"points\": [\n{\"a\": 1},\n{\"a\": 2,\n\"a\": 3}]}";
   const JsonLocator locator(text);

@@ -65,5 +65,53 @@ TEST(Config, SafetyBoundsHaveDefaultsAndRanges) {
   }
 }
 
+TEST(Config, RefusesWhatWouldBeMisreadLater) {
+  auto resolve = [](v1::RigConfig c) {
+    c.set_plaintext(true);
+    if (c.listen().empty()) c.set_listen("127.0.0.1:0");
+    return ResolveConfig(&c, "host", NumericResolve);
+  };
+  v1::RigConfig ok;
+  EXPECT_TRUE(resolve(ok).ok());
+  EXPECT_EQ(ok.backend(), "");  // resolve works on a copy here
+  v1::RigConfig resolved = ok;
+  resolved.set_plaintext(true);
+  resolved.set_listen("127.0.0.1:0");
+  ASSERT_TRUE(ResolveConfig(&resolved, "host", NumericResolve).ok());
+  EXPECT_EQ(resolved.backend(), "twin");
+  // gRPC would listen on 70000 mod 65536.
+  for (const char* listen : {"127.0.0.1:70000", "127.0.0.1:99999", "127.0.0.1:-1", "127.0.0.1:5a"}) {
+    v1::RigConfig c;
+    c.set_listen(listen);
+    const Status s = resolve(c);
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << listen;
+    EXPECT_NE(s.message().find("port must be 0 to 65535"), std::string::npos) << s.message();
+  }
+  v1::RigConfig spaced;
+  spaced.set_rig_id("rig a/b\n");
+  EXPECT_NE(resolve(spaced).message().find("rig_id may hold"), std::string::npos);
+  v1::RigConfig backend;
+  backend.set_backend("pi-hexapod");
+  EXPECT_NE(resolve(backend).message().find("unknown rig backend 'pi-hexapod'"), std::string::npos);
+  // The same token twice with two roles: whichever came last would win.
+  v1::RigConfig twice;
+  for (const auto& [name, role] : {std::pair{"viewer", v1::ROLE_VIEWER}, {"boss", v1::ROLE_ADMIN}}) {
+    v1::TokenEntry* t = twice.add_tokens();
+    t->set_name(name);
+    t->set_role(role);
+    t->set_sha256_hex(std::string(64, 'a'));
+  }
+  EXPECT_NE(resolve(twice).message().find("tokens[1].sha256_hex is the same token"),
+            std::string::npos) << resolve(twice).message();
+  v1::RigConfig long_name;
+  v1::TokenEntry* t = long_name.add_tokens();
+  t->set_name(std::string(1 << 20, 'n'));
+  t->set_role(v1::ROLE_VIEWER);
+  t->set_sha256_hex(std::string(64, 'b'));
+  const Status named = resolve(long_name);
+  EXPECT_NE(named.message().find("tokens[0].name must be 1 to 64 printable"), std::string::npos);
+  EXPECT_LT(named.message().size(), 300u);
+}
+
 }  // namespace
 }  // namespace conelab::server
