@@ -275,8 +275,10 @@ StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignR
       ExistingRequest(request.request_id(), who, spec);
   if (!retry.ok()) return retry.status();
   if (*retry) return **retry;
-  // Validate the whole campaign against this rig before storing anything: one plan at a time,
-  // within the budget, while the client waits for it.
+  // Validate the whole campaign against this rig before storing anything, within the budget,
+  // while the client waits for it: one plan per submitter at a time and at most one per core,
+  // so that one submitter's huge campaign holds one slot and nobody else's submission waits
+  // behind it while another slot is free.
   const auto budget_end = std::chrono::steady_clock::now() +
                           std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                               std::chrono::duration<double>(options_.plan_budget_s));
@@ -287,25 +289,27 @@ StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignR
       FormatNumber(options_.plan_budget_s) + " s; split it into smaller campaigns");
   {
     std::unique_lock<std::mutex> lock(plan_mutex_);
-    while (planning_) {
+    const size_t slots = std::max(1u, std::thread::hardware_concurrency());
+    while (planning_.count(who.name) != 0 || planning_.size() >= slots) {
       if (gone()) return Status(StatusCode::kCancelled, "the client went away");
       if (over_budget()) return too_long;
       plan_cv_.wait_for(lock, std::chrono::milliseconds(20));
     }
-    planning_ = true;
+    planning_.insert(who.name);
   }
   struct PlanSlot {  // given back however planning ends
     Scheduler* s;
+    const std::string& submitter;
     ~PlanSlot() {
       {
         std::lock_guard<std::mutex> lock(s->plan_mutex_);
-        s->planning_ = false;
+        s->planning_.erase(submitter);
       }
-      s->plan_cv_.notify_one();
+      s->plan_cv_.notify_all();
     }
   };
   StatusOr<rig::Campaign> plan = [&] {
-    const PlanSlot slot{this};
+    const PlanSlot slot{this, who.name};
     return PlanCampaign(spec, rig_->Capabilities().geometry, options_.bounds,
                         [&] { return gone() || over_budget(); });
   }();

@@ -19,6 +19,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 
@@ -80,8 +81,8 @@ class Scheduler {
   // RESOURCE_EXHAUSTED when the submitter already has `max_active` campaigns queued or running;
   // admission is atomic (concurrent submissions never pass the limit together).
   // PERMISSION_DENIED for a priority above kMaxOperatorPriority from a non-admin.
-  // Plans run one at a time (hostile campaigns queue behind each other rather than take every
-  // core), stop when `client_gone` turns true (CANCELLED), and may take at most
+  // Plans run one per submitter and one per core at a time (one submitter's hostile campaigns
+  // queue behind each other and hold one slot, others' plans take the free ones), stop when `client_gone` turns true (CANCELLED), and may take at most
   // options().plan_budget_s (RESOURCE_EXHAUSTED: split the campaign).
   StatusOr<v1::SubmitCampaignResponse> Submit(const v1::SubmitCampaignRequest& request,
                                               const Submitter& who,
@@ -173,11 +174,12 @@ class Scheduler {
 
   mutable std::mutex mutex_;
   std::mutex admission_mutex_;  // one submission at a time from the request-id check to insert
-  // One plan check at a time: planning_ under plan_mutex_ (a condition variable, not a
-  // timed_mutex: ThreadSanitizer does not see std::timed_mutex's timed lock on this toolchain).
+  // Plan checks: one per submitter, one per core; planning_ (the submitters planning) under
+  // plan_mutex_ (a condition variable, not a timed_mutex: ThreadSanitizer does not see
+  // std::timed_mutex's timed lock on this toolchain).
   std::mutex plan_mutex_;
   std::condition_variable plan_cv_;
-  bool planning_ = false;
+  std::set<std::string> planning_;
   std::condition_variable wake_;
   bool stopping_ = false;
   std::string running_;

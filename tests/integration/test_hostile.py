@@ -11,6 +11,7 @@ import os
 import signal
 import subprocess
 import tempfile
+import threading
 import time
 import unittest
 
@@ -283,6 +284,33 @@ class AdmissionTest(TempDir):
         self.assertEqual(len(self.clients["root"].list(page_size=100)), 5)
         for cid in created:
             self.clients["root"].cancel(cid)
+
+    def test_one_submitters_long_plan_does_not_hold_up_another(self):
+        # GIVEN alice's campaign whose plan check takes seconds (600 dual cones)
+        heavy = {"points": [{"motion": "MOTION_DUAL", "freq_x_hz": 2.0, "freq_y_hz": 0.5,
+                             "auto_angle": {"max_deg": 5}, "periods": 1, "settle_s": 0}] * 600}
+        result = {}
+
+        def submit_heavy():
+            t0 = time.time()
+            result["cid"] = self.clients["alice"].submit(spec=heavy)
+            result["seconds"] = time.time() - t0
+        worker = threading.Thread(target=submit_heavy)
+        worker.start()
+        time.sleep(0.3)  # alice's plan has its slot
+        # WHEN bob submits a small one meanwhile
+        t0 = time.time()
+        cid = self.clients["bob"].submit(spec=SHORT_SPEC)
+        bob_s = time.time() - t0
+        still_planning = worker.is_alive()
+        worker.join()
+        # THEN bob's is checked at once, beside alice's, not after it
+        self.assertTrue(cid.startswith("cmp-"))
+        print(f"plan slots: alice {result['seconds']:.1f} s, bob {bob_s:.2f} s", flush=True)
+        self.assertTrue(still_planning, "alice's plan ended too soon to tell")
+        self.assertLess(bob_s, 0.5 * result["seconds"])
+        for c in (cid, result["cid"]):
+            self.clients["root"].cancel(c)
 
     def test_request_ids_belong_to_their_submitter(self):
         alice, bob = self.clients["alice"], self.clients["bob"]

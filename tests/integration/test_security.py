@@ -197,9 +197,12 @@ class SecurityTest(unittest.TestCase):
         denied = self.server.cli("campaign", "submit", "--preset", "paper-classical", check=False,
                                  extra=["--token-file", os.path.join(d, "vic.token"), *tls])
         self.assertEqual(denied.returncode, 1)
+        # Named for what it is, not an "internal error", and not put down to the preset's file.
+        self.assertTrue(denied.stderr.startswith("conelab: PERMISSION_DENIED: "), denied.stderr)
         self.assertIn("needs the operator role", denied.stderr)
         anonymous = self.server.cli("rig", "info", check=False, extra=tls)
         self.assertEqual(anonymous.returncode, 1)
+        self.assertTrue(anonymous.stderr.startswith("conelab: UNAUTHENTICATED: "), anonymous.stderr)
         self.assertIn("no bearer token", anonymous.stderr)
 
     def test_tokens_are_never_logged(self):

@@ -216,6 +216,10 @@ class ServerTest(unittest.TestCase):
             s.client.submit(spec={"points": [{"motion": "MOTION_DUAL", "freq_x_hz": 1}]})
         self.assertEqual(e.exception.code, "INVALID_ARGUMENT")
         self.assertIn("freq_y_hz", str(e.exception))
+        with self.assertRaises(RigError) as e:  # one the wire cannot carry: refused client-side
+            s.client.submit(spec={"points": [{"motion": "MOTION_CLASSICAL", "freq_hz": 1,
+                                              "cone_angle_deg": 2, "auto_angle": {}}]})
+        self.assertEqual(e.exception.code, "INVALID_ARGUMENT")
         self.assertEqual(s.client.list(), [])  # nothing stored when rejected
         missing = s.cli("campaign", "show", "cmp-nope", check=False)
         self.assertEqual(missing.returncode, 2)

@@ -22,6 +22,13 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A call the server refused for another reason than its input (permission, authentication, an
+// unavailable server or database, a deadline): its status code and message. Exit status 1.
+class ServerRefusal : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 struct OptionSpec {
   std::string name;     // without the leading "--"
   std::string metavar;  // "DEG", "X,Y,Z"; empty for a flag

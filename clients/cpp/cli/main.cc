@@ -108,6 +108,9 @@ int main(int argc, char** argv) {
   } catch (const conelab::cli::UsageError& e) {
     std::fprintf(stderr, "conelab: %s\n", e.what());
     return 2;
+  } catch (const conelab::cli::ServerRefusal& e) {
+    std::fprintf(stderr, "conelab: %s\n", e.what());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "conelab: internal error: %s\n", e.what());
     return 1;

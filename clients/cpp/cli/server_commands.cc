@@ -38,14 +38,17 @@ client::RigClient Client(const ParsedArgs& args) {
   return client::RigClient(args.Optional("server").value_or(kDefaultServer), *std::move(connection));
 }
 
-// A server error: bad input (the server names the field) is exit 2, the rest exit 1.
+// Bad input the server refused (it names the field): exit 2.
+bool IsInputError(const Status& s) {
+  return s.code() == StatusCode::kInvalidArgument || s.code() == StatusCode::kOutOfRange ||
+         s.code() == StatusCode::kNotFound || s.code() == StatusCode::kFailedPrecondition ||
+         s.code() == StatusCode::kAlreadyExists;
+}
+
+// A server error: bad input is exit 2, the rest (named by its status code) exit 1.
 [[noreturn]] void Throw(const Status& s) {
-  if (s.code() == StatusCode::kInvalidArgument || s.code() == StatusCode::kOutOfRange ||
-      s.code() == StatusCode::kNotFound || s.code() == StatusCode::kFailedPrecondition ||
-      s.code() == StatusCode::kAlreadyExists) {
-    throw UsageError(s.message());
-  }
-  throw std::runtime_error(s.message());
+  if (IsInputError(s)) throw UsageError(s.message());
+  throw ServerRefusal(std::string(StatusCodeName(s.code())) + ": " + s.message());
 }
 
 template <typename T>
@@ -141,13 +144,16 @@ JsonValue Submit(const ParsedArgs& args) {
                            : v1::PACING_REALTIME);
   }
   if (args.Has("priority")) {
-    const double p = args.Number("priority", Range{-1000, 1000, false, false, ""}, "priority");
+    const double p = args.Number("priority", Range{-100, 100, false, false, ""}, "priority");
     if (p != std::floor(p)) throw UsageError("--priority must be a whole number");
     request.set_priority(static_cast<int>(p));
   }
   if (args.Has("request-id")) request.set_request_id(*args.Optional("request-id"));
   StatusOr<v1::SubmitCampaignResponse> r = Client(args).Submit(request);
-  if (!r.ok() && !path.empty()) {
+  // A field's error names its line in the file; a refusal of another kind is not the file's.
+  if (!r.ok() && !path.empty() &&
+      (r.status().code() == StatusCode::kInvalidArgument ||
+       r.status().code() == StatusCode::kOutOfRange)) {
     Throw(Status(r.status().code(), "--spec: " +
                                         LocateFieldError(r.status(), text, path).message()));
   }
@@ -429,7 +435,7 @@ std::vector<CommandSpec> ServerCommands() {
                 {"freqs", "LIST", "keep only the points at these frequencies [Hz]"},
                 DeviceOption(), SeedOption(),
                 {"pacing", "MODE", "realtime (wall-clock speed, as a physical rig) | fast"},
-                {"priority", "N", "higher runs first among queued campaigns, in [-1000, 1000]"},
+                {"priority", "N", "higher runs first among queued campaigns, in [-100, 100] (above 50: admin)"},
                 {"request-id", "ID", "client-chosen id: resubmitting it returns the same campaign"},
                 server, json},
                Submit, "", [](const JsonValue& r) { return *r.Get("campaign_id")->String() + "\n"; }});
@@ -465,7 +471,7 @@ std::vector<CommandSpec> ServerCommands() {
                TokenNew, "", TokenNewText});
   c.push_back({"stream", "subscribe to a live DDS stream of the rig and print its samples, one a "
                          "line (one JSON object a line with --json)",
-               {{"topic", "NAME", "pose | legs | tilt | events | status"},
+               {{"topic", "NAME", "pose | legs | tilt | events | status | imu"},
                 {"count", "N", "stop after N samples (default: run until interrupted)"},
                 {"timeout", "S", "stop after S seconds [s]; exit 1 if --count was not reached"},
                 {"dds-domain", "N", "DDS domain id, in [0, 232] (default 0)"},

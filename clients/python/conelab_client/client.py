@@ -143,7 +143,10 @@ class RigClient:
         elif isinstance(spec, campaign_pb2.CampaignSpec):
             request.spec.CopyFrom(spec)
         else:
-            json_format.ParseDict(spec, request.spec)
+            try:
+                json_format.ParseDict(spec, request.spec)
+            except json_format.ParseError as e:  # a spec the wire cannot carry: bad input
+                raise RigError("INVALID_ARGUMENT", f"spec: {e}") from None
         if freqs:
             request.freqs_hz.extend(float(f) for f in freqs)
         if pacing is not None:
