@@ -716,7 +716,8 @@ StatusOr<v1::ListCampaignsResponse> CampaignStore::ListCampaigns(const v1::ListC
   long offset = 0;
   if (!r.page_token().empty()) {
     const std::string& token = r.page_token();
-    const bool digits = token.size() <= 15 &&
+    // As the server writes them: no sign, no leading zero ("07" is not one it returned).
+    const bool digits = token.size() <= 15 && (token.size() == 1 || token[0] != '0') &&
                         std::all_of(token.begin(), token.end(),
                                     [](char ch) { return ch >= '0' && ch <= '9'; });
     if (!digits) return InvalidArgument("page_token is not one this server returned");

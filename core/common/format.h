@@ -15,5 +15,8 @@ std::string FormatNumberDown(double value);
 std::string QuoteForMessage(std::string_view text, size_t max_bytes = 64);
 // A message from elsewhere (a parser's, a peer's) cut the same way, unquoted.
 std::string CutForMessage(std::string_view text, size_t max_bytes);
+// Its first `head` and last `tail` bytes around "... (N bytes) ..." when longer than both: the
+// reason a parser gives after a huge quoted value survives.
+std::string ElideForMessage(std::string_view text, size_t head, size_t tail);
 
 }  // namespace conelab

@@ -96,6 +96,14 @@ std::string QuoteForMessage(std::string_view text, size_t max_bytes) {
          " bytes)";
 }
 
+std::string ElideForMessage(std::string_view text, size_t head, size_t tail) {
+  if (text.size() <= head + tail + 32) return std::string(text);
+  size_t from = text.size() - tail;  // the tail starts at a UTF-8 boundary
+  while (from < text.size() && (static_cast<unsigned char>(text[from]) & 0xC0) == 0x80) ++from;
+  return std::string(Cut(text, head)) + " ... (" + std::to_string(text.size()) + " bytes) ... " +
+         std::string(text.substr(from));
+}
+
 std::string CutForMessage(std::string_view text, size_t max_bytes) {
   if (text.size() <= max_bytes) return std::string(text);
   return std::string(Cut(text, max_bytes)) + "... (" + std::to_string(text.size()) + " bytes)";

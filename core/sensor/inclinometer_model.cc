@@ -141,7 +141,8 @@ Status ApplyOptions(std::string_view name, std::string_view options, DeviceProfi
     const std::optional<double> number = ParsePositive(value);
     if (!number) return bad((key.size() <= 64 ? std::string(key) : QuoteForMessage(key)) + " must be a number > 0");
     if (key == "accel_bw_hz" || key == "gyro_bw_hz") {
-      if (*number >= 100.0) return bad(std::string(key) + " must be in (0, 100) Hz");
+      // Below 0.01 Hz (as lowpass:fc) a "sensor" no longer senses tilt on any test's timescale.
+      if (*number < 0.01 || *number >= 100.0) return bad(std::string(key) + " must be in [0.01, 100) Hz");
       (key == "accel_bw_hz" ? p->imu.accel : p->imu.gyro).bandwidth_hz = *number;
     } else if (key == "bias_noise") {
       // Filter tuning: a few decades either side of the profile's values; beyond them the

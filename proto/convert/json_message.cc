@@ -58,7 +58,7 @@ Status ParseJsonMessage(std::string_view json, std::string_view what,
   // Keep the first line: the parser appends the offending text on later lines.
   if (const auto eol = detail.find('\n'); eol != std::string::npos) detail.resize(eol);
   // The parser quotes the refused value; a huge one is not echoed whole.
-  detail = CutForMessage(detail, 400);
+  detail = ElideForMessage(detail, 200, 150);
   return LocateFieldError(InvalidArgument(detail), json, what);
 }
 

@@ -34,6 +34,8 @@ class ServerTest(unittest.TestCase):
         self.assertEqual(info["rig_id"], "rig-test")
         self.assertIn("paper-classical", info["presets"])
         self.assertEqual(info["backend"], "twin")
+        self.assertEqual(info["max_points_per_campaign"], 2000)
+        self.assertEqual(info["counters"]["dds_dropped"], 0)
         self.assertEqual(info["safety"], {"max_tracking_error_m": 0.03, "stroke_margin_m": 0.002,
                                           "max_point_duration_s": 3600,
                                           "max_campaign_motion_s": 86400})

@@ -131,6 +131,14 @@ JsonValue InfoJson(const v1::RigInfo& info) {
   safety.Set("max_point_duration_s", info.safety().max_point_duration_s());
   safety.Set("max_campaign_motion_s", info.safety().max_campaign_motion_s());
   j.Set("safety", std::move(safety));
+  j.Set("max_points_per_campaign", info.max_points_per_campaign());
+  JsonValue counters;
+  counters.Set("realtime_cycles", static_cast<int64_t>(info.counters().realtime_cycles()));
+  counters.Set("realtime_late_cycles", static_cast<int64_t>(info.counters().realtime_late_cycles()));
+  counters.Set("realtime_max_lag_s", info.counters().realtime_max_lag_s());
+  counters.Set("dds_published", static_cast<int64_t>(info.counters().dds_published()));
+  counters.Set("dds_dropped", static_cast<int64_t>(info.counters().dds_dropped()));
+  j.Set("counters", std::move(counters));
   return j;
 }
 

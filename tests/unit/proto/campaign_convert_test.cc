@@ -128,6 +128,10 @@ TEST(PlanCampaign, WhatFailsAtRunTimeForAKnownReasonIsRefusedAtSubmission) {
             "bias_noise must be in [1e-9, 1]"},
            {R"({"device": "bw-vg500:up_noise=1e308", "points": [{)" + cone + "}]}", "up_noise"},
            {R"({"device": "bw-vg500:output_hz=1e-300", "points": [{)" + cone + "}]}", "output_hz"},
+           {R"({"device": "bw-vg500:gyro_bw_hz=1e-300", "points": [{)" + cone + "}]}",
+            "gyro_bw_hz must be in [0.01, 100) Hz"},
+           {R"({"device": "bw-vg500:accel_bw_hz=1e-300", "points": [{)" + cone + "}]}",
+            "accel_bw_hz must be in [0.01, 100) Hz"},
            {R"({"points": [{"motion": "MOTION_TURNTABLE", "axis": "SWING_AXIS_ROLL",
                 "freq_hz": 100, "cone_angle_deg": 1}]})", "turntable's capability at 100 Hz"},
            {R"({"points": [{"motion": "MOTION_CLASSICAL", "freq_hz": 20, "cone_angle_deg": 0.01}]})",
@@ -234,6 +238,10 @@ TEST(JsonErrors, HostileTextIsRefusedNotFollowed) {
   const Status key = ParseJsonMessage("{\"" + std::string(1 << 20, 'k') + "\" 1}", "f.json", &spec);
   EXPECT_NE(key.message().find("(1048576 bytes)"), std::string::npos);
   EXPECT_LT(key.message().size(), 300u);
+  // A huge unknown field: cut in the middle, the parser's reason kept.
+  const Status field = ParseJsonMessage("{\"" + std::string(5 << 20, 'k') + "\": 1}", "f.json", &spec);
+  EXPECT_NE(field.message().find("Cannot find field"), std::string::npos) << field.message();
+  EXPECT_LT(field.message().size(), 600u);
   const Status value = ParseJsonMessage(
       "{\"points\": [{\"motion\": \"" + std::string(1 << 20, 'M') + "\"}]}", "f.json", &spec);
   EXPECT_EQ(value.code(), StatusCode::kInvalidArgument);

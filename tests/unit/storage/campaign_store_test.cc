@@ -134,7 +134,7 @@ TEST(CampaignStore, PageTokensAreStrictAndPagesAreBoundedInBytes) {
   EXPECT_EQ(seen.size(), 30u);
   EXPECT_GT(pages, 2);
   // Tokens the store did not make, and unknown states, are refused.
-  for (const char* token : {"5abc", " 7", "1e3", "-1", "+3", "99999999999999999999"}) {
+  for (const char* token : {"5abc", " 7", "1e3", "-1", "+3", "07", "00", "99999999999999999999"}) {
     v1::ListCampaignsRequest bad;
     bad.set_page_token(token);
     EXPECT_EQ((*store)->ListCampaigns(bad).status().code(), StatusCode::kInvalidArgument) << token;
