@@ -1,5 +1,6 @@
 # Wire contracts, one source of truth each:
-#   conelab/v1/*.proto -> conelab::proto   (protobuf messages + gRPC stubs, one library)
+#   conelab/v1/*.proto -> conelab::proto   (protobuf messages, one library: no gRPC)
+#                      -> conelab::grpc    (the gRPC service stubs, over conelab::proto)
 #   dds/*.idl          -> conelab::dds_types (Cyclone DDS C types from idlc, one library)
 # and conelab::convert, the one place where wire messages become core types (units converted,
 # every field validated with its path and range).
@@ -18,13 +19,18 @@ set(_gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${_gen})
 protobuf_generate(TARGET conelab_proto LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${_gen})
-protobuf_generate(TARGET conelab_proto LANGUAGE grpc
+# SYSTEM: generated headers are not ours to warn about.
+target_include_directories(conelab_proto SYSTEM PUBLIC ${_gen})
+target_link_libraries(conelab_proto PUBLIC protobuf::libprotobuf)
+
+# The service stubs: only rig_service.proto declares a service.
+add_library(conelab_grpc STATIC ${CMAKE_CURRENT_SOURCE_DIR}/conelab/v1/rig_service.proto)
+add_library(conelab::grpc ALIAS conelab_grpc)
+protobuf_generate(TARGET conelab_grpc LANGUAGE grpc
   GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
   PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${_gen})
-# SYSTEM: generated headers are not ours to warn about.
-target_include_directories(conelab_proto SYSTEM PUBLIC ${_gen})
-target_link_libraries(conelab_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+target_link_libraries(conelab_grpc PUBLIC conelab::proto gRPC::grpc++)
 
 # DDS types: idlc emits C99; compile it once here rather than into every consumer.
 idlc_generate(TARGET conelab_dds_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/dds/conelab_stream.idl)

@@ -1,18 +1,17 @@
 # conelab-rigd: the rig server (gRPC service, scheduler, DDS publisher) over rig/ and storage/.
-find_package(OpenSSL REQUIRED)
+# The server's configuration (defaults, ranges, transport): for the server and the config
+# fuzzer. No gRPC.
+add_library(conelab_server_config STATIC config.cc)
+add_library(conelab::server_config ALIAS conelab_server_config)
+target_link_libraries(conelab_server_config PUBLIC conelab::proto conelab::auth conelab::core
+  PRIVATE conelab::warnings)
 
-# Bearer tokens (generation, SHA-256, roles), their check on a call, the config's validation:
-# shared by the server, the CLI's `token` command and the config fuzzer.
-add_library(conelab_token STATIC token.cc auth.cc config.cc)
-add_library(conelab::token ALIAS conelab_token)
-target_link_libraries(conelab_token PUBLIC conelab::proto conelab::core gRPC::grpc++
-  PRIVATE OpenSSL::Crypto conelab::warnings)
-
-add_library(conelab_server STATIC dds_publisher.cc scheduler.cc rig_service.cc crash_journal.cc
+add_library(conelab_server STATIC auth.cc dds_publisher.cc scheduler.cc rig_service.cc crash_journal.cc
   campaign_events.cc realtime_pacer.cc run_recorder.cc test_hooks.cc)
 add_library(conelab::server ALIAS conelab_server)
 target_link_libraries(conelab_server PUBLIC conelab::rig conelab::storage conelab::convert
-  conelab::dds conelab::proto conelab::token gRPC::grpc++ PRIVATE conelab::warnings)
+  conelab::dds conelab::grpc conelab::auth conelab::server_config gRPC::grpc++
+  PRIVATE conelab::warnings)
 
 add_executable(conelab-rigd main.cc)
 target_compile_definitions(conelab-rigd PRIVATE CONELAB_VERSION="${PROJECT_VERSION}")

@@ -18,9 +18,6 @@ struct Caller {
   v1::Role role = v1::ROLE_UNSPECIFIED;
 };
 
-// Checks a RigConfig's token list: names present and unique, roles set, 64-digit hex hashes.
-Status ValidateTokens(const google::protobuf::RepeatedPtrField<v1::TokenEntry>& tokens);
-
 class Authorizer {
  public:
   // No tokens: development mode, every caller is the admin "anonymous" (the server allows it on

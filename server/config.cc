@@ -10,7 +10,7 @@
 #include <cmath>
 
 #include "core/common/format.h"
-#include "server/auth.h"
+#include "auth/token.h"
 
 namespace conelab::server {
 namespace {
@@ -171,7 +171,7 @@ Status ResolveConfig(v1::RigConfig* c, const std::string& host_name, const HostR
   CONELAB_RETURN_IF_ERROR(DoubleInRange("safety.max_point_duration_s", safety->max_point_duration_s(), 0.0, true, 86400.0));
   CONELAB_RETURN_IF_ERROR(DoubleInRange("safety.max_campaign_motion_s", safety->max_campaign_motion_s(), 0.0, true, 2592000.0));
 
-  CONELAB_RETURN_IF_ERROR(ValidateTokens(c->tokens()));
+  CONELAB_RETURN_IF_ERROR(auth::ValidateTokens(c->tokens()));
   const v1::TlsConfig& tls = c->tls();
   const bool want_tls = !tls.cert_file().empty() || !tls.key_file().empty() ||
                         !tls.client_ca_file().empty();

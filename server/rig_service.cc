@@ -5,7 +5,7 @@
 
 #include "core/common/format.h"
 #include "server/grpc_status.h"
-#include "server/token.h"
+#include "auth/token.h"
 
 namespace conelab::server {
 namespace {
@@ -124,7 +124,7 @@ grpc::Status RigServiceImpl::WhoAmI(grpc::ServerContext* context, const v1::WhoA
                                     v1::WhoAmIResponse* response) {
   CONELAB_AUTHORIZE(caller, context, ROLE_VIEWER, "WhoAmI");
   response->set_name(caller->name);
-  response->set_role(std::string(RoleName(caller->role)));
+  response->set_role(std::string(auth::RoleName(caller->role)));
   return grpc::Status::OK;
 }
 

@@ -64,7 +64,7 @@ target_compile_definitions(convert_test PRIVATE
   CONELAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 conelab_unit_test(toolchain_test integration/toolchain_test.cc)
-target_link_libraries(toolchain_test PRIVATE conelab::proto conelab::dds_types SQLite::SQLite3)
+target_link_libraries(toolchain_test PRIVATE conelab::grpc conelab::dds_types SQLite::SQLite3)
 
 # The CLI as a user runs it: a Python unittest suite driving the real binary.
 find_program(CONELAB_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

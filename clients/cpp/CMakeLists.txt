@@ -1,7 +1,7 @@
 # clients/cpp: the C++ client library of the rig server and the `conelab` command-line client.
 add_library(conelab_client STATIC client/rig_client.cc)
 add_library(conelab::client ALIAS conelab_client)
-target_link_libraries(conelab_client PUBLIC conelab::proto conelab::core PRIVATE conelab::warnings)
+target_link_libraries(conelab_client PUBLIC conelab::grpc conelab::core PRIVATE conelab::warnings)
 
 add_library(conelab_cli_lib STATIC
   cli/results_json.cc
@@ -15,7 +15,7 @@ add_library(conelab_cli_lib STATIC
   cli/sweep_commands.cc
 )
 target_link_libraries(conelab_cli_lib PUBLIC conelab::core conelab::rig conelab::convert conelab::client conelab::dds
-  conelab::token
+  conelab::auth
   PRIVATE conelab::warnings)
 
 add_executable(conelab cli/main.cc)

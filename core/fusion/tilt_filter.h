@@ -20,7 +20,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "core/sensor/imu_model.h"
+#include "core/fusion/imu_sample.h"
 
 namespace conelab {
 

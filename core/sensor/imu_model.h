@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 
 #include "core/common/status.h"
+#include "core/fusion/imu_sample.h"
 #include "core/math/filters.h"
 #include "core/math/random.h"
 
@@ -46,12 +47,6 @@ struct ImuParams {
   TriadErrorModel accel;  // m/s^2
   TriadErrorModel gyro;   // rad/s
   double sample_rate_hz = 200.0;
-};
-
-struct ImuSample {
-  double t_s = 0.0;
-  Eigen::Vector3d specific_force_m_s2 = Eigen::Vector3d::Zero();
-  Eigen::Vector3d angular_rate_rad_s = Eigen::Vector3d::Zero();
 };
 
 Status ValidateImu(const ImuParams& params, double input_rate_hz);

@@ -11,7 +11,7 @@
 #include "core/math/units.h"
 #include "proto/convert/json_message.h"
 #include "proto/dds/dds_streams.h"
-#include "server/token.h"
+#include "auth/token.h"
 
 namespace conelab::cli {
 namespace {
@@ -395,13 +395,13 @@ JsonValue Stream(const ParsedArgs& args) {
 JsonValue TokenNew(const ParsedArgs& args) {
   const std::string name = args.Required("name", "the token holder's name");
   const std::string role_name = args.Choice("role", {"viewer", "operator", "admin"}, "role");
-  const v1::Role role = *server::ParseRole(role_name);
-  StatusOr<std::string> token = server::NewToken();
+  const v1::Role role = *auth::ParseRole(role_name);
+  StatusOr<std::string> token = auth::NewToken();
   if (!token.ok()) throw std::runtime_error(token.status().message());
   JsonValue entry;
   entry.Set("name", name);
   entry.Set("role", v1::Role_Name(role));
-  entry.Set("sha256_hex", server::Sha256Hex(*token));
+  entry.Set("sha256_hex", auth::Sha256Hex(*token));
   JsonValue j;
   j.Set("token", *token);
   j.Set("entry", std::move(entry));

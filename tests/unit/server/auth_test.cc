@@ -3,9 +3,12 @@
 #include <grpcpp/test/server_context_test_spouse.h>
 
 #include "server/auth.h"
-#include "server/token.h"
+#include "auth/token.h"
 
 namespace conelab::server {
+using auth::NewToken;
+using auth::Sha256Hex;
+using auth::ValidateTokens;
 namespace {
 
 TEST(Sha256Hex, MatchesTheFipsVectors) {

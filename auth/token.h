@@ -1,4 +1,5 @@
-// Bearer tokens of the rig server: generation, the stored form (SHA-256, hex) and roles.
+// Bearer tokens of a conelab server: generation, the stored form (SHA-256, hex) and roles —
+// what the server checks and what `conelab token new` makes (conelab::auth, no gRPC).
 // Tokens are 256-bit random strings ("clb_" + 64 hex digits); being high-entropy they need no
 // slow password hash, and the server keeps only their SHA-256 (a leaked config grants nothing).
 #pragma once
@@ -10,7 +11,7 @@
 #include "conelab/v1/config.pb.h"
 #include "core/common/status.h"
 
-namespace conelab::server {
+namespace conelab::auth {
 
 // Lower-case hex SHA-256 of `text`.
 std::string Sha256Hex(std::string_view text);
@@ -22,7 +23,11 @@ StatusOr<std::string> NewToken();
 std::string_view RoleName(v1::Role role);
 std::optional<v1::Role> ParseRole(std::string_view name);
 
+// Checks a config's token list: names short, printable, unique; roles set; 64-digit hex
+// hashes, each token listed once. INVALID_ARGUMENT naming the entry ("tokens[1].name ...").
+Status ValidateTokens(const google::protobuf::RepeatedPtrField<v1::TokenEntry>& tokens);
+
 // Byte strings compared in time independent of where they differ.
 bool ConstantTimeEqual(std::string_view a, std::string_view b);
 
-}  // namespace conelab::server
+}  // namespace conelab::auth
