@@ -96,9 +96,9 @@ BENCHMARK(BM_ResultsWithTenThousandCampaigns)->Unit(benchmark::kMicrosecond)->Us
 void BM_ListPageWithTenThousandCampaigns(benchmark::State& state) {
   auto store = *CampaignStore::Open(TempDb("conelab_bench_list.db"));
   for (int i = 0; i < 10000; ++i) (void)store->InsertCampaign(MakeCampaign(i));
-  v1::ListCampaignsRequest request;
-  request.set_page_size(50);
-  request.add_states(v1::CAMPAIGN_STATE_FINISHED);
+  CampaignQuery request;
+  request.page_size = 50;
+  request.states.push_back(v1::CAMPAIGN_STATE_FINISHED);
   for (auto _ : state) benchmark::DoNotOptimize(store->ListCampaigns(request).ok());
 }
 BENCHMARK(BM_ListPageWithTenThousandCampaigns)->Unit(benchmark::kMicrosecond)->UseRealTime();

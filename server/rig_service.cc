@@ -166,8 +166,17 @@ grpc::Status RigServiceImpl::ListCampaigns(grpc::ServerContext* context,
   if (request->page_size() < 0) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "page_size must be >= 0");
   }
-  return Reply(store_->ListCampaigns(*request, static_cast<size_t>(limits_.max_page_bytes)),
-               response);
+  storage::CampaignQuery query;
+  query.states.assign(request->states().begin(), request->states().end());
+  query.name_contains = request->name_contains();
+  query.page_size = request->page_size();
+  query.page_token = request->page_token();
+  query.max_page_bytes = static_cast<size_t>(limits_.max_page_bytes);
+  StatusOr<storage::CampaignPage> page = store_->ListCampaigns(query);
+  if (!page.ok()) return ToGrpcStatus(page.status());
+  for (v1::Campaign& c : page->campaigns) *response->add_campaigns() = std::move(c);
+  response->set_next_page_token(page->next_page_token);
+  return grpc::Status::OK;
 }
 
 grpc::Status RigServiceImpl::CancelCampaign(grpc::ServerContext* context,
@@ -256,7 +265,13 @@ grpc::Status RigServiceImpl::GetPointTrace(grpc::ServerContext* context,
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
                         "point_index, replicate and decimation must be >= 0");
   }
-  return Reply(store_->Trace(*request), response);
+  storage::TraceQuery query;
+  query.campaign_id = request->campaign_id();
+  query.point_index = request->point_index();
+  query.replicate = request->replicate();
+  query.stream = request->stream();
+  query.decimation = request->decimation();
+  return Reply(store_->Trace(query), response);
 }
 
 #undef CONELAB_AUTHORIZE

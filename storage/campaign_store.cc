@@ -709,13 +709,12 @@ StatusOr<std::optional<std::string>> CampaignStore::FindRequest(const std::strin
   return std::optional<std::string>(s->ColumnText(0));
 }
 
-StatusOr<v1::ListCampaignsResponse> CampaignStore::ListCampaigns(const v1::ListCampaignsRequest& r,
-                                                                  size_t max_page_bytes) {
-  const int page = r.page_size() <= 0 ? 50 : std::min(r.page_size(), 1000);
+StatusOr<CampaignPage> CampaignStore::ListCampaigns(const CampaignQuery& r) {
+  const int page = r.page_size <= 0 ? 50 : std::min(r.page_size, 1000);
   // The page token is the offset of the next page (opaque to clients): decimal digits only.
   long offset = 0;
-  if (!r.page_token().empty()) {
-    const std::string& token = r.page_token();
+  if (!r.page_token.empty()) {
+    const std::string& token = r.page_token;
     // As the server writes them: no sign, no leading zero ("07" is not one it returned).
     const bool digits = token.size() <= 15 && (token.size() == 1 || token[0] != '0') &&
                         std::all_of(token.begin(), token.end(),
@@ -723,32 +722,33 @@ StatusOr<v1::ListCampaignsResponse> CampaignStore::ListCampaigns(const v1::ListC
     if (!digits) return InvalidArgument("page_token is not one this server returned");
     offset = std::stol(token);
   }
-  for (const int state : r.states()) {
+  for (const int state : r.states) {
     if (!v1::CampaignState_IsValid(state) || state == v1::CAMPAIGN_STATE_UNSPECIFIED) {
       return InvalidArgument("states: unknown campaign state " + std::to_string(state));
     }
   }
-  if (r.name_contains().size() > 256) {
+  if (r.name_contains.size() > 256) {
     return InvalidArgument("name_contains must be at most 256 bytes, got " +
-                           std::to_string(r.name_contains().size()));
+                           std::to_string(r.name_contains.size()));
   }
   std::string sql = std::string("SELECT ") + kCampaignColumns + " FROM campaigns WHERE 1";
-  if (r.states_size() > 0) {
+  if (!r.states.empty()) {
     sql += " AND state IN (";
-    for (int i = 0; i < r.states_size(); ++i) sql += i ? ", ?" : "?";
+    for (size_t i = 0; i < r.states.size(); ++i) sql += i ? ", ?" : "?";
     sql += ")";
   }
-  if (!r.name_contains().empty()) sql += " AND instr(name, ?) > 0";
+  if (!r.name_contains.empty()) sql += " AND instr(name, ?) > 0";
   sql += " ORDER BY submitted_unix_s DESC, campaign_id LIMIT ? OFFSET ?";
   std::lock_guard<std::mutex> lock(reader_mutex_);
   StatusOr<Statement> s = reader_db_->Prepare(sql);
   if (!s.ok()) return s.status();
   int k = 1;
-  for (int i = 0; i < r.states_size(); ++i) s->Bind(k++, StateName(r.states(i)));
-  if (!r.name_contains().empty()) s->Bind(k++, r.name_contains());
+  for (const int state : r.states) s->Bind(k++, StateName(static_cast<v1::CampaignState>(state)));
+  if (!r.name_contains.empty()) s->Bind(k++, r.name_contains);
   s->Bind(k, page + 1);
   s->Bind(k + 1, static_cast<int64_t>(offset));
-  v1::ListCampaignsResponse out;
+  CampaignPage out;
+  size_t bytes = 0;
   while (true) {
     StatusOr<bool> row = s->Step();
     if (!row.ok()) return row.status();
@@ -757,14 +757,15 @@ StatusOr<v1::ListCampaignsResponse> CampaignStore::ListCampaigns(const v1::ListC
     c.clear_spec();  // lists stay small; GetCampaign has it
     // A page ends at `page` campaigns or before it would grow past max_page_bytes (but holds
     // at least one campaign): every default client can read it.
-    const bool full = out.campaigns_size() == page ||
-                      (out.campaigns_size() > 0 && out.ByteSizeLong() + c.ByteSizeLong() + 8 >
-                                                       max_page_bytes);
+    const size_t size = c.ByteSizeLong() + 8;  // as a repeated field of the response
+    const int held = static_cast<int>(out.campaigns.size());
+    const bool full = held == page || (held > 0 && bytes + size > r.max_page_bytes);
     if (full) {
-      out.set_next_page_token(std::to_string(offset + out.campaigns_size()));
+      out.next_page_token = std::to_string(offset + held);
       break;
     }
-    *out.add_campaigns() = std::move(c);
+    bytes += size;
+    out.campaigns.push_back(std::move(c));
   }
   return out;
 }
@@ -880,12 +881,12 @@ StatusOr<v1::CampaignResults> CampaignStore::Results(const std::string& id) {
   return out;
 }
 
-StatusOr<v1::PointTrace> CampaignStore::Trace(const v1::GetPointTraceRequest& r) {
-  const std::string stream = r.stream().empty() ? "platform" : r.stream();
+StatusOr<v1::PointTrace> CampaignStore::Trace(const TraceQuery& r) {
+  const std::string stream = r.stream.empty() ? "platform" : r.stream;
   if (stream != "platform" && stream != "tilt") {
     return InvalidArgument("stream must be 'platform' or 'tilt', got " + QuoteForMessage(stream));
   }
-  const int decimation = std::max(1, r.decimation());
+  const int decimation = std::max(1, r.decimation);
   std::lock_guard<std::mutex> lock(reader_mutex_);
   {
     // A response is bounded: past kMaxTraceResponseBytes the caller is told the decimation
@@ -895,7 +896,7 @@ StatusOr<v1::PointTrace> CampaignStore::Trace(const v1::GetPointTraceRequest& r)
         "',', '')) + 1), 0) FROM trace_chunks WHERE campaign_id = ? AND point_index = ? AND "
         "replicate = ? AND stream = ?");
     if (!size.ok()) return size.status();
-    size->Bind(1, r.campaign_id()).Bind(2, r.point_index()).Bind(3, r.replicate()).Bind(4, stream);
+    size->Bind(1, r.campaign_id).Bind(2, r.point_index).Bind(3, r.replicate).Bind(4, stream);
     StatusOr<bool> row = size->Step();
     if (!row.ok()) return row.status();
     const int64_t samples = size->ColumnInt(0), columns = size->ColumnInt(1);
@@ -913,7 +914,7 @@ StatusOr<v1::PointTrace> CampaignStore::Trace(const v1::GetPointTraceRequest& r)
       "SELECT columns, data FROM trace_chunks WHERE campaign_id = ? AND point_index = ? AND "
       "replicate = ? AND stream = ? ORDER BY chunk_index");
   if (!s.ok()) return s.status();
-  s->Bind(1, r.campaign_id()).Bind(2, r.point_index()).Bind(3, r.replicate()).Bind(4, stream);
+  s->Bind(1, r.campaign_id).Bind(2, r.point_index).Bind(3, r.replicate).Bind(4, stream);
   v1::PointTrace out;
   out.set_stream(stream);
   long sample = 0;
@@ -935,9 +936,9 @@ StatusOr<v1::PointTrace> CampaignStore::Trace(const v1::GetPointTraceRequest& r)
     }
   }
   if (out.columns_size() == 0) {
-    return NotFound("no " + stream + " trace for campaign '" + r.campaign_id() + "' point " +
-                    std::to_string(r.point_index()) + " replicate " +
-                    std::to_string(r.replicate()));
+    return NotFound("no " + stream + " trace for campaign '" + r.campaign_id + "' point " +
+                    std::to_string(r.point_index) + " replicate " +
+                    std::to_string(r.replicate));
   }
   return out;
 }

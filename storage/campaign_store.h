@@ -60,6 +60,28 @@ struct RunRecord {
   std::vector<TraceData> traces;
 };
 
+// Which campaigns a list holds, and how much of them.
+struct CampaignQuery {
+  std::vector<int> states;  // v1::CampaignState values; empty: every state
+  std::string name_contains;
+  int page_size = 0;  // 0: 50; at most 1000
+  std::string page_token;  // "" or a next_page_token this store returned
+  size_t max_page_bytes = 1 << 20;
+};
+struct CampaignPage {
+  std::vector<v1::Campaign> campaigns;  // without their specs (GetCampaign has them)
+  std::string next_page_token;  // "" on the last page
+};
+
+// One run's trace.
+struct TraceQuery {
+  std::string campaign_id;
+  int point_index = 0;
+  int replicate = 0;
+  std::string stream;  // "platform" (default) or "tilt"
+  int decimation = 1;  // every Nth sample
+};
+
 class CampaignStore {
  public:
   // `vfs`: an SQLite VFS name (storage/fault_vfs.h in tests); empty = the default.
@@ -105,10 +127,9 @@ class CampaignStore {
   StatusOr<std::optional<std::string>> FindRequest(const std::string& rig_id,
                                                    const std::string& submitter,
                                                    const std::string& request_id);
-  // A page of campaigns, newest first, at most `max_page_bytes` serialized (at least one
+  // A page of campaigns, newest first, at most query.max_page_bytes serialized (at least one
   // campaign). INVALID_ARGUMENT for a page token this store did not make, unknown states.
-  StatusOr<v1::ListCampaignsResponse> ListCampaigns(const v1::ListCampaignsRequest& request,
-                                                    size_t max_page_bytes = 1 << 20);
+  StatusOr<CampaignPage> ListCampaigns(const CampaignQuery& query);
   // Queued campaigns of a rig in run order: priority (high first), then submission time.
   StatusOr<std::vector<std::string>> QueuedCampaigns(const std::string& rig_id);
   // (point_index, replicate) of the runs already stored.
@@ -116,7 +137,7 @@ class CampaignStore {
   StatusOr<v1::CampaignResults> Results(const std::string& campaign_id);
   // RESOURCE_EXHAUSTED, naming the decimation that fits, for an answer over
   // kMaxTraceResponseBytes.
-  StatusOr<v1::PointTrace> Trace(const v1::GetPointTraceRequest& request);
+  StatusOr<v1::PointTrace> Trace(const TraceQuery& query);
 
   const std::string& path() const { return path_; }
 

@@ -117,30 +117,34 @@ TEST(CampaignStore, PageTokensAreStrictAndPagesAreBoundedInBytes) {
   }
   // WHEN pages are read with a 2 KiB bound, THEN each page stays under it and together they
   // hold every campaign once
-  v1::ListCampaignsRequest request;
-  request.set_page_size(1000);
+  CampaignQuery request;
+  request.page_size = 1000;
+  request.max_page_bytes = 2048;
   std::set<std::string> seen;
   int pages = 0;
   while (true) {
-    StatusOr<v1::ListCampaignsResponse> page = (*store)->ListCampaigns(request, 2048);
+    StatusOr<CampaignPage> page = (*store)->ListCampaigns(request);
     ASSERT_TRUE(page.ok()) << page.status().ToString();
-    EXPECT_LE(page->ByteSizeLong(), 2048u);
-    EXPECT_GE(page->campaigns_size(), 1);
-    for (const v1::Campaign& c : page->campaigns()) EXPECT_TRUE(seen.insert(c.campaign_id()).second);
+    v1::ListCampaignsResponse response;  // as the server sends it
+    for (const v1::Campaign& c : page->campaigns) *response.add_campaigns() = c;
+    response.set_next_page_token(page->next_page_token);
+    EXPECT_LE(response.ByteSizeLong(), 2048u);
+    EXPECT_GE(page->campaigns.size(), 1u);
+    for (const v1::Campaign& c : page->campaigns) EXPECT_TRUE(seen.insert(c.campaign_id()).second);
     ++pages;
-    if (page->next_page_token().empty()) break;
-    request.set_page_token(page->next_page_token());
+    if (page->next_page_token.empty()) break;
+    request.page_token = page->next_page_token;
   }
   EXPECT_EQ(seen.size(), 30u);
   EXPECT_GT(pages, 2);
   // Tokens the store did not make, and unknown states, are refused.
   for (const char* token : {"5abc", " 7", "1e3", "-1", "+3", "07", "00", "99999999999999999999"}) {
-    v1::ListCampaignsRequest bad;
-    bad.set_page_token(token);
+    CampaignQuery bad;
+    bad.page_token = token;
     EXPECT_EQ((*store)->ListCampaigns(bad).status().code(), StatusCode::kInvalidArgument) << token;
   }
-  v1::ListCampaignsRequest bad_state;
-  bad_state.add_states(static_cast<v1::CampaignState>(99));
+  CampaignQuery bad_state;
+  bad_state.states.push_back(99);
   EXPECT_EQ((*store)->ListCampaigns(bad_state).status().code(), StatusCode::kInvalidArgument);
 }
 
@@ -174,9 +178,9 @@ TEST(CampaignStore, StreamedChunksJoinTheirRunAndDropWhenItDoesNotFinish) {
   // WHEN the run is stored
   ASSERT_TRUE((*store)->InsertRun(run).ok());
   // THEN its trace reads back whole and in order
-  v1::GetPointTraceRequest request;
-  request.set_campaign_id("cmp-1");
-  request.set_stream("platform");
+  TraceQuery request;
+  request.campaign_id = "cmp-1";
+  request.stream = "platform";
   StatusOr<v1::PointTrace> trace = (*store)->Trace(request);
   ASSERT_TRUE(trace.ok()) << trace.status().ToString();
   ASSERT_EQ(trace->values_size(), 2 * (2 * kTraceChunkSamples + 100));
@@ -232,14 +236,14 @@ TEST(CampaignStore, ATraceAnswerIsBoundedAndNamesTheDecimationThatFits) {
   for (int c = 0; c < 21; ++c) columns.push_back("c" + std::to_string(c));
   run.traces.push_back(TraceData{"platform", columns, std::vector<double>(21 * 110000, 0.5)});
   ASSERT_TRUE((*store)->InsertRun(run).ok());
-  v1::GetPointTraceRequest request;
-  request.set_campaign_id("cmp-1");
+  TraceQuery request;
+  request.campaign_id = "cmp-1";
   // WHEN it is asked for whole, THEN the answer says which decimation fits
   const StatusOr<v1::PointTrace> whole = (*store)->Trace(request);
   ASSERT_EQ(whole.status().code(), StatusCode::kResourceExhausted);
   EXPECT_NE(whole.status().message().find("ask for decimation 2 or more"), std::string::npos)
       << whole.status().message();
-  request.set_decimation(2);
+  request.decimation = 2;
   const StatusOr<v1::PointTrace> half = (*store)->Trace(request);
   ASSERT_TRUE(half.ok()) << half.status().ToString();
   EXPECT_EQ(half->samples(), 55000);

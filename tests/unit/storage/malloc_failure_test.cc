@@ -68,8 +68,7 @@ void Workload(CampaignStore* store, int replicate) {
   (void)store->InsertStatistics("cmp-1", 0, {stats});
   (void)store->GetCampaign("cmp-1");
   (void)store->Results("cmp-1");
-  v1::ListCampaignsRequest list;
-  (void)store->ListCampaigns(list);
+  (void)store->ListCampaigns(CampaignQuery{});
 }
 
 TEST(MallocFailure, EveryFailingAllocationIsAnErrorNeverACrash) {
