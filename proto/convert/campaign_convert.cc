@@ -90,7 +90,7 @@ StatusOr<MotionSpec> MotionOf(const v1::TestPoint& p, const FieldError& e) {
 // at its frequency, so cone and swing run at the same amplitude.
 StatusOr<double> AmplitudeOf(const v1::TestPoint& p, const MotionSpec& motion,
                              const StewartGeometry& geometry, const Eigen::Vector3d& pivot,
-                             const FieldError& e) {
+                             const rig::RigBounds& bounds, const FieldError& e) {
   const double max_deg = RadToDeg(kMaxConeAngle_rad);
   const bool table = std::holds_alternative<TurntableSwing>(motion);
   const MotionSpec envelope_motion =
@@ -113,7 +113,9 @@ StatusOr<double> AmplitudeOf(const v1::TestPoint& p, const MotionSpec& motion,
       CONELAB_RETURN_IF_ERROR(e.Range("auto_angle.max_deg", a.max_deg(), 0, true, max_deg, false, "deg"));
       CONELAB_RETURN_IF_ERROR(e.Range("auto_angle.margin_fraction", a.margin_fraction(), 0, false, 0.5, true, ""));
       const double margin = a.margin_fraction() > 0.0 ? a.margin_fraction() : kDefaultMargin;
-      const EnvelopeResult env = CapabilityEnvelope(geometry, envelope_motion, pivot);
+      EnvelopeOptions options;
+      options.samples_per_period = bounds.envelope_samples_per_period;
+      const EnvelopeResult env = CapabilityEnvelope(geometry, envelope_motion, pivot, options);
       return std::min(DegToRad(a.max_deg()), (1.0 - margin) * env.max_amplitude_rad);
     }
     case v1::TestPoint::AMPLITUDE_NOT_SET:
@@ -313,7 +315,7 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
     if (!sim.point.pivot_P.allFinite() || sim.point.pivot_P.norm() > 2.0) {
       return e.Message("pivot_m must be finite and within 2 m of the platform centre");
     }
-    StatusOr<double> amplitude = AmplitudeOf(p, *motion, geometry, sim.point.pivot_P, e);
+    StatusOr<double> amplitude = AmplitudeOf(p, *motion, geometry, sim.point.pivot_P, bounds, e);
     if (!amplitude.ok()) return amplitude.status();
     sim.point.motion = WithAmplitude(*motion, *amplitude);
     const int periods = p.periods() == 0 ? 5 : p.periods();

@@ -18,6 +18,9 @@ inline rig::RigBounds FuzzBounds() {
   bounds.servo_rate_hz = 100.0;
   bounds.max_point_duration_s = 5.0;
   bounds.max_campaign_motion_s = 20.0;
+  // A coarse envelope search (a dual cone's steady state: 512 samples, not 4096): the same
+  // code, an eighth of the work.
+  bounds.envelope_samples_per_period = 32;
   return bounds;
 }
 
