@@ -133,6 +133,29 @@ class KinematicsTest(unittest.TestCase):
         self.assertLessEqual(fk["residual_m"], 1e-9)
         self.assertGreater(fk["iterations"], 0)
 
+    def test_global_options_may_come_before_the_command(self):
+        after = run_json("kinematics", "envelope", "--motion", "classical", "--freq", "1")
+        code, out, err = run("--json", "kinematics", "envelope", "--motion", "classical",
+                             "--freq", "1")
+        self.assertEqual(code, 0, err)
+        self.assertEqual(json.loads(out), after)
+        # Before the command they are checked as after it: a value is needed, and a command
+        # that does not take the option says so.
+        code, out, err = run("--server")
+        self.assertEqual((code, out), (2, ""))
+        self.assertIn("--server needs a value", err)
+        code, out, err = run("--server", "127.0.0.1:1", "kinematics", "envelope", "--motion",
+                             "classical", "--freq", "1")
+        self.assertEqual((code, out), (2, ""))
+        self.assertIn("unknown option --server for 'kinematics envelope'", err)
+        # A server command takes them before or after: here nothing listens, so the call fails
+        # the same way both times (UNAVAILABLE, exit 1), not as a usage error.
+        for args in (["--server=127.0.0.1:1", "campaign", "list"],
+                     ["campaign", "list", "--server", "127.0.0.1:1"]):
+            code, out, err = run(*args)
+            self.assertEqual(code, 1, (args, err))
+            self.assertIn("UNAVAILABLE", err)
+
     def test_envelope_shape_and_monotonic(self):
         previous = 1e9
         for f in ("0.1", "1", "2", "4"):

@@ -53,6 +53,10 @@ class ServerTest(unittest.TestCase):
         self.assertEqual(results["points"], json.loads(local.stdout)["points"])
         shown = s.cli_json("campaign", "show", cid)
         self.assertEqual((shown["runs_done"], shown["runs_total"]), (4, 4))
+        # Global options before the command, as git and kubectl users type them.
+        listed = subprocess.run([BIN, "--server", s.target, "--json", "campaign", "list"],
+                                capture_output=True, text=True, check=True)
+        self.assertIn(cid, [c["campaign_id"] for c in json.loads(listed.stdout)["campaigns"]])
         # Turntable swings too, their axis included.
         table = ["--preset", "paper-turntable", "--freqs", "1", "--replicates", "1"]
         tid = s.cli_json("campaign", "submit", *table)["campaign_id"]

@@ -3,6 +3,7 @@
 //
 // Exit status: 0 success, 2 bad input (one line on stderr naming the option and its range),
 // 1 an unexpected internal failure. stdout holds either the complete result or nothing.
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -25,15 +26,48 @@ std::string TopHelp(const std::vector<CommandSpec>& commands) {
   std::string out =
       "conelab — dynamic tilt testing of MEMS inclinometers with conical motions on a 6-DOF "
       "Stewart platform\n\n"
-      "Usage: conelab GROUP COMMAND [OPTIONS]   (conelab GROUP COMMAND --help for one command)\n"
+      "Usage: conelab [--server ADDR] [--json] [--token-file F] [--ca F] GROUP COMMAND [OPTIONS]\n"
+      "       (conelab GROUP COMMAND --help for one command; the options before GROUP may also\n"
+      "       come after it)\n"
       "Angles in degrees, lengths in metres, time in seconds, frequencies in hertz.\n"
       "Exit status: 0 success, 2 bad input, 1 internal error.\n";
   for (const CommandSpec& c : commands) out += "\n" + CommandHelp(c);
   return out;
 }
 
-int Run(int argc, char** argv) {
+// Options a user may give before the command, as with git or kubectl
+// (`conelab --server HOST:PORT campaign list`); the value-taking ones need their value. They are
+// moved behind the command, whose own parser then checks them like any other option.
+const std::vector<std::pair<std::string, bool>> kGlobalOptions = {
+    {"--json", false}, {"--server", true}, {"--token-file", true},
+    {"--ca", true},    {"--cert", true},   {"--key", true}};
+
+// argv with the global options given before the command moved after it.
+std::vector<char*> CommandFirst(int argc, char** argv) {
+  std::vector<char*> globals, rest{argv[0]};
+  int i = 1;
+  for (; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const std::string name = arg.substr(0, arg.find('='));
+    const auto known = std::find_if(kGlobalOptions.begin(), kGlobalOptions.end(),
+                                    [&](const auto& o) { return o.first == name; });
+    if (known == kGlobalOptions.end()) break;
+    globals.push_back(argv[i]);
+    if (known->second && arg.find('=') == std::string::npos) {
+      if (i + 1 >= argc) throw UsageError(name + " needs a value");
+      globals.push_back(argv[++i]);
+    }
+  }
+  for (; i < argc; ++i) rest.push_back(argv[i]);
+  rest.insert(rest.end(), globals.begin(), globals.end());
+  return rest;
+}
+
+int Run(int argc_in, char** argv_in) {
   const std::vector<CommandSpec> commands = AllCommands();
+  std::vector<char*> reordered = CommandFirst(argc_in, argv_in);
+  const int argc = static_cast<int>(reordered.size());
+  char** argv = reordered.data();
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
       std::string(argv[1]) == "help") {
     std::fputs(TopHelp(commands).c_str(), stdout);
