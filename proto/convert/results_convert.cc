@@ -1,6 +1,5 @@
 #include "proto/convert/results_convert.h"
 
-#include "core/analysis/statistics.h"
 #include "core/math/units.h"
 #include "proto/convert/campaign_convert.h"
 
@@ -49,40 +48,51 @@ v1::PointResult PointHeaderMessage(int index, const MotionSpec& motion) {
   return p;
 }
 
-v1::AxisStatistics AxisStatisticsOf(const std::string& axis, const std::vector<v1::AxisResult>& runs) {
-  auto column = [&](double (v1::AxisResult::*get)() const) {
-    std::vector<double> v;
-    v.reserve(runs.size());
-    for (const v1::AxisResult& r : runs) v.push_back((r.*get)());
-    return v;
-  };
-  v1::AxisStatistics s;
-  s.set_axis(axis);
-  s.set_replicates(static_cast<int>(runs.size()));
-  s.set_freq_hz(Mean(column(&v1::AxisResult::freq_hz)));
-  s.set_platform_amplitude_deg(Mean(column(&v1::AxisResult::platform_amplitude_deg)));
-  s.set_sensor_amplitude_deg(Mean(column(&v1::AxisResult::sensor_amplitude_deg)));
-  s.set_sensitivity_db(Mean(column(&v1::AxisResult::sensitivity_db)));
-  s.set_phase_deg(Mean(column(&v1::AxisResult::phase_deg)));
-  s.set_relative_drift_pct_s(Mean(column(&v1::AxisResult::relative_drift_pct_s)));
-  s.set_residual_rms_deg(Mean(column(&v1::AxisResult::residual_rms_deg)));
-  s.set_tracking_gain(Mean(column(&v1::AxisResult::tracking_gain)));
-  s.set_sensitivity_db_std(SampleStd(column(&v1::AxisResult::sensitivity_db)));
-  s.set_platform_amplitude_deg_std(SampleStd(column(&v1::AxisResult::platform_amplitude_deg)));
-  s.set_sensor_amplitude_deg_std(SampleStd(column(&v1::AxisResult::sensor_amplitude_deg)));
-  s.set_phase_deg_std(SampleStd(column(&v1::AxisResult::phase_deg)));
-  s.set_relative_drift_pct_s_std(SampleStd(column(&v1::AxisResult::relative_drift_pct_s)));
-  return s;
+rig::AxisResult AxisResultFromMessage(const v1::AxisResult& m) {
+  rig::AxisResult a;
+  a.frequency_hz = m.freq_hz();
+  a.platform_amplitude_rad = DegToRad(m.platform_amplitude_deg());
+  a.sensor_amplitude_rad = DegToRad(m.sensor_amplitude_deg());
+  a.sensitivity_db = m.sensitivity_db();
+  a.phase_rad = DegToRad(m.phase_deg());
+  a.relative_drift_pct_s = m.relative_drift_pct_s();
+  a.residual_rms_rad = DegToRad(m.residual_rms_deg());
+  a.command_amplitude_rad = DegToRad(m.command_amplitude_deg());
+  a.tracking_gain = m.tracking_gain();
+  a.tracking_phase_rad = DegToRad(m.tracking_phase_deg());
+  a.platform_drift_rad_s = DegToRad(m.platform_drift_deg_s());
+  a.sensor_drift_rad_s = DegToRad(m.sensor_drift_deg_s());
+  return a;
+}
+
+v1::AxisStatistics AxisStatisticsMessage(const std::string& axis, const rig::AxisStatistics& s) {
+  v1::AxisStatistics m;
+  m.set_axis(axis);
+  m.set_replicates(s.replicates);
+  m.set_freq_hz(s.mean.frequency_hz);
+  m.set_platform_amplitude_deg(RadToDeg(s.mean.platform_amplitude_rad));
+  m.set_sensor_amplitude_deg(RadToDeg(s.mean.sensor_amplitude_rad));
+  m.set_sensitivity_db(s.mean.sensitivity_db);
+  m.set_phase_deg(RadToDeg(s.mean.phase_rad));
+  m.set_relative_drift_pct_s(s.mean.relative_drift_pct_s);
+  m.set_residual_rms_deg(RadToDeg(s.mean.residual_rms_rad));
+  m.set_tracking_gain(s.mean.tracking_gain);
+  m.set_sensitivity_db_std(s.std.sensitivity_db);
+  m.set_platform_amplitude_deg_std(RadToDeg(s.std.platform_amplitude_rad));
+  m.set_sensor_amplitude_deg_std(RadToDeg(s.std.sensor_amplitude_rad));
+  m.set_phase_deg_std(RadToDeg(s.std.phase_rad));
+  m.set_relative_drift_pct_s_std(s.std.relative_drift_pct_s);
+  return m;
 }
 
 void SummarizePoint(v1::PointResult* point) {
   point->clear_stats();
   for (const char* axis : {"roll", "pitch"}) {
-    std::vector<v1::AxisResult> runs;
+    std::vector<rig::AxisResult> runs;
     for (const v1::AxisResult& a : point->runs()) {
-      if (a.axis() == axis) runs.push_back(a);
+      if (a.axis() == axis) runs.push_back(AxisResultFromMessage(a));
     }
-    if (!runs.empty()) *point->add_stats() = AxisStatisticsOf(axis, runs);
+    if (!runs.empty()) *point->add_stats() = AxisStatisticsMessage(axis, rig::Summarize(runs));
   }
 }
 

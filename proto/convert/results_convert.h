@@ -1,5 +1,6 @@
-// Results as wire messages: one run's axes (rig::AxisResult -> conelab.v1.AxisResult, degrees at
-// this edge), the point header, and replicate statistics (mean and Bessel std) over stored runs.
+// Results as wire messages: one run's axes (rig::AxisResult <-> conelab.v1.AxisResult, degrees at
+// this edge), the point header, and replicate statistics — computed once, in SI, by
+// rig::Summarize, and converted here.
 // The server stores and serves these; the CLI prints `sweep` and `campaign results` from the
 // same messages, so both have one JSON shape.
 #pragma once
@@ -9,14 +10,16 @@
 
 #include "conelab/v1/rig_service.pb.h"
 #include "core/motion/motion.h"
+#include "rig/campaign.h"
 #include "rig/point_runner.h"
 
 namespace conelab {
 
 v1::AxisResult AxisResultMessage(const std::string& axis, int replicate, const rig::AxisResult& a);
+rig::AxisResult AxisResultFromMessage(const v1::AxisResult& m);
 v1::PointResult PointHeaderMessage(int point_index, const MotionSpec& motion);
-// The runs of one axis -> their statistics.
-v1::AxisStatistics AxisStatisticsOf(const std::string& axis, const std::vector<v1::AxisResult>& runs);
+// rig::Summarize's statistics of one axis as the wire carries them.
+v1::AxisStatistics AxisStatisticsMessage(const std::string& axis, const rig::AxisStatistics& s);
 // Statistics per axis of every run in `point` (replacing point->stats).
 void SummarizePoint(v1::PointResult* point);
 

@@ -310,7 +310,10 @@ class AdmissionTest(TempDir):
         self.assertTrue(still_planning, "alice's plan ended too soon to tell")
         self.assertLess(bob_s, 0.5 * result["seconds"])
         for c in (cid, result["cid"]):
-            self.clients["root"].cancel(c)
+            try:
+                self.clients["root"].cancel(c)
+            except RigError:  # bob's short campaign may have run and ended already
+                pass
 
     def test_request_ids_belong_to_their_submitter(self):
         alice, bob = self.clients["alice"], self.clients["bob"]
