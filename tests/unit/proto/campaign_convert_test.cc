@@ -11,6 +11,17 @@
 namespace conelab {
 namespace {
 
+// One classical cone of one period at a fixed angle, planned for the default platform.
+StatusOr<rig::Campaign> PlanFixedCone(double freq_hz, double angle_deg) {
+  v1::CampaignSpec spec;
+  v1::TestPoint* p = spec.add_points();
+  p->set_motion(v1::MOTION_CLASSICAL);
+  p->set_freq_hz(freq_hz);
+  p->set_cone_angle_deg(angle_deg);
+  p->set_periods(1);
+  return PlanCampaign(spec, DefaultGeometry());
+}
+
 StatusOr<rig::Campaign> PlanJson(const std::string& json) {
   v1::CampaignSpec spec;
   const Status parsed = ParseJsonMessage(json, "spec", &spec);
@@ -150,15 +161,7 @@ TEST(PlanCampaign, AFixedAngleIsCheckedAsItWillRun) {
   const double envelope_deg =
       RadToDeg(CapabilityEnvelope(DefaultGeometry(), ClassicalCone{0.0, 0.1},
                                   Eigen::Vector3d(0, 0, 0.1)).max_amplitude_rad);
-  auto plan = [](double angle_deg) {
-    v1::CampaignSpec spec;
-    v1::TestPoint* p = spec.add_points();
-    p->set_motion(v1::MOTION_CLASSICAL);
-    p->set_freq_hz(0.1);
-    p->set_cone_angle_deg(angle_deg);
-    p->set_periods(1);
-    return PlanCampaign(spec, DefaultGeometry());
-  };
+  auto plan = [](double angle_deg) { return PlanFixedCone(0.1, angle_deg); };
   // WHEN it is planned, THEN the spline's overshoot past the stroke is found before anything
   // runs, and the refusal names the largest angle that runs
   const StatusOr<rig::Campaign> edge = plan(envelope_deg);
@@ -251,15 +254,7 @@ TEST(JsonErrors, HostileTextIsRefusedNotFollowed) {
 TEST(PlanCampaign, AnAngleBeyondTheEnvelopeIsRefusedNamingOneThatRuns) {
   // A review found the steady-state envelope named (12.8606815 deg at 1.3 Hz), which the check
   // of the commands then refused too (the spline adds a little leg speed).
-  auto plan = [](double angle_deg) {
-    v1::CampaignSpec spec;
-    v1::TestPoint* p = spec.add_points();
-    p->set_motion(v1::MOTION_CLASSICAL);
-    p->set_freq_hz(1.3);
-    p->set_cone_angle_deg(angle_deg);
-    p->set_periods(1);
-    return PlanCampaign(spec, DefaultGeometry());
-  };
+  auto plan = [](double angle_deg) { return PlanFixedCone(1.3, angle_deg); };
   const Status refused = plan(12.87).status();
   EXPECT_EQ(refused.code(), StatusCode::kOutOfRange);
   const std::string& m = refused.message();
