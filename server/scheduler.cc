@@ -193,31 +193,9 @@ int Scheduler::queued() const {
 
 StatusOr<v1::CampaignSpec> Scheduler::ResolveRequest(const v1::SubmitCampaignRequest& request,
                                                      const Submitter& who) const {
-  v1::CampaignSpec spec;
-  switch (request.source_case()) {
-    case v1::SubmitCampaignRequest::kSpec:
-      spec = request.spec();
-      break;
-    case v1::SubmitCampaignRequest::kPreset: {
-      StatusOr<v1::CampaignSpec> preset = PresetCampaign(request.preset());
-      if (!preset.ok()) return InvalidArgument("preset: " + preset.status().message());
-      spec = *std::move(preset);
-      break;
-    }
-    case v1::SubmitCampaignRequest::SOURCE_NOT_SET:
-      return InvalidArgument("give a campaign: spec or preset");
-  }
-  if (request.replicates() != 0) spec.set_replicates(request.replicates());
-  if (request.freqs_hz_size() > 0) {
-    CONELAB_RETURN_IF_ERROR(FilterCampaignFrequencies(
-        std::vector<double>(request.freqs_hz().begin(), request.freqs_hz().end()), &spec));
-  }
-  if (!request.device().empty()) {
-    spec.set_device(request.device());
-    for (v1::TestPoint& p : *spec.mutable_points()) p.clear_device();
-  }
-  if (request.pacing() != v1::PACING_UNSPECIFIED) spec.set_pacing(request.pacing());
-  if (request.priority() != 0) spec.set_priority(request.priority());
+  StatusOr<v1::CampaignSpec> resolved = ResolveSubmission(request);
+  if (!resolved.ok()) return resolved.status();
+  v1::CampaignSpec& spec = *resolved;
   if (!v1::Pacing_IsValid(spec.pacing())) return InvalidArgument("pacing: unknown value");
   spec.set_submitter(who.name);
   if (!v1::InterruptPolicy_IsValid(spec.on_interrupt())) {
@@ -233,7 +211,7 @@ StatusOr<v1::CampaignSpec> Scheduler::ResolveRequest(const v1::SubmitCampaignReq
                             std::to_string(kMaxOperatorPriority) + ": the top of the range needs "
                             "the admin role");
   }
-  return spec;
+  return resolved;
 }
 
 StatusOr<std::optional<v1::SubmitCampaignResponse>> Scheduler::ExistingRequest(

@@ -479,4 +479,42 @@ Status FilterCampaignFrequencies(const std::vector<double>& freqs_hz, v1::Campai
   return Status::Ok();
 }
 
+Status ApplyOverrides(const CampaignOverrides& o, v1::CampaignSpec* spec) {
+  if (o.replicates != 0) spec->set_replicates(o.replicates);
+  if (!o.freqs_hz.empty()) CONELAB_RETURN_IF_ERROR(FilterCampaignFrequencies(o.freqs_hz, spec));
+  if (!o.device.empty()) {
+    spec->set_device(o.device);
+    for (v1::TestPoint& p : *spec->mutable_points()) p.clear_device();
+  }
+  if (o.seed) spec->set_seed(*o.seed);
+  if (o.pacing != v1::PACING_UNSPECIFIED) spec->set_pacing(o.pacing);
+  if (o.priority != 0) spec->set_priority(o.priority);
+  return Status::Ok();
+}
+
+StatusOr<v1::CampaignSpec> ResolveSubmission(const v1::SubmitCampaignRequest& request) {
+  v1::CampaignSpec spec;
+  switch (request.source_case()) {
+    case v1::SubmitCampaignRequest::kSpec:
+      spec = request.spec();
+      break;
+    case v1::SubmitCampaignRequest::kPreset: {
+      StatusOr<v1::CampaignSpec> preset = PresetCampaign(request.preset());
+      if (!preset.ok()) return InvalidArgument("preset: " + preset.status().message());
+      spec = *std::move(preset);
+      break;
+    }
+    case v1::SubmitCampaignRequest::SOURCE_NOT_SET:
+      return InvalidArgument("give a campaign: spec or preset");
+  }
+  CampaignOverrides o;
+  o.replicates = request.replicates();
+  o.freqs_hz.assign(request.freqs_hz().begin(), request.freqs_hz().end());
+  o.device = request.device();
+  o.pacing = request.pacing();
+  o.priority = request.priority();
+  CONELAB_RETURN_IF_ERROR(ApplyOverrides(o, &spec));
+  return spec;
+}
+
 }  // namespace conelab

@@ -8,11 +8,13 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "conelab/v1/campaign.pb.h"
+#include "conelab/v1/rig_service.pb.h"
 #include "core/common/status.h"
 #include "core/kinematics/stewart_geometry.h"
 #include "rig/campaign.h"
@@ -37,6 +39,22 @@ StatusOr<v1::CampaignSpec> PresetCampaign(std::string_view name);
 
 // Reads a campaign file (JSON of conelab.v1.CampaignSpec).
 StatusOr<v1::CampaignSpec> LoadCampaignFile(const std::string& path);
+
+// What a submission may change in a campaign (SubmitCampaignRequest's overrides, the CLI's
+// --replicates, --freqs, --device, --seed, --pacing, --priority); unset fields keep the spec's.
+struct CampaignOverrides {
+  int replicates = 0;            // 0: keep
+  std::vector<double> freqs_hz;  // empty: keep every point; else only the points at these
+  std::string device;            // "": keep; else every point's device, replaced
+  std::optional<uint64_t> seed;
+  v1::Pacing pacing = v1::PACING_UNSPECIFIED;
+  int priority = 0;              // 0: keep
+};
+// The one place overrides are applied (server and CLI alike). INVALID_ARGUMENT from the frequency
+// filter ("freqs: ...").
+Status ApplyOverrides(const CampaignOverrides& overrides, v1::CampaignSpec* spec);
+// The campaign a submission names (its spec or preset) with its overrides applied.
+StatusOr<v1::CampaignSpec> ResolveSubmission(const v1::SubmitCampaignRequest& request);
 
 // Keeps only the points whose frequency (freq_hz, or freq_x_hz for dual) is in `freqs_hz`
 // (to within 1e-9 Hz); INVALID_ARGUMENT when a requested frequency matches no point.

@@ -1,5 +1,5 @@
 // libFuzzer: a SubmitCampaignRequest as gRPC delivers it (protobuf bytes), through the
-// frequency filter and the campaign validation of a submission.
+// submission's resolution (preset, overrides) and the campaign validation.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -11,12 +11,10 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   conelab::v1::SubmitCampaignRequest request;
   if (!request.ParseFromArray(data, static_cast<int>(size))) return 0;
-  conelab::v1::CampaignSpec spec = request.spec();
-  if (request.freqs_hz_size() > 0) {
-    const std::vector<double> freqs(request.freqs_hz().begin(), request.freqs_hz().end());
-    if (!conelab::FilterCampaignFrequencies(freqs, &spec).ok()) return 0;
-  }
-  if (request.replicates() != 0) spec.set_replicates(request.replicates());
+  // As the server resolves a submission: its spec or preset, with its overrides.
+  conelab::StatusOr<conelab::v1::CampaignSpec> resolved = conelab::ResolveSubmission(request);
+  if (!resolved.ok()) return 0;
+  const conelab::v1::CampaignSpec& spec = *resolved;
   if (spec.points_size() > conelab::kFuzzMaxPoints) return 0;
   (void)conelab::PlanCampaign(spec, conelab::DefaultGeometry(), conelab::FuzzBounds());
   return 0;

@@ -46,21 +46,20 @@ std::vector<double> ParseFrequencyList(const std::string& text) {
 
 // --replicates, --freqs, --device and --seed applied to a campaign.
 void ApplyOverrides(const ParsedArgs& args, v1::CampaignSpec* spec) {
+  CampaignOverrides o;
   if (args.Has("replicates")) {
     const double r = args.Number("replicates", Range{1, kMaxReplicates, false, false, ""},
                                  "replicates of every point");
     if (r != std::floor(r)) throw UsageError("--replicates must be a whole number");
-    spec->set_replicates(static_cast<int>(r));
+    o.replicates = static_cast<int>(r);
   }
-  if (args.Has("freqs")) {
-    const Status filtered = FilterCampaignFrequencies(ParseFrequencyList(*args.Optional("freqs")), spec);
-    if (!filtered.ok()) throw UsageError("--" + filtered.message());
+  if (args.Has("freqs")) o.freqs_hz = ParseFrequencyList(*args.Optional("freqs"));
+  if (args.Has("device")) o.device = ParseDevice(args, "").name;
+  if (args.Has("seed")) o.seed = ParseSeed(args);
+  // The only override the campaign itself can refuse: a frequency none of its points has.
+  if (const Status applied = conelab::ApplyOverrides(o, spec); !applied.ok()) {
+    throw UsageError("--" + applied.message());
   }
-  if (args.Has("device")) {
-    spec->set_device(ParseDevice(args, "").name);
-    for (v1::TestPoint& p : *spec->mutable_points()) p.clear_device();
-  }
-  if (args.Has("seed")) spec->set_seed(ParseSeed(args));
 }
 
 // The campaign of --preset NAME | --spec FILE with the overrides; *source_text and *source_path
