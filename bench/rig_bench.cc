@@ -8,7 +8,7 @@
 
 #include "core/kinematics/stewart_kinematics.h"
 #include "core/math/units.h"
-#include "proto/convert/campaign_convert.h"
+#include "rig/plan.h"
 #include "rig/campaign.h"
 #include "rig/twin/twin_rig.h"
 #include "rig/twin/simulated_rig.h"

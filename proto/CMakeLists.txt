@@ -2,8 +2,8 @@
 #   conelab/v1/*.proto -> conelab::proto   (protobuf messages, one library: no gRPC)
 #                      -> conelab::grpc    (the gRPC service stubs, over conelab::proto)
 #   dds/*.idl          -> conelab::dds_types (Cyclone DDS C types from idlc, one library)
-# and conelab::convert, the one place where wire messages become core types (units converted,
-# every field validated with its path and range).
+# and conelab::convert, the one place where wire messages become core and rig types (units
+# converted, every field validated with its path and range). Planning is rig/plan (conelab::plan).
 
 set(CONELAB_PROTO_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/conelab/v1/geometry.proto

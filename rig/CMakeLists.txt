@@ -12,3 +12,11 @@ add_library(conelab_rig STATIC
 add_library(conelab::rig ALIAS conelab_rig)
 target_link_libraries(conelab_rig PUBLIC conelab::core PRIVATE conelab::warnings)
 target_link_libraries(conelab_rig PUBLIC Threads::Threads)
+
+# conelab::plan — a campaign spec planned against a rig (validation with field paths, presets,
+# overrides, automatic angles from the envelope, the submission check of every command): the
+# domain code the server's Submit and the CLI's sweep and submit share. Over the wire messages.
+add_library(conelab_plan STATIC plan.cc)
+add_library(conelab::plan ALIAS conelab_plan)
+target_link_libraries(conelab_plan PUBLIC conelab::rig conelab::convert conelab::proto
+  PRIVATE conelab::warnings)

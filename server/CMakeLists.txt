@@ -9,7 +9,7 @@ target_link_libraries(conelab_server_config PUBLIC conelab::proto conelab::auth 
 add_library(conelab_server STATIC auth.cc dds_publisher.cc scheduler.cc rig_service.cc crash_journal.cc
   campaign_events.cc realtime_pacer.cc run_recorder.cc test_hooks.cc)
 add_library(conelab::server ALIAS conelab_server)
-target_link_libraries(conelab_server PUBLIC conelab::rig conelab::storage conelab::convert
+target_link_libraries(conelab_server PUBLIC conelab::rig conelab::plan conelab::storage conelab::convert
   conelab::dds conelab::grpc conelab::auth conelab::server_config gRPC::grpc++
   PRIVATE conelab::warnings)
 

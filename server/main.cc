@@ -28,7 +28,7 @@
 #include "conelab/v1/config.pb.h"
 #include "core/kinematics/envelope.h"
 #include "core/math/units.h"
-#include "proto/convert/campaign_convert.h"
+#include "rig/plan.h"
 #include "proto/convert/geometry_convert.h"
 #include "proto/convert/json_message.h"
 #include "server/auth.h"

@@ -13,7 +13,7 @@
 #include "core/common/format.h"
 #include "core/math/rotation.h"
 #include "core/math/units.h"
-#include "proto/convert/campaign_convert.h"
+#include "rig/plan.h"
 #include "proto/convert/results_convert.h"
 #include "rig/campaign.h"
 #include "server/crash_journal.h"

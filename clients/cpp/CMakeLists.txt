@@ -14,7 +14,7 @@ add_library(conelab_cli_lib STATIC
   cli/simulate_commands.cc
   cli/sweep_commands.cc
 )
-target_link_libraries(conelab_cli_lib PUBLIC conelab::core conelab::rig conelab::convert conelab::client conelab::dds
+target_link_libraries(conelab_cli_lib PUBLIC conelab::core conelab::rig conelab::plan conelab::convert conelab::client conelab::dds
   conelab::auth
   PRIVATE conelab::warnings)
 

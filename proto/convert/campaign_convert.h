@@ -1,64 +1,33 @@
-// conelab.v1.CampaignSpec -> a runnable rig::Campaign. The whole campaign is validated before
-// anything runs: every field is checked with its path ("points[3].freq_hz") and range, automatic
-// cone angles are resolved from the platform's capability envelope, fixed ones are checked
-// against it (naming the point, the limit and the largest feasible value).
-//
-// Also the presets that reproduce the paper (paper-classical, paper-attitude, paper-dual,
-// paper-turntable), as CampaignSpec messages — a preset is just a campaign file built in.
+// conelab.v1.TestPoint -> the motion it names (core/motion), every field checked with its path
+// ("points[3].freq_hz") and range; the motion's label in outputs. Planning a whole campaign is
+// domain code: rig/plan.h.
 #pragma once
 
-#include <functional>
-#include <optional>
 #include <string>
-#include <string_view>
-#include <vector>
 
 #include "conelab/v1/campaign.pb.h"
-#include "conelab/v1/rig_service.pb.h"
 #include "core/common/status.h"
-#include "core/kinematics/stewart_geometry.h"
-#include "rig/campaign.h"
+#include "core/motion/motion.h"
 
 namespace conelab {
 
-inline constexpr int kMaxCampaignPoints = 2000;
-inline constexpr int kMaxReplicates = 100;
+// Errors about the fields under one path prefix ("points[3]."): a range, or a message.
+class FieldError {
+ public:
+  explicit FieldError(std::string path) : path_(std::move(path)) {}
+  // OK when `value` is finite and in the range; else INVALID_ARGUMENT "<path><field> must be in
+  // [lo, hi] <unit>, got <value>".
+  Status Range(const char* field, double value, double lo, bool lo_open, double hi, bool hi_open,
+               const char* unit) const;
+  Status Message(const std::string& text) const { return InvalidArgument(path_ + text); }
+  const std::string& path() const { return path_; }
 
-// Validates `spec` against the platform and the rig's bounds (a campaign may only tighten them)
-// and plans it. Every Stewart point's leg commands are generated and checked as they will run, so
-// an accepted campaign never trips the runner's command guard; each point's duration and the
-// campaign's motion time are bounded. Errors name the field path, the value and its range.
-// `cancelled`, when given, is polled during the command checks: true ends planning (CANCELLED).
-StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const StewartGeometry& geometry,
-                                     const rig::RigBounds& bounds = {},
-                                     const std::function<bool()>& cancelled = nullptr);
-
-std::vector<std::string> PresetNames();
-// NOT_FOUND naming the presets for an unknown name.
-StatusOr<v1::CampaignSpec> PresetCampaign(std::string_view name);
-
-// Reads a campaign file (JSON of conelab.v1.CampaignSpec).
-StatusOr<v1::CampaignSpec> LoadCampaignFile(const std::string& path);
-
-// What a submission may change in a campaign (SubmitCampaignRequest's overrides, the CLI's
-// --replicates, --freqs, --device, --seed, --pacing, --priority); unset fields keep the spec's.
-struct CampaignOverrides {
-  int replicates = 0;            // 0: keep
-  std::vector<double> freqs_hz;  // empty: keep every point; else only the points at these
-  std::string device;            // "": keep; else every point's device, replaced
-  std::optional<uint64_t> seed;
-  v1::Pacing pacing = v1::PACING_UNSPECIFIED;
-  int priority = 0;              // 0: keep
+ private:
+  std::string path_;
 };
-// The one place overrides are applied (server and CLI alike). INVALID_ARGUMENT from the frequency
-// filter ("freqs: ...").
-Status ApplyOverrides(const CampaignOverrides& overrides, v1::CampaignSpec* spec);
-// The campaign a submission names (its spec or preset) with its overrides applied.
-StatusOr<v1::CampaignSpec> ResolveSubmission(const v1::SubmitCampaignRequest& request);
 
-// Keeps only the points whose frequency (freq_hz, or freq_x_hz for dual) is in `freqs_hz`
-// (to within 1e-9 Hz); INVALID_ARGUMENT when a requested frequency matches no point.
-Status FilterCampaignFrequencies(const std::vector<double>& freqs_hz, v1::CampaignSpec* spec);
+// The point's motion with a zero amplitude (its amplitude is planned: rig/plan.h).
+StatusOr<MotionSpec> MotionOf(const v1::TestPoint& p, const FieldError& e);
 
 // The motion label used in outputs: "classical", "attitude", "dual", "turntable".
 std::string MotionName(const MotionSpec& motion);

@@ -20,10 +20,10 @@ function(conelab_fuzz_target name)
   set_tests_properties(fuzz_${name} PROPERTIES TIMEOUT ${conelab_fuzz_timeout})
 endfunction()
 
-conelab_fuzz_target(campaign_json conelab::convert)
-conelab_fuzz_target(campaign_proto conelab::convert)
+conelab_fuzz_target(campaign_json conelab::plan)
+conelab_fuzz_target(campaign_proto conelab::plan)
 conelab_fuzz_target(config_json conelab::convert conelab::server_config)
 conelab_fuzz_target(trace_blob conelab::storage)
 
 add_executable(fuzz_seed_writer seed_writer.cc)
-target_link_libraries(fuzz_seed_writer PRIVATE conelab::convert conelab::storage)
+target_link_libraries(fuzz_seed_writer PRIVATE conelab::plan conelab::storage)

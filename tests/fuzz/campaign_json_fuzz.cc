@@ -6,7 +6,7 @@
 #include <string_view>
 
 #include "conelab/v1/campaign.pb.h"
-#include "proto/convert/campaign_convert.h"
+#include "rig/plan.h"
 #include "fuzz_bounds.h"
 #include "proto/convert/json_message.h"
 

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "conelab/v1/rig_service.pb.h"
-#include "proto/convert/campaign_convert.h"
+#include "rig/plan.h"
 #include "fuzz_bounds.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "conelab/v1/rig_service.pb.h"
-#include "proto/convert/campaign_convert.h"
+#include "rig/plan.h"
 #include "storage/trace_codec.h"
 
 namespace {

@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "proto/convert/campaign_convert.h"
+#include "rig/plan.h"
 #include "rig/campaign.h"
 #include "rig/twin/twin_rig.h"
 

@@ -8,7 +8,7 @@
 #include "clients/cpp/cli/commands.h"
 #include "clients/cpp/cli/progress_bar.h"
 #include "core/math/units.h"
-#include "proto/convert/campaign_convert.h"
+#include "rig/plan.h"
 #include "proto/convert/json_message.h"
 #include "proto/convert/results_convert.h"
 #include "rig/twin/twin_rig.h"

@@ -1,4 +1,4 @@
-#include "proto/convert/campaign_convert.h"
+#include "rig/plan.h"
 
 #include <gtest/gtest.h>
 

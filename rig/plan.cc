@@ -1,0 +1,448 @@
+#include "rig/plan.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <thread>
+
+#include "core/common/format.h"
+#include "core/kinematics/envelope.h"
+#include "core/math/random.h"
+#include "core/math/units.h"
+#include "proto/convert/json_message.h"
+#include "rig/twin/simulation.h"
+#include "proto/convert/campaign_convert.h"
+#include "rig/point_runner.h"
+
+namespace conelab {
+namespace {
+
+constexpr double kDefaultMargin = 0.05;
+const Eigen::Vector3d kDefaultPivot_m(0.0, 0.0, 0.1);
+
+// The amplitude of a point: fixed (checked against the envelope) or automatic (resolved from
+// it). A turntable swing with an automatic amplitude takes the classical cone's automatic angle
+// at its frequency, so cone and swing run at the same amplitude.
+StatusOr<double> AmplitudeOf(const v1::TestPoint& p, const MotionSpec& motion,
+                             const StewartGeometry& geometry, const Eigen::Vector3d& pivot,
+                             const rig::RigBounds& bounds, const FieldError& e) {
+  const double max_deg = RadToDeg(kMaxConeAngle_rad);
+  const bool table = std::holds_alternative<TurntableSwing>(motion);
+  const MotionSpec envelope_motion =
+      table ? MotionSpec(ClassicalCone{0.0, FastestFrequency(motion)}) : motion;
+  switch (p.amplitude_case()) {
+    case v1::TestPoint::kConeAngleDeg: {
+      // A zero amplitude has no sensitivity (the ratio of two noise floors).
+      CONELAB_RETURN_IF_ERROR(e.Range("cone_angle_deg", p.cone_angle_deg(), 0, true, max_deg, false, "deg"));
+      const double amplitude = DegToRad(p.cone_angle_deg());
+      if (table) {
+        const Status capable = rig::CheckEnvelope(geometry, WithAmplitude(motion, amplitude), pivot);
+        if (!capable.ok()) return capable.WithPrefix(e.path() + "cone_angle_deg");
+      }
+      // A Stewart cone beyond the envelope is refused by the check of its commands
+      // (CheckRunnable), which names the largest angle that runs — not the steady state's.
+      return amplitude;
+    }
+    case v1::TestPoint::kAutoAngle: {
+      const v1::AutoAngle& a = p.auto_angle();
+      CONELAB_RETURN_IF_ERROR(e.Range("auto_angle.max_deg", a.max_deg(), 0, true, max_deg, false, "deg"));
+      CONELAB_RETURN_IF_ERROR(e.Range("auto_angle.margin_fraction", a.margin_fraction(), 0, false, 0.5, true, ""));
+      const double margin = a.margin_fraction() > 0.0 ? a.margin_fraction() : kDefaultMargin;
+      EnvelopeOptions options;
+      options.samples_per_period = bounds.envelope_samples_per_period;
+      const EnvelopeResult env = CapabilityEnvelope(geometry, envelope_motion, pivot, options);
+      return std::min(DegToRad(a.max_deg()), (1.0 - margin) * env.max_amplitude_rad);
+    }
+    case v1::TestPoint::AMPLITUDE_NOT_SET:
+      break;
+  }
+  return e.Message("needs cone_angle_deg or auto_angle");
+}
+
+constexpr size_t kMaxNameBytes = 256;
+
+// The device under test a profile names, parsed once; INVALID_ARGUMENT naming `path`.
+StatusOr<rig::DeviceUnderTest> DeviceOf(const std::string& name, const std::string& path) {
+  if (name.size() > kMaxNameBytes) {
+    return InvalidArgument(path + " must be at most " + std::to_string(kMaxNameBytes) +
+                           " bytes, got " + std::to_string(name.size()));
+  }
+  StatusOr<DeviceProfile> profile = ParseDeviceProfile(name);
+  if (!profile.ok()) return InvalidArgument(path + ": " + profile.status().message());
+  return rig::DeviceUnderTest{name, *std::move(profile)};
+}
+
+// A point's duration (ramps, settling, window, tail) against the rig's limit.
+Status CheckDuration(const rig::TestPointSpec& point, const rig::RigBounds& bounds,
+                     const FieldError& e) {
+  const rig::Timeline t = rig::TimelineOf(point);
+  if (t.total_s <= bounds.max_point_duration_s) return Status::Ok();
+  rig::TestPointSpec one_period = point;
+  one_period.periods = 1;
+  const rig::Timeline shortest = rig::TimelineOf(one_period);
+  if (shortest.total_s > bounds.max_point_duration_s) {
+    // Not the periods' fault: the motion itself is too slow (or the settling too long).
+    const double slow = SlowestFrequency(point.motion);
+    const auto* dual = std::get_if<DualFrequencyCone>(&point.motion);
+    const std::string field =
+        dual == nullptr ? "freq_hz" : dual->frequency_x_hz <= dual->frequency_y_hz ? "freq_x_hz" : "freq_y_hz";
+    return e.Message(field + " " + FormatNumber(slow) + " Hz: even one period's point runs " +
+                     FormatNumber(shortest.total_s) + " s (ramps 2 x " + FormatNumber(shortest.ramp_s) +
+                     " s, settle " + FormatNumber(shortest.settle_s) + " s, window " +
+                     FormatNumber(shortest.window_s) + " s), more than the rig's limit of " +
+                     FormatNumber(bounds.max_point_duration_s) +
+                     " s per point (rig configuration safety.max_point_duration_s)");
+  }
+  return e.Message("periods: the point runs " + FormatNumber(t.total_s) + " s (ramps 2 x " +
+                   FormatNumber(t.ramp_s) + " s, settle " + FormatNumber(t.settle_s) +
+                   " s, window " + FormatNumber(t.window_s) + " s), more than the rig's limit of " +
+                   FormatNumber(bounds.max_point_duration_s) +
+                   " s per point (rig configuration safety.max_point_duration_s); use fewer periods");
+}
+
+// A device must report often enough to see the motion: at least 8 readings per period of the
+// fastest component (the sine fit needs them; fewer alias).
+Status CheckDeviceRate(const DeviceProfile& device, const rig::TestPointSpec& point,
+                       const FieldError& e) {
+  const double rate_hz = device.kind == DeviceKind::kMems
+                             ? std::min(device.output_rate_hz, device.imu.sample_rate_hz)
+                             : device.output_rate_hz;
+  if (!(rate_hz > 0.0)) return Status::Ok();  // every physics step
+  const double f_hz = FastestFrequency(point.motion);
+  if (rate_hz >= 8.0 * f_hz) return Status::Ok();
+  return e.Message("device: " + QuoteForMessage(device.name) + " reports at " +
+                   FormatNumber(rate_hz) + " Hz, too slow for " + FormatNumber(f_hz) +
+                   " Hz motion (at least 8 readings per period)");
+}
+
+// Bisection for the largest amplitude in [0, hi] for which `ok` holds (`ok` false at hi).
+template <typename Ok>
+double LargestPassing(double hi, Ok ok) {
+  double lo = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (ok(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+// Stewart points: every leg command the runner will send, through the same generator, against
+// the actuators' limits — so that an accepted campaign never trips the runner's guard. An
+// automatic angle that fails is reduced to the largest that passes, less its margin. A fixed one
+// is refused; with `name_largest` the refusal names the largest angle that passes (a bisection of
+// full checks: done for the first refused point only).
+Status CheckRunnable(const v1::TestPoint& p, const StewartGeometry& geometry, double servo_rate_hz,
+                     const FieldError& e, rig::PlannedPoint* sim, bool name_largest,
+                     const std::function<bool()>& cancelled) {
+  if (std::holds_alternative<TurntableSwing>(sim->point.motion)) {
+    const Status capable = rig::CheckEnvelope(geometry, sim->point.motion, sim->point.pivot_P);
+    if (!capable.ok()) return capable.WithPrefix(e.path() + "amplitude");
+    return Status::Ok();
+  }
+  const double period_s = 1.0 / servo_rate_hz;
+  const Status first = rig::CheckStewartCommands(geometry, sim->point, period_s, cancelled);
+  if (first.ok()) return first;
+  if (first.code() != StatusCode::kOutOfRange) return first.WithPrefix(e.path());
+  const MotionSpec motion = sim->point.motion;
+  const bool automatic = p.amplitude_case() == v1::TestPoint::kAutoAngle;
+  const LimitCheck steady = CheckSteadyStateLimits(geometry, motion, sim->point.pivot_P);
+  const bool beyond_envelope = !(steady.stroke_ok && steady.speed_ok && steady.acceleration_ok);
+  const std::string refused =
+      e.path() + "cone_angle_deg " + FormatNumber(p.cone_angle_deg()) +
+      (beyond_envelope && !automatic
+           ? " is beyond the platform's envelope at " + FormatNumber(FastestFrequency(motion)) +
+                 " Hz (limit: " +
+                 std::string(EnvelopeLimitName(
+                     CapabilityEnvelope(geometry, motion, sim->point.pivot_P).limiting)) +
+                 ")"
+           : " cannot run as planned (" + first.message() + ")");
+  if (!automatic && !name_largest) return OutOfRange(refused);
+  bool stopped = false;
+  auto passes = [&](double a) {
+    rig::TestPointSpec trial = sim->point;
+    trial.motion = WithAmplitude(motion, a);
+    const Status s = rig::CheckStewartCommands(geometry, trial, period_s, cancelled);
+    stopped = stopped || s.code() == StatusCode::kCancelled;
+    return s.ok();
+  };
+  const double largest = LargestPassing(MotionAmplitude(motion), passes);
+  if (stopped) return Status(StatusCode::kCancelled, "the plan check was stopped");
+  if (automatic) {
+    const double margin =
+        p.auto_angle().margin_fraction() > 0.0 ? p.auto_angle().margin_fraction() : kDefaultMargin;
+    sim->point.motion = WithAmplitude(motion, (1.0 - margin) * largest);
+    return Status::Ok();
+  }
+  return OutOfRange(refused + ": at most " + FormatNumberDown(RadToDeg(largest)) + " deg at " +
+                    FormatNumber(FastestFrequency(motion)) + " Hz with its ramps");
+}
+
+v1::TestPoint AutoPoint(v1::Motion motion, double freq_hz, double max_deg) {
+  v1::TestPoint p;
+  p.set_motion(motion);
+  p.set_freq_hz(freq_hz);
+  p.mutable_auto_angle()->set_max_deg(max_deg);
+  // About ten seconds of analysis, at least three periods.
+  p.set_periods(std::max(3, static_cast<int>(std::lround(10.0 * freq_hz))));
+  return p;
+}
+
+std::vector<double> PaperFrequencies() {
+  std::vector<double> f;
+  for (int k = 1; k <= 40; ++k) f.push_back(k / 10.0);
+  return f;
+}
+
+}  // namespace
+
+StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const StewartGeometry& geometry,
+                                     const rig::RigBounds& bounds,
+                                     const std::function<bool()>& cancelled) {
+  const FieldError top("");
+  if (spec.name().size() > kMaxNameBytes) {
+    return top.Message("name must be at most " + std::to_string(kMaxNameBytes) + " bytes, got " +
+                       std::to_string(spec.name().size()));
+  }
+  // A name is printed in lists and tables: no control characters (a newline forges a row, an
+  // escape sequence takes over the reader's terminal).
+  for (const char c : spec.name()) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      return top.Message("name must not hold control characters (newline, tab, escape ...)");
+    }
+  }
+  if (spec.points_size() == 0) return top.Message("points: a campaign needs at least one point");
+  if (spec.points_size() > kMaxCampaignPoints) {
+    return top.Message("points: at most " + std::to_string(kMaxCampaignPoints) +
+                       " points per campaign, got " + std::to_string(spec.points_size()));
+  }
+  const int replicates = spec.replicates() == 0 ? 1 : spec.replicates();
+  CONELAB_RETURN_IF_ERROR(top.Range("replicates", replicates, 1, false, kMaxReplicates, false, ""));
+  const StatusOr<rig::DeviceUnderTest> device =
+      DeviceOf(spec.device().empty() ? "bw-vg500" : spec.device(), "device");
+  if (!device.ok()) return device.status();
+  const v1::Point3& o = spec.sensor_offset_m();
+  const Eigen::Vector3d offset(o.x_m(), o.y_m(), o.z_m());
+  if (!offset.allFinite() || offset.norm() > 1.0) {
+    return top.Message("sensor_offset_m must be finite and within 1 m of the apex");
+  }
+  const uint64_t seed = spec.seed() == 0 ? 1 : spec.seed();
+
+  rig::Campaign campaign;
+  campaign.name = spec.name();
+  campaign.replicates = replicates;
+  for (int i = 0; i < spec.points_size(); ++i) {
+    const v1::TestPoint& p = spec.points(i);
+    const FieldError e("points[" + std::to_string(i) + "].");
+    StatusOr<MotionSpec> motion = MotionOf(p, e);
+    if (!motion.ok()) return motion.status();
+    rig::PlannedPoint sim;
+    sim.sensor_offset_P = offset;
+    sim.point.pivot_P = p.has_pivot_m()
+                            ? Eigen::Vector3d(p.pivot_m().x_m(), p.pivot_m().y_m(), p.pivot_m().z_m())
+                            : kDefaultPivot_m;
+    if (!sim.point.pivot_P.allFinite() || sim.point.pivot_P.norm() > 2.0) {
+      return e.Message("pivot_m must be finite and within 2 m of the platform centre");
+    }
+    StatusOr<double> amplitude = AmplitudeOf(p, *motion, geometry, sim.point.pivot_P, bounds, e);
+    if (!amplitude.ok()) return amplitude.status();
+    sim.point.motion = WithAmplitude(*motion, *amplitude);
+    const int periods = p.periods() == 0 ? 5 : p.periods();
+    CONELAB_RETURN_IF_ERROR(e.Range("periods", periods, 1, false, 10000, false, ""));
+    sim.point.periods = periods;
+    if (p.has_settle_s()) {
+      CONELAB_RETURN_IF_ERROR(e.Range("settle_s", p.settle_s(), 0, false, 3600, false, "s"));
+      sim.point.settle_s = p.settle_s();
+    }
+    sim.point.max_tracking_error_m = bounds.max_tracking_error_m;
+    sim.point.rig_max_tracking_error_m = bounds.max_tracking_error_m;
+    sim.point.stroke_margin_m = bounds.stroke_margin_m;
+    if (p.has_max_tracking_error_m()) {
+      // The following-error bound is the rig's: a campaign may only tighten it.
+      if (p.max_tracking_error_m() > bounds.max_tracking_error_m) {
+        return e.Message("max_tracking_error_m " + FormatNumber(p.max_tracking_error_m()) +
+                         " m is looser than the rig's bound " +
+                         FormatNumber(bounds.max_tracking_error_m) +
+                         " m (rig configuration safety.max_tracking_error_m); a campaign may "
+                         "only tighten it");
+      }
+      CONELAB_RETURN_IF_ERROR(e.Range("max_tracking_error_m", p.max_tracking_error_m(), 0, true,
+                                      bounds.max_tracking_error_m, false, "m"));
+      sim.point.max_tracking_error_m = p.max_tracking_error_m();
+    }
+    if (p.device().empty()) {
+      sim.device = *device;
+    } else {
+      StatusOr<rig::DeviceUnderTest> own = DeviceOf(p.device(), e.path() + "device");
+      if (!own.ok()) return own.status();
+      sim.device = *std::move(own);
+    }
+    sim.seed = p.has_seed() ? p.seed() : Rng::Derive(seed, static_cast<uint64_t>(i));
+    const Status valid = rig::ValidateTestPoint(sim.point);
+    if (!valid.ok()) return valid.WithPrefix("points[" + std::to_string(i) + "]");
+    CONELAB_RETURN_IF_ERROR(CheckDuration(sim.point, bounds, e));
+    CONELAB_RETURN_IF_ERROR(CheckDeviceRate(sim.device.profile, sim.point, e));
+    campaign.motion_s += rig::TimelineOf(sim.point).total_s * replicates;
+    if (!(campaign.motion_s <= bounds.max_campaign_motion_s)) {
+      return top.Message("the campaign's motion time reaches " + FormatNumber(campaign.motion_s) +
+                         " s at points[" + std::to_string(i) + "] (points x replicates), more "
+                         "than the rig's limit of " + FormatNumber(bounds.max_campaign_motion_s) +
+                         " s (rig configuration safety.max_campaign_motion_s); split it");
+    }
+    campaign.points.push_back(std::move(sim));
+  }
+  // What runs is checked as it will run, after the cheap checks of every point passed. Points
+  // are independent: checked on every core, the first failing point (by index) reported.
+  const size_t n = campaign.points.size();
+  std::vector<Status> checked(n, Status::Ok());
+  auto check = [&](size_t i) {
+    checked[i] = CheckRunnable(spec.points(static_cast<int>(i)), geometry, bounds.servo_rate_hz,
+                               FieldError("points[" + std::to_string(i) + "]."),
+                               &campaign.points[i], /*name_largest=*/false, cancelled);
+  };
+  const size_t jobs = std::min<size_t>(n, std::max(1u, std::thread::hardware_concurrency()));
+  if (jobs <= 1) {
+    for (size_t i = 0; i < n; ++i) check(i);
+  } else {
+    std::atomic<size_t> next{0};
+    std::vector<std::thread> workers;
+    for (size_t j = 0; j < jobs; ++j) {
+      workers.emplace_back([&] {
+        for (size_t i = next++; i < n; i = next++) check(i);
+      });
+    }
+    for (std::thread& w : workers) w.join();
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (checked[i].ok()) continue;
+    if (checked[i].code() != StatusCode::kOutOfRange) return checked[i];
+    // The first refused point, again, naming the largest angle that runs.
+    return CheckRunnable(spec.points(static_cast<int>(i)), geometry, bounds.servo_rate_hz,
+                         FieldError("points[" + std::to_string(i) + "]."), &campaign.points[i],
+                         /*name_largest=*/true, cancelled);
+  }
+  return campaign;
+}
+
+std::vector<std::string> PresetNames() {
+  return {"paper-classical", "paper-attitude", "paper-dual", "paper-turntable"};
+}
+
+StatusOr<v1::CampaignSpec> PresetCampaign(std::string_view name) {
+  v1::CampaignSpec spec;
+  spec.set_name(std::string(name));
+  spec.set_replicates(5);
+  spec.set_device("bw-vg500");
+  spec.set_seed(2023);
+  spec.set_pacing(v1::PACING_FAST);
+  if (name == "paper-classical") {
+    // Classical cone about Z, 0.1-4 Hz: 10 deg at low frequency, reduced by the envelope.
+    for (const double f : PaperFrequencies()) *spec.add_points() = AutoPoint(v1::MOTION_CLASSICAL, f, 10.0);
+  } else if (name == "paper-attitude") {
+    // The classical cone with a 0.1 deg and a 1 deg mount deflection about X.
+    for (const double deflection : {0.1, 1.0}) {
+      for (const double f : PaperFrequencies()) {
+        v1::TestPoint p = AutoPoint(v1::MOTION_ATTITUDE, f, 10.0);
+        p.mutable_deflection()->set_phi_deg(deflection);
+        *spec.add_points() = p;
+      }
+    }
+  } else if (name == "paper-dual") {
+    // Y fixed at 0.1, 0.5, 1, 1.5 and 2 Hz; X swept upward from 0.1 to 4 Hz.
+    for (const double fy : {0.1, 0.5, 1.0, 1.5, 2.0}) {
+      for (const double fx : PaperFrequencies()) {
+        v1::TestPoint p;
+        p.set_motion(v1::MOTION_DUAL);
+        p.set_freq_x_hz(fx);
+        p.set_freq_y_hz(fy);
+        p.mutable_auto_angle()->set_max_deg(10.0);
+        // Whole periods of both components: the window spans at least three slow periods.
+        p.set_periods(3);
+        *spec.add_points() = p;
+      }
+    }
+  } else if (name == "paper-turntable") {
+    // Roll and pitch swings at the classical points, at the classical cone's amplitude.
+    for (const v1::SwingAxis axis : {v1::SWING_AXIS_ROLL, v1::SWING_AXIS_PITCH}) {
+      for (const double f : PaperFrequencies()) {
+        v1::TestPoint p = AutoPoint(v1::MOTION_TURNTABLE, f, 10.0);
+        p.set_axis(axis);
+        *spec.add_points() = p;
+      }
+    }
+  } else {
+    std::string list;
+    for (const std::string& n : PresetNames()) list += (list.empty() ? "" : ", ") + n;
+    return NotFound("unknown preset " + QuoteForMessage(name) + " (presets: " + list + ")");
+  }
+  return spec;
+}
+
+StatusOr<v1::CampaignSpec> LoadCampaignFile(const std::string& path) {
+  v1::CampaignSpec spec;
+  CONELAB_RETURN_IF_ERROR(ReadJsonMessageFile(path, &spec));
+  return spec;
+}
+
+Status FilterCampaignFrequencies(const std::vector<double>& freqs_hz, v1::CampaignSpec* spec) {
+  auto frequency = [](const v1::TestPoint& p) {
+    return p.motion() == v1::MOTION_DUAL ? p.freq_x_hz() : p.freq_hz();
+  };
+  for (const double f : freqs_hz) {
+    bool found = false;
+    for (const v1::TestPoint& p : spec->points()) found = found || std::fabs(frequency(p) - f) < 1e-9;
+    if (!found) {
+      return InvalidArgument("freqs: no point of the campaign is at " + FormatNumber(f) + " Hz");
+    }
+  }
+  google::protobuf::RepeatedPtrField<v1::TestPoint> kept;
+  for (const v1::TestPoint& p : spec->points()) {
+    for (const double f : freqs_hz) {
+      if (std::fabs(frequency(p) - f) < 1e-9) {
+        *kept.Add() = p;
+        break;
+      }
+    }
+  }
+  spec->mutable_points()->Swap(&kept);
+  return Status::Ok();
+}
+
+Status ApplyOverrides(const CampaignOverrides& o, v1::CampaignSpec* spec) {
+  if (o.replicates != 0) spec->set_replicates(o.replicates);
+  if (!o.freqs_hz.empty()) CONELAB_RETURN_IF_ERROR(FilterCampaignFrequencies(o.freqs_hz, spec));
+  if (!o.device.empty()) {
+    spec->set_device(o.device);
+    for (v1::TestPoint& p : *spec->mutable_points()) p.clear_device();
+  }
+  if (o.seed) spec->set_seed(*o.seed);
+  if (o.pacing != v1::PACING_UNSPECIFIED) spec->set_pacing(o.pacing);
+  if (o.priority != 0) spec->set_priority(o.priority);
+  return Status::Ok();
+}
+
+StatusOr<v1::CampaignSpec> ResolveSubmission(const v1::SubmitCampaignRequest& request) {
+  v1::CampaignSpec spec;
+  switch (request.source_case()) {
+    case v1::SubmitCampaignRequest::kSpec:
+      spec = request.spec();
+      break;
+    case v1::SubmitCampaignRequest::kPreset: {
+      StatusOr<v1::CampaignSpec> preset = PresetCampaign(request.preset());
+      if (!preset.ok()) return InvalidArgument("preset: " + preset.status().message());
+      spec = *std::move(preset);
+      break;
+    }
+    case v1::SubmitCampaignRequest::SOURCE_NOT_SET:
+      return InvalidArgument("give a campaign: spec or preset");
+  }
+  CampaignOverrides o;
+  o.replicates = request.replicates();
+  o.freqs_hz.assign(request.freqs_hz().begin(), request.freqs_hz().end());
+  o.device = request.device();
+  o.pacing = request.pacing();
+  o.priority = request.priority();
+  CONELAB_RETURN_IF_ERROR(ApplyOverrides(o, &spec));
+  return spec;
+}
+
+}  // namespace conelab
