@@ -58,7 +58,7 @@ conelab_unit_test(paper_test paper/paper_reproduction_test.cc)
 target_link_libraries(paper_test PRIVATE conelab::plan)
 
 conelab_unit_test(convert_test unit/proto/geometry_convert_test.cc
-  unit/proto/campaign_convert_test.cc unit/proto/results_convert_test.cc)
+  unit/rig/plan_test.cc unit/proto/results_convert_test.cc)
 target_link_libraries(convert_test PRIVATE conelab::plan)
 target_compile_definitions(convert_test PRIVATE
   CONELAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
