@@ -156,6 +156,15 @@ class KinematicsTest(unittest.TestCase):
             self.assertEqual(code, 1, (args, err))
             self.assertIn("UNAVAILABLE", err)
 
+    def test_stream_timeout_says_when_the_count_was_not_reached(self):
+        # A domain nobody publishes on (the loopback configuration is built in).
+        code, out, err = run("stream", "--topic", "status", "--count", "3", "--timeout", "0.5",
+                             "--dds-domain", "231")
+        self.assertEqual((code, out), (1, ""))
+        self.assertIn("0 of 3 samples within the 0.5 s timeout", err)
+        code, out, err = run("stream", "--topic", "status", "--timeout", "0.5", "--dds-domain", "231")
+        self.assertEqual((code, out, err), (0, "", ""))
+
     def test_envelope_shape_and_monotonic(self):
         previous = 1e9
         for f in ("0.1", "1", "2", "4"):

@@ -364,7 +364,11 @@ JsonValue Stream(const ParsedArgs& args) {
   dds_sample_info_t infos[64];
   while (count < 0 || seen < count) {
     if (timeout_s > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > timeout_s) {
-      SetExitCode(seen > 0 || count < 0 ? 0 : 1);
+      if (count >= 0 && seen < count) {  // as --help says: exit 1, and say why
+        std::fprintf(stderr, "conelab: stream: %ld of %ld samples within the %s s timeout\n",
+                     seen, count, FormatNumber(timeout_s).c_str());
+        SetExitCode(1);
+      }
       break;
     }
     const int32_t n = dds_take(reader->get(), samples, infos, 64, 64);
