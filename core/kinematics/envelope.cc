@@ -23,10 +23,13 @@ SampleGrid GridFor(const MotionSpec& spec, int samples_per_period) {
   const bool dual = fast != slow;
   const double step = 1.0 / (fast * (dual ? std::max(32, samples_per_period / 4) : samples_per_period));
   const double window = dual ? 4.0 / slow : 1.0 / fast;
-  // Clamped as a double: a very slow component makes window / step exceed any int.
-  const int count = static_cast<int>(std::clamp(std::ceil(window / step),
-                                                static_cast<double>(samples_per_period),
-                                                16.0 * samples_per_period));
+  // Clamped as a double: a very slow component makes window / step exceed any int, and
+  // subnormal frequencies make it inf / inf (NaN, which std::clamp passes through).
+  const double wanted = std::ceil(window / step);
+  const int count = static_cast<int>(
+      std::isnan(wanted) ? 16.0 * samples_per_period
+                         : std::clamp(wanted, static_cast<double>(samples_per_period),
+                                      16.0 * samples_per_period));
   return {step, count};
 }
 

@@ -284,6 +284,10 @@ TEST(PlanCampaign, AMotionTooSlowForTheRigNamesItsFrequency) {
   p->mutable_auto_angle()->set_max_deg(5);
   EXPECT_NE(PlanCampaign(spec, DefaultGeometry()).status().message().find("points[0].freq_y_hz"),
             std::string::npos) << PlanCampaign(spec, DefaultGeometry()).status().message();
+  // Both components subnormal: the envelope's window / step is inf / inf (UBSan, fuzzer).
+  p->set_freq_x_hz(1e-310);
+  p->set_freq_y_hz(2e-310);
+  EXPECT_EQ(PlanCampaign(spec, DefaultGeometry()).status().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(PlanCampaign, NamesWithControlCharactersAreRefused) {
