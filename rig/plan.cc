@@ -145,11 +145,14 @@ Status CheckRunnable(const v1::TestPoint& p, const StewartGeometry& geometry, do
   if (first.code() != StatusCode::kOutOfRange) return first.WithPrefix(e.path());
   const MotionSpec motion = sim->point.motion;
   const bool automatic = p.amplitude_case() == v1::TestPoint::kAutoAngle;
-  const LimitCheck steady = CheckSteadyStateLimits(geometry, motion, sim->point.pivot_P);
+  // A fixed angle beyond the steady-state envelope is refused as such (an automatic one is
+  // reduced below).
+  const LimitCheck steady =
+      automatic ? LimitCheck{} : CheckSteadyStateLimits(geometry, motion, sim->point.pivot_P);
   const bool beyond_envelope = !(steady.stroke_ok && steady.speed_ok && steady.acceleration_ok);
   const std::string refused =
       e.path() + "cone_angle_deg " + FormatNumber(p.cone_angle_deg()) +
-      (beyond_envelope && !automatic
+      (beyond_envelope
            ? " is beyond the platform's envelope at " + FormatNumber(FastestFrequency(motion)) +
                  " Hz (limit: " +
                  std::string(EnvelopeLimitName(

@@ -13,10 +13,8 @@ std::string FormatNumberDown(double value);
 // A value echoed into a message, quoted and cut to `max_bytes` (at a UTF-8 boundary) with its
 // full size named: a refused 4 MB field never comes back whole in an error.
 std::string QuoteForMessage(std::string_view text, size_t max_bytes = 64);
-// A message from elsewhere (a parser's, a peer's) cut the same way, unquoted.
-std::string CutForMessage(std::string_view text, size_t max_bytes);
-// Its first `head` and last `tail` bytes around "... (N bytes) ..." when longer than both: the
-// reason a parser gives after a huge quoted value survives.
+// A message from elsewhere (a parser's, a peer's): its first `head` and last `tail` bytes around
+// "... (N bytes) ..." when longer than both, so the reason given after a huge value survives.
 std::string ElideForMessage(std::string_view text, size_t head, size_t tail);
 
 }  // namespace conelab

@@ -104,9 +104,4 @@ std::string ElideForMessage(std::string_view text, size_t head, size_t tail) {
          std::string(text.substr(from));
 }
 
-std::string CutForMessage(std::string_view text, size_t max_bytes) {
-  if (text.size() <= max_bytes) return std::string(text);
-  return std::string(Cut(text, max_bytes)) + "... (" + std::to_string(text.size()) + " bytes)";
-}
-
 }  // namespace conelab
