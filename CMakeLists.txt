@@ -31,8 +31,17 @@ if(CONELAB_FUZZ)
     message(FATAL_ERROR "CONELAB_FUZZ needs clang (CXX=clang++-14)")
   endif()
   # Coverage for libFuzzer and ASan + UBSan in all code; the fuzzer's main() only in the targets.
+  # Eigen's internals stay out of the coverage feedback (tests/fuzz/coverage_ignorelist.txt). The
+  # copy's name carries the list's hash: neither ninja nor ccache reads a file named in a flag, so a
+  # changed list must change the command line to rebuild what it instruments.
+  set(conelab_ignorelist ${CMAKE_SOURCE_DIR}/tests/fuzz/coverage_ignorelist.txt)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${conelab_ignorelist})
+  file(SHA256 ${conelab_ignorelist} conelab_ignorelist_sha)
+  string(SUBSTRING ${conelab_ignorelist_sha} 0 12 conelab_ignorelist_sha)
+  set(conelab_ignorelist_copy ${CMAKE_BINARY_DIR}/coverage_ignorelist-${conelab_ignorelist_sha}.txt)
+  configure_file(${conelab_ignorelist} ${conelab_ignorelist_copy} COPYONLY)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-                      -fno-omit-frame-pointer)
+                      -fno-omit-frame-pointer -fsanitize-coverage-ignorelist=${conelab_ignorelist_copy})
   add_link_options(-fsanitize=address,undefined)
 endif()
 

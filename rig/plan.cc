@@ -20,43 +20,55 @@ namespace {
 constexpr double kDefaultMargin = 0.05;
 const Eigen::Vector3d kDefaultPivot_m(0.0, 0.0, 0.1);
 
-// The amplitude of a point: fixed (checked against the envelope) or automatic (resolved from
-// it). A turntable swing with an automatic amplitude takes the classical cone's automatic angle
-// at its frequency, so cone and swing run at the same amplitude.
-StatusOr<double> AmplitudeOf(const v1::TestPoint& p, const MotionSpec& motion,
-                             const StewartGeometry& geometry, const Eigen::Vector3d& pivot,
-                             const rig::RigBounds& bounds, const FieldError& e) {
+// The amplitude a point asks for, its fields checked: a fixed angle (a turntable swing's against
+// the table's capability), or an automatic angle's ceiling, max_deg, which ResolveAutoAngle lowers
+// to the envelope once every cheap check of the campaign passed. A Stewart cone's fixed angle is
+// checked by its commands (CheckRunnable), which names the largest angle that runs — not the
+// steady state's.
+StatusOr<double> RequestedAmplitude(const v1::TestPoint& p, const MotionSpec& motion,
+                                    const Eigen::Vector3d& pivot, const StewartGeometry& geometry,
+                                    const FieldError& e) {
   const double max_deg = RadToDeg(kMaxConeAngle_rad);
-  const bool table = std::holds_alternative<TurntableSwing>(motion);
-  const MotionSpec envelope_motion =
-      table ? MotionSpec(ClassicalCone{0.0, FastestFrequency(motion)}) : motion;
   switch (p.amplitude_case()) {
     case v1::TestPoint::kConeAngleDeg: {
       // A zero amplitude has no sensitivity (the ratio of two noise floors).
       CONELAB_RETURN_IF_ERROR(e.Range("cone_angle_deg", p.cone_angle_deg(), 0, true, max_deg, false, "deg"));
       const double amplitude = DegToRad(p.cone_angle_deg());
-      if (table) {
+      if (std::holds_alternative<TurntableSwing>(motion)) {
         const Status capable = rig::CheckEnvelope(geometry, WithAmplitude(motion, amplitude), pivot);
         if (!capable.ok()) return capable.WithPrefix(e.path() + "cone_angle_deg");
       }
-      // A Stewart cone beyond the envelope is refused by the check of its commands
-      // (CheckRunnable), which names the largest angle that runs — not the steady state's.
       return amplitude;
     }
     case v1::TestPoint::kAutoAngle: {
       const v1::AutoAngle& a = p.auto_angle();
       CONELAB_RETURN_IF_ERROR(e.Range("auto_angle.max_deg", a.max_deg(), 0, true, max_deg, false, "deg"));
       CONELAB_RETURN_IF_ERROR(e.Range("auto_angle.margin_fraction", a.margin_fraction(), 0, false, 0.5, true, ""));
-      const double margin = a.margin_fraction() > 0.0 ? a.margin_fraction() : kDefaultMargin;
-      EnvelopeOptions options;
-      options.samples_per_period = bounds.envelope_samples_per_period;
-      const EnvelopeResult env = CapabilityEnvelope(geometry, envelope_motion, pivot, options);
-      return std::min(DegToRad(a.max_deg()), (1.0 - margin) * env.max_amplitude_rad);
+      return DegToRad(a.max_deg());
     }
     case v1::TestPoint::AMPLITUDE_NOT_SET:
       break;
   }
   return e.Message("needs cone_angle_deg or auto_angle");
+}
+
+// An automatic angle of a validated point, resolved from the envelope: the largest amplitude the
+// steady state allows, less the margin, at most max_deg. A turntable swing takes the classical
+// cone's automatic angle at its frequency, so cone and swing run at the same amplitude.
+void ResolveAutoAngle(const v1::TestPoint& p, const StewartGeometry& geometry,
+                      const rig::RigBounds& bounds, rig::PlannedPoint* sim) {
+  if (p.amplitude_case() != v1::TestPoint::kAutoAngle) return;
+  const MotionSpec& motion = sim->point.motion;
+  const double margin = p.auto_angle().margin_fraction() > 0.0 ? p.auto_angle().margin_fraction()
+                                                                : kDefaultMargin;
+  const MotionSpec envelope_motion = std::holds_alternative<TurntableSwing>(motion)
+                                         ? MotionSpec(ClassicalCone{0.0, FastestFrequency(motion)})
+                                         : motion;
+  EnvelopeOptions options;
+  options.samples_per_period = bounds.envelope_samples_per_period;
+  const EnvelopeResult env = CapabilityEnvelope(geometry, envelope_motion, sim->point.pivot_P, options);
+  sim->point.motion = WithAmplitude(
+      motion, std::min(DegToRad(p.auto_angle().max_deg()), (1.0 - margin) * env.max_amplitude_rad));
 }
 
 constexpr size_t kMaxNameBytes = 256;
@@ -246,7 +258,7 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
     if (!sim.point.pivot_P.allFinite() || sim.point.pivot_P.norm() > 2.0) {
       return e.Message("pivot_m must be finite and within 2 m of the platform centre");
     }
-    StatusOr<double> amplitude = AmplitudeOf(p, *motion, geometry, sim.point.pivot_P, bounds, e);
+    StatusOr<double> amplitude = RequestedAmplitude(p, *motion, sim.point.pivot_P, geometry, e);
     if (!amplitude.ok()) return amplitude.status();
     sim.point.motion = WithAmplitude(*motion, *amplitude);
     const int periods = p.periods() == 0 ? 5 : p.periods();
@@ -293,12 +305,15 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
     }
     campaign.points.push_back(std::move(sim));
   }
-  // What runs is checked as it will run, after the cheap checks of every point passed. Points
-  // are independent: checked on every core, the first failing point (by index) reported.
+  // Automatic angles from the envelope, and what runs checked as it will run, after the cheap
+  // checks of every point passed (a hostile campaign is refused before any search). Points are independent: checked on
+  // every core, the first failing point (by index) reported.
   const size_t n = campaign.points.size();
   std::vector<Status> checked(n, Status::Ok());
   auto check = [&](size_t i) {
-    checked[i] = CheckRunnable(spec.points(static_cast<int>(i)), geometry, bounds.servo_rate_hz,
+    const v1::TestPoint& p = spec.points(static_cast<int>(i));
+    ResolveAutoAngle(p, geometry, bounds, &campaign.points[i]);
+    checked[i] = CheckRunnable(p, geometry, bounds.servo_rate_hz,
                                FieldError("points[" + std::to_string(i) + "]."),
                                &campaign.points[i], /*name_largest=*/false, cancelled);
   };

@@ -1,5 +1,7 @@
 #include "rig/plan.h"
 
+#include <chrono>
+
 #include <gtest/gtest.h>
 
 #include "core/common/format.h"
@@ -288,6 +290,28 @@ TEST(PlanCampaign, AMotionTooSlowForTheRigNamesItsFrequency) {
   p->set_freq_x_hz(1e-310);
   p->set_freq_y_hz(2e-310);
   EXPECT_EQ(PlanCampaign(spec, DefaultGeometry()).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(PlanCampaign, CheapChecksOfEveryPointComeBeforeAnyEnvelopeSearch) {
+  // GIVEN 1999 automatic dual cones (each an envelope search, ~1 ms or more) and a last point too
+  // slow for the rig's point duration
+  v1::CampaignSpec spec;
+  for (int i = 0; i < 2000; ++i) {
+    v1::TestPoint* p = spec.add_points();
+    p->set_motion(v1::MOTION_DUAL);
+    p->set_freq_x_hz(1.0 + 0.001 * i);
+    p->set_freq_y_hz(i == 1999 ? 1e-6 : 2.0);
+    p->mutable_auto_angle()->set_max_deg(5);
+    p->set_periods(1);
+  }
+  // WHEN it is planned
+  const auto start = std::chrono::steady_clock::now();
+  const Status refused = PlanCampaign(spec, DefaultGeometry()).status();
+  const double took_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // THEN the last point is refused before any search ran: in a small part of the searches' time
+  EXPECT_NE(refused.message().find("points[1999].freq_y_hz"), std::string::npos) << refused.message();
+  EXPECT_LT(took_s, 0.5);
 }
 
 TEST(PlanCampaign, NamesWithControlCharactersAreRefused) {
