@@ -50,12 +50,13 @@ if(CONELAB_SANITIZE)
   add_link_options(-fsanitize=${CONELAB_SANITIZE})
 endif()
 
-# The five system libraries, all from Debian's packages (see deploy/setup.sh).
+# The system libraries, all from Debian's packages (see deploy/setup.sh).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Protobuf REQUIRED)          # CMake's FindProtobuf: Debian ships no config
 find_package(gRPC CONFIG REQUIRED)
 find_package(CycloneDDS REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)   # the CLI's JSON output
 find_package(Threads REQUIRED)
 
 include(cmake/ConelabWarnings.cmake)

@@ -11,6 +11,8 @@ PACKAGES=(
   python3 python3-grpcio python3-protobuf python3-matplotlib
   # math, DDS, storage
   libeigen3-dev cyclonedds-dev cyclonedds-tools libsqlite3-dev sqlite3 zlib1g-dev
+  # the CLI's JSON output
+  nlohmann-json3-dev
   # TLS and token hashing (OpenSSL), test certificates (openssl)
   libssl-dev openssl
   # tests, fuzzing (clang's libFuzzer) and benchmarks

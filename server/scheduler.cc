@@ -1,22 +1,12 @@
 #include "server/scheduler.h"
 
-
 #include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <random>
 #include <stdexcept>
 
-#include <google/protobuf/util/message_differencer.h>
-
-#include "core/common/format.h"
-#include "core/math/rotation.h"
-#include "core/math/units.h"
 #include "rig/plan.h"
-#include "proto/convert/results_convert.h"
-#include "rig/campaign.h"
 #include "server/crash_journal.h"
+#include "server/execution.h"
 
 namespace conelab::server {
 namespace {
@@ -25,29 +15,19 @@ double NowUnix() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
-constexpr const char* kLatchedFaultKey = "latched_fault";
-
 }  // namespace
-
-std::string NewCampaignId() {
-  static std::mutex mutex;
-  static std::mt19937_64 rng([] {
-    std::random_device device;
-    return (static_cast<uint64_t>(device()) << 32) ^ device() ^
-           static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
-  }());
-  std::lock_guard<std::mutex> lock(mutex);
-  char buffer[40];
-  std::snprintf(buffer, sizeof buffer, "cmp-%016llx%016llx",
-                static_cast<unsigned long long>(rng()), static_cast<unsigned long long>(rng()));
-  return buffer;
-}
 
 // ---- Scheduler ----
 
 Scheduler::Scheduler(SchedulerOptions options, rig::Rig* rig, storage::CampaignStore* store,
                      DdsPublisher* dds)
-    : options_(std::move(options)), rig_(rig), store_(store), dds_(dds), watchers_(options_.rig_id) {
+    : options_(std::move(options)),
+      rig_(rig),
+      store_(store),
+      dds_(dds),
+      faults_(store),
+      admission_(&options_, rig, store),
+      watchers_(options_.rig_id) {
   options_.bounds.servo_rate_hz = rig_->Capabilities().servo_rate_hz;
 }
 
@@ -55,12 +35,7 @@ Scheduler::~Scheduler() { Stop(); }
 
 Status Scheduler::Start() {
   // A latched fault survives restarts: only ResetFaults clears it.
-  StatusOr<std::string> latched = store_->GetMeta(kLatchedFaultKey);
-  if (!latched.ok()) return latched.status();
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    fault_ = *latched;
-  }
+  CONELAB_RETURN_IF_ERROR(faults_.Load());
   CONELAB_RETURN_IF_ERROR(QuarantineCrashers());
   // Unfinished runs run again from their start: what they streamed is dropped.
   CONELAB_RETURN_IF_ERROR(store_->DropPendingTraces());
@@ -81,11 +56,6 @@ void Scheduler::Stop() {
   wake_.notify_all();
   if (executor_.joinable()) executor_.join();
   if (heartbeat_.joinable()) heartbeat_.join();
-}
-
-std::string Scheduler::fault() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return fault_;
 }
 
 Status Scheduler::QuarantineCrashers() {
@@ -116,69 +86,10 @@ Status Scheduler::QuarantineCrashers() {
   return ClearCrashJournal(options_.crash_journal);
 }
 
-void Scheduler::LatchFault(const std::string& message) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    fault_ = message;
-  }
-  // Durable: a restart does not clear it. A store that refuses the write latches its own fault.
-  if (const Status s = store_->SetMeta(kLatchedFaultKey, message); !s.ok()) LatchStorageError(s);
-}
-
 void Scheduler::ResetFaults() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    fault_.clear();
-  }
-  if (const Status s = store_->SetMeta(kLatchedFaultKey, ""); !s.ok()) LatchStorageError(s);
-  // A storage error clears once the pending state is stored and the store takes a write.
-  if (!storage_error().empty() && RetryPending() && store_->Ping().ok()) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    storage_error_.clear();
-  }
+  faults_.Reset();
   dds_->PublishEvent("", -1, "faults_reset", "{}");
   wake_.notify_all();
-}
-
-std::string Scheduler::storage_error() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return storage_error_;
-}
-
-std::optional<v1::Campaign> Scheduler::Unpersisted(const std::string& campaign_id) const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (pending_ && pending_->campaign_id() == campaign_id) return pending_;
-  return std::nullopt;
-}
-
-void Scheduler::Persist(const v1::Campaign& c) {
-  const Status s = store_->UpdateCampaign(c);
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (s.ok()) {
-    if (pending_ && pending_->campaign_id() == c.campaign_id()) pending_.reset();
-    return;
-  }
-  storage_error_ = "storage: " + s.message();
-  pending_ = c;
-}
-
-void Scheduler::LatchStorageError(const Status& error) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  storage_error_ = "storage: " + error.message();
-}
-
-bool Scheduler::RetryPending() {
-  std::optional<v1::Campaign> pending;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    pending = pending_;
-  }
-  if (pending && store_->UpdateCampaign(*pending).ok()) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (pending_ && pending_->campaign_id() == pending->campaign_id()) pending_.reset();
-  }
-  std::lock_guard<std::mutex> lock(mutex_);
-  return !pending_.has_value();
 }
 
 std::string Scheduler::running_campaign() const {
@@ -189,49 +100,6 @@ std::string Scheduler::running_campaign() const {
 int Scheduler::queued() const {
   const StatusOr<std::vector<std::string>> q = store_->QueuedCampaigns(options_.rig_id);
   return q.ok() ? static_cast<int>(q->size()) : 0;
-}
-
-StatusOr<v1::CampaignSpec> Scheduler::ResolveRequest(const v1::SubmitCampaignRequest& request,
-                                                     const Submitter& who) const {
-  StatusOr<v1::CampaignSpec> resolved = ResolveSubmission(request);
-  if (!resolved.ok()) return resolved.status();
-  v1::CampaignSpec& spec = *resolved;
-  if (!v1::Pacing_IsValid(spec.pacing())) return InvalidArgument("pacing: unknown value");
-  spec.set_submitter(who.name);
-  if (!v1::InterruptPolicy_IsValid(spec.on_interrupt())) {
-    return InvalidArgument("on_interrupt: unknown value");
-  }
-  if (spec.priority() < kMinPriority || spec.priority() > kMaxPriority) {
-    return InvalidArgument("priority must be in [" + std::to_string(kMinPriority) + ", " +
-                           std::to_string(kMaxPriority) + "], got " +
-                           std::to_string(spec.priority()));
-  }
-  if (spec.priority() > kMaxOperatorPriority && !who.admin) {
-    return PermissionDenied("priority " + std::to_string(spec.priority()) + " is above " +
-                            std::to_string(kMaxOperatorPriority) + ": the top of the range needs "
-                            "the admin role");
-  }
-  return resolved;
-}
-
-StatusOr<std::optional<v1::SubmitCampaignResponse>> Scheduler::ExistingRequest(
-    const std::string& request_id, const Submitter& who, const v1::CampaignSpec& spec) {
-  if (request_id.empty()) return std::optional<v1::SubmitCampaignResponse>();
-  StatusOr<std::optional<std::string>> found =
-      store_->FindRequest(options_.rig_id, who.name, request_id);
-  if (!found.ok()) return found.status();
-  if (!*found) return std::optional<v1::SubmitCampaignResponse>();
-  StatusOr<v1::Campaign> stored = store_->GetCampaign(**found);
-  if (!stored.ok()) return stored.status();
-  if (!google::protobuf::util::MessageDifferencer::Equals(stored->spec(), spec)) {
-    return AlreadyExists("request_id " + QuoteForMessage(request_id) + " was used for another "
-                         "campaign (" + **found + "); a retry must send the same campaign, a new "
-                         "campaign needs a new request_id");
-  }
-  v1::SubmitCampaignResponse r;
-  r.set_campaign_id(**found);
-  r.set_created(false);
-  return std::optional<v1::SubmitCampaignResponse>(r);
 }
 
 StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignRequest& request,
@@ -245,95 +113,14 @@ StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignR
     return Unavailable(broken + "; the rig takes campaigns again after the storage is fixed and "
                        "the fault reset (conelab rig reset)");
   }
-  StatusOr<v1::CampaignSpec> resolved = ResolveRequest(request, who);
-  if (!resolved.ok()) return resolved.status();
-  const v1::CampaignSpec& spec = *resolved;
-  // A retry returns before the (costly) planning.
-  StatusOr<std::optional<v1::SubmitCampaignResponse>> retry =
-      ExistingRequest(request.request_id(), who, spec);
-  if (!retry.ok()) return retry.status();
-  if (*retry) return **retry;
-  // Validate the whole campaign against this rig before storing anything, within the budget,
-  // while the client waits for it: one plan per submitter at a time and at most one per core,
-  // so that one submitter's huge campaign holds one slot and nobody else's submission waits
-  // behind it while another slot is free.
-  const auto budget_end = std::chrono::steady_clock::now() +
-                          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                              std::chrono::duration<double>(options_.plan_budget_s));
-  auto gone = [&] { return client_gone && client_gone(); };
-  auto over_budget = [&] { return std::chrono::steady_clock::now() > budget_end; };
-  const Status too_long = ResourceExhausted(
-      "checking the campaign's plan (every leg command of every point) takes more than " +
-      FormatNumber(options_.plan_budget_s) + " s; split it into smaller campaigns");
-  {
-    std::unique_lock<std::mutex> lock(plan_mutex_);
-    const size_t slots = std::max(1u, std::thread::hardware_concurrency());
-    while (planning_.count(who.name) != 0 || planning_.size() >= slots) {
-      if (gone()) return Status(StatusCode::kCancelled, "the client went away");
-      if (over_budget()) return too_long;
-      plan_cv_.wait_for(lock, std::chrono::milliseconds(20));
-    }
-    planning_.insert(who.name);
-  }
-  struct PlanSlot {  // given back however planning ends
-    Scheduler* s;
-    const std::string& submitter;
-    ~PlanSlot() {
-      {
-        std::lock_guard<std::mutex> lock(s->plan_mutex_);
-        s->planning_.erase(submitter);
-      }
-      s->plan_cv_.notify_all();
-    }
-  };
-  StatusOr<rig::Campaign> plan = [&] {
-    const PlanSlot slot{this, who.name};
-    return PlanCampaign(spec, rig_->Capabilities().geometry, options_.bounds,
-                        [&] { return gone() || over_budget(); });
-  }();
-  if (plan.status().code() == StatusCode::kCancelled) {
-    return gone() ? Status(StatusCode::kCancelled, "the client went away") : too_long;
-  }
-  if (!plan.ok()) return plan.status();
-
-  v1::Campaign c;
-  c.set_campaign_id(NewCampaignId());
-  c.set_rig_id(options_.rig_id);
-  c.set_request_id(request.request_id());
-  c.set_name(spec.name());
-  c.set_state(v1::CAMPAIGN_STATE_QUEUED);
-  c.set_submitter(who.name);
-  c.set_submitted_unix_s(NowUnix());
-  c.set_runs_total(static_cast<int>(plan->points.size()) * plan->replicates);
-  c.set_pacing(spec.pacing() == v1::PACING_UNSPECIFIED ? options_.default_pacing : spec.pacing());
-  c.set_priority(spec.priority());
-  *c.mutable_spec() = spec;
-  {
-    // Admission is atomic: the request-id check, the count and the insert see one another.
-    std::lock_guard<std::mutex> admit(admission_mutex_);
-    retry = ExistingRequest(request.request_id(), who, spec);
-    if (!retry.ok()) return retry.status();
-    if (*retry) return **retry;
-    if (who.max_active > 0) {
-      StatusOr<int> active = store_->CountActive(options_.rig_id, who.name);
-      if (!active.ok()) return active.status();
-      if (*active >= who.max_active) {
-        return ResourceExhausted(QuoteForMessage(who.name) + " already has " +
-                                 std::to_string(*active) + " campaigns queued or running (limit " +
-                                 std::to_string(who.max_active) + "); wait for one to end");
-      }
-    }
-    CONELAB_RETURN_IF_ERROR(store_->InsertCampaign(c));
-  }
-  dds_->PublishEvent(c.campaign_id(), -1, "campaign_queued", "{}");
+  StatusOr<v1::SubmitCampaignResponse> r = admission_.Admit(request, who, client_gone);
+  if (!r.ok() || !r->created()) return r;
+  dds_->PublishEvent(r->campaign_id(), -1, "campaign_queued", "{}");
   wake_.notify_all();
-  v1::SubmitCampaignResponse r;
-  r.set_campaign_id(c.campaign_id());
-  r.set_created(true);
   StatusOr<std::vector<std::string>> queue = store_->QueuedCampaigns(options_.rig_id);
   if (queue.ok()) {
     for (size_t i = 0; i < queue->size(); ++i) {
-      if ((*queue)[i] == c.campaign_id()) r.set_queue_position(static_cast<int>(i));
+      if ((*queue)[i] == r->campaign_id()) r->set_queue_position(static_cast<int>(i));
     }
   }
   return r;
@@ -433,7 +220,7 @@ void Scheduler::Loop() {
       if (stopping_) return;
     }
     // A storage failure holds the queue until it is reset (and the store takes writes again).
-    RetryPending();
+    faults_.RetryPending();
     const bool storage_ok = storage_error().empty();
     StatusOr<std::vector<std::string>> queue = store_->QueuedCampaigns(options_.rig_id);
     if (storage_ok && fault().empty() && queue.ok() && !queue->empty()) {  // a latched fault holds the queue
@@ -463,7 +250,7 @@ void Scheduler::RunGuarded(const std::string& id) {
   const std::string message = "internal error while running campaign " + id + ": " + what;
   std::fprintf(stderr, "conelab-rigd: %s\n", message.c_str());
   (void)store_->DropPendingTraces();
-  LatchFault(message + "; the rig holds until a reset");
+  faults_.Latch(message + "; the rig holds until a reset");
   StatusOr<v1::Campaign> c = store_->GetCampaign(id);
   if (c.ok() && (c->state() == v1::CAMPAIGN_STATE_RUNNING || c->state() == v1::CAMPAIGN_STATE_QUEUED)) {
     EndCampaign(&*c, v1::CAMPAIGN_STATE_FAILED, message);
@@ -478,7 +265,7 @@ void Scheduler::EndCampaign(v1::Campaign* c, v1::CampaignState state, const std:
   c->set_state(state);
   c->set_message(message);
   if (state != v1::CAMPAIGN_STATE_QUEUED) c->set_finished_unix_s(NowUnix());
-  Persist(*c);
+  faults_.Persist(*c);
   CampaignEvents(c->campaign_id(), &watchers_, dds_).Ended(*c);
   std::lock_guard<std::mutex> lock(mutex_);
   running_.clear();
@@ -529,7 +316,7 @@ void Scheduler::RunCampaign(const std::string& id) {
   if (c.started_unix_s() == 0) c.set_started_unix_s(NowUnix());
   c.set_runs_done(static_cast<int>(done->size()));
   if (const Status s = store_->UpdateCampaign(c); !s.ok()) {
-    LatchStorageError(s);
+    faults_.LatchStorage(s);
     finish(v1::CAMPAIGN_STATE_FAILED, "starting failed: " + s.message());
     return;
   }
@@ -537,7 +324,17 @@ void Scheduler::RunCampaign(const std::string& id) {
   events.Started();
   const bool realtime = c.pacing() == v1::PACING_REALTIME;
   const RealtimePriority priority(realtime ? options_.realtime_priority : 0);
-  Execution execution(this, &c, &events, realtime);
+  ExecutionContext context;
+  context.store = store_;
+  context.dds = dds_;
+  context.faults = &faults_;
+  context.pacing = &pacing_;
+  context.point_index = &point_index_;
+  context.servo_rate_hz = rig_->Capabilities().servo_rate_hz;
+  context.trace_decimation = options_.trace_decimation;
+  context.dds_decimation = realtime ? options_.dds_decimation : options_.fast_dds_decimation;
+  context.publish_raw_imu = options_.publish_raw_imu;
+  Execution execution(context, &c, &events, realtime);
   rig::RunOptions run;
   run.skip = *std::move(done);
   run.stop = rig::StopToken(&point_stop_);
@@ -561,97 +358,8 @@ void Scheduler::RunCampaign(const std::string& id) {
   } else {
     // Statistics of every point (again): a crash between a point's last run and its statistics
     // must not leave them missing after the resume.
-    SummarizeStored(id, std::nullopt);
+    SummarizeStored(store_, id, std::nullopt);
     finish(v1::CAMPAIGN_STATE_FINISHED, "");
-  }
-}
-
-void Scheduler::SummarizeStored(const std::string& id, std::optional<int> point_index) {
-  StatusOr<v1::CampaignResults> stored = store_->Results(id);
-  if (!stored.ok()) return;
-  for (v1::PointResult p : stored->points()) {
-    if (point_index && p.point_index() != *point_index) continue;
-    SummarizePoint(&p);
-    (void)store_->InsertStatistics(id, p.point_index(), {p.stats().begin(), p.stats().end()});
-  }
-}
-
-// ---- Execution: one campaign's runs, as the runner reports them ----
-
-Scheduler::Execution::Execution(Scheduler* scheduler, v1::Campaign* campaign,
-                                CampaignEvents* events, bool realtime)
-    : scheduler_(scheduler), campaign_(campaign), events_(events), realtime_(realtime) {}
-
-rig::PointObserver Scheduler::Execution::Starting(int point_index, int replicate,
-                                                  const rig::PlannedPoint& planned) {
-  Scheduler& s = *scheduler_;
-  const std::string& id = campaign_->campaign_id();
-  s.point_index_.store(point_index);
-  events_->RunStarted(point_index, replicate, campaign_->runs_done(), campaign_->runs_total());
-  recorder_.emplace(s.store_, id, point_index, replicate, s.options_.trace_decimation);
-  pacer_.emplace(s.rig_->Capabilities().servo_rate_hz, &s.pacing_);
-  cycle_ = 0;
-  q_PS_ = MountRotation(planned.point.motion);
-  q_BP_actual_ = Eigen::Quaterniond::Identity();
-  const int dds_every = realtime_ ? s.options_.dds_decimation : s.options_.fast_dds_decimation;
-  rig::PointObserver observer;
-  observer.on_cycle = [this, &s, &id, point_index, dds_every](const rig::CycleSample& sample) {
-    recorder_->AddCycle(sample);
-    q_BP_actual_ = sample.actual.q_BP;
-    if (cycle_++ % dds_every == 0) s.dds_->PublishCycle(id, point_index, sample);
-    if (realtime_) pacer_->Cycle(sample.t_s);
-  };
-  observer.on_tilt = [this, &s, &id, point_index](const TiltReading& t) {
-    recorder_->AddTilt(t);
-    // The truth for the sensor frame: the platform's actual pose (this cycle's) and the mount.
-    s.dds_->PublishTilt(id, point_index, t, TiltOf(q_BP_actual_ * q_PS_));
-  };
-  if (s.options_.publish_raw_imu) {
-    observer.on_imu = [&s, &id, point_index](const ImuSample& m) {
-      s.dds_->PublishImu(id, point_index, m);
-    };
-  }
-  return observer;
-}
-
-Status Scheduler::Execution::Finished(const rig::PlannedPoint& run_point,
-                                      const rig::PointResult& result,
-                                      const rig::CampaignProgress& progress) {
-  Scheduler& s = *scheduler_;
-  const int index = progress.point_index, r = progress.replicate;
-  storage::RunRecord run;
-  run.campaign_id = campaign_->campaign_id();
-  run.point = PointHeaderMessage(index, run_point.point.motion);
-  run.replicate = r;
-  run.seed = run_point.seed;
-  run.simulated_s = result.simulated_s;
-  if (result.roll) run.axes.push_back(AxisResultMessage("roll", r, *result.roll));
-  if (result.pitch) run.axes.push_back(AxisResultMessage("pitch", r, *result.pitch));
-  run.traces = recorder_->Finish();
-  recorder_.reset();
-  if (const Status stored = s.store_->InsertRun(run); !stored.ok()) {
-    // Nothing of the run was written (one transaction); the campaign ends FAILED.
-    s.LatchStorageError(stored);
-    events_->StorageError(index);
-    return Status(stored.code(), "storing point " + std::to_string(index) + ", replicate " +
-                                     std::to_string(r) + " failed: " + stored.message());
-  }
-  campaign_->set_runs_done(progress.runs_done);
-  (void)s.store_->UpdateCampaign(*campaign_);
-  // Replicate statistics once every replicate of the point is in.
-  if (progress.point_complete) s.SummarizeStored(campaign_->campaign_id(), index);
-  events_->RunFinished(index, r, progress.runs_done, progress.runs_total, run.axes);
-  return Status::Ok();
-}
-
-void Scheduler::Execution::Failed(int point_index, int replicate, const Status& error) {
-  (void)replicate;
-  recorder_.reset();
-  (void)scheduler_->store_->DropPendingTraces();  // the run is not stored: nor is what it streamed
-  if (error.code() == StatusCode::kAborted) {
-    // The watchdog stopped the platform: latch the fault until an operator resets it.
-    scheduler_->LatchFault(error.message());
-    events_->Fault(point_index);
   }
 }
 

@@ -1,7 +1,9 @@
 // The rig's campaign scheduler: a persistent queue (in the store) and one executor thread that
-// runs one campaign on the platform at a time, highest priority first, then in submission order.
-// Each run of a point goes through the digital twin (rig/twin/simulation.h); its samples stream live
-// on DDS, its results and traces go to the store atomically, and watchers get progress events.
+// runs one campaign on the platform at a time, highest priority first, then in submission order:
+// the queue and the campaign's state machine. Admission (server/admission.h) checks and queues a
+// submission; the runner (rig/campaign.h) drives the rig backend through each run, reporting to an
+// Execution (server/execution.h): samples stream live on DDS, results and traces go to the store
+// atomically, and watchers get progress events. The latches are RigFaults (server/rig_faults.h).
 // Pacing: `realtime` keeps the rig's clock on the wall clock (as a physical rig), `fast` runs as
 // fast as the simulation goes.
 //
@@ -13,55 +15,25 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
-#include <deque>
 #include <functional>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <set>
 #include <string>
 #include <thread>
 
 #include "conelab/v1/rig_service.pb.h"
 #include "rig/campaign.h"
 #include "rig/rig.h"
+#include "server/admission.h"
 #include "server/campaign_events.h"
 #include "server/dds_publisher.h"
 #include "server/realtime_pacer.h"
-#include "server/run_recorder.h"
+#include "server/rig_faults.h"
+#include "server/scheduler_options.h"
 #include "storage/campaign_store.h"
 
 namespace conelab::server {
-
-struct SchedulerOptions {
-  std::string rig_id;
-  v1::Pacing default_pacing = v1::PACING_REALTIME;
-  int trace_decimation = 10;     // platform trace: every Nth servo cycle
-  int dds_decimation = 1;        // pose/legs on DDS in realtime pacing: every Nth servo cycle
-  int fast_dds_decimation = 10;  // ... in fast pacing (hundreds of times real time)
-  bool publish_raw_imu = false;  // raw accelerometer/gyro samples on conelab_imu
-  int realtime_priority = 40;  // SCHED_FIFO priority of realtime campaigns' servo loop; 0 = off
-  // The rig's safety bounds (RigConfig.safety); bounds.servo_rate_hz is the rig's.
-  rig::RigBounds bounds;
-  // The crash journal (server/crash_journal.h): "" = none.
-  std::string crash_journal;
-  // The longest a submission's plan check may take [s].
-  double plan_budget_s = 60.0;
-};
-
-// Who submits: the token's name, whether it is an admin (the top of the priority range, no queue
-// limit), and how many campaigns it may have queued or running (0: no limit).
-struct Submitter {
-  std::string name;
-  bool admin = false;
-  int max_active = 0;
-};
-
-// Priorities a campaign may ask for; above kMaxOperatorPriority needs the admin role.
-inline constexpr int kMinPriority = -100;
-inline constexpr int kMaxPriority = 100;
-inline constexpr int kMaxOperatorPriority = 50;
 
 class Scheduler {
  public:
@@ -99,15 +71,17 @@ class Scheduler {
   void Unwatch(const std::string& campaign_id, const std::shared_ptr<EventQueue>& queue);
 
   // The latched fault ("" when none) and its reset.
-  std::string fault() const;
+  std::string fault() const { return faults_.fault(); }
   void ResetFaults();
 
   // The latched storage failure ("" when none): while it lasts no campaign starts or is accepted,
   // and an ended campaign's state the store refused is retried until it takes it. ResetFaults
   // clears it once that state is stored and the store takes a write again.
-  std::string storage_error() const;
+  std::string storage_error() const { return faults_.storage_error(); }
   // The state of `campaign_id` if it is newer than the store's (not yet persisted).
-  std::optional<v1::Campaign> Unpersisted(const std::string& campaign_id) const;
+  std::optional<v1::Campaign> Unpersisted(const std::string& campaign_id) const {
+    return faults_.Unpersisted(campaign_id);
+  }
 
   // Realtime pacing's timing since the start (RigCounters).
   using Timing = PacingCounters::Timing;
@@ -121,65 +95,22 @@ class Scheduler {
   void Loop();
   void RunGuarded(const std::string& campaign_id);
   void RunCampaign(const std::string& campaign_id);
-  // Replicate statistics of one point (or of every point) from the stored runs.
-  void SummarizeStored(const std::string& campaign_id, std::optional<int> point_index);
-  // Where the runner reports a campaign's runs: traces, store, events, pacing.
-  class Execution final : public rig::RunSink {
-   public:
-    Execution(Scheduler* scheduler, v1::Campaign* campaign, CampaignEvents* events, bool realtime);
-    rig::PointObserver Starting(int point_index, int replicate,
-                                const rig::PlannedPoint& planned) override;
-    Status Finished(const rig::PlannedPoint& run, const rig::PointResult& result,
-                    const rig::CampaignProgress& progress) override;
-    void Failed(int point_index, int replicate, const Status& error) override;
-
-   private:
-    Scheduler* scheduler_;
-    v1::Campaign* campaign_;
-    CampaignEvents* events_;
-    bool realtime_;
-    std::optional<RunRecorder> recorder_;
-    std::optional<RealtimePacer> pacer_;
-    long cycle_ = 0;
-    Eigen::Quaterniond q_PS_ = Eigen::Quaterniond::Identity();       // the mount
-    Eigen::Quaterniond q_BP_actual_ = Eigen::Quaterniond::Identity();  // the last cycle's pose
-  };
   // Stores the campaign's end (or its return to the queue), tells watchers and DDS, and frees
   // the executor's slot.
   void EndCampaign(v1::Campaign* c, v1::CampaignState state, const std::string& message);
   void Heartbeat();
-  // Persists `c` or keeps it pending (storage_error_) for the loop to retry.
-  void Persist(const v1::Campaign& c);
-  // Latches a storage failure (storage_error()).
-  void LatchStorageError(const Status& error);
-  // Retries storing the pending state; true when nothing is pending any more.
-  bool RetryPending();
-  // Latches a rig fault, durably (it survives a restart until ResetFaults).
-  void LatchFault(const std::string& message);
   // At start-up: campaigns that crashed the server (the journal) are counted; a second crash
   // quarantines the campaign (FAILED with the reason).
   Status QuarantineCrashers();
-  // The resolved spec of a request (preset, overrides, submitter), before planning.
-  StatusOr<v1::CampaignSpec> ResolveRequest(const v1::SubmitCampaignRequest& request,
-                                            const Submitter& who) const;
-  // The campaign `who` created with `request_id`: its response when the spec is the same,
-  // ALREADY_EXISTS when not, nullopt when the id is new.
-  StatusOr<std::optional<v1::SubmitCampaignResponse>> ExistingRequest(
-      const std::string& request_id, const Submitter& who, const v1::CampaignSpec& spec);
 
   SchedulerOptions options_;
   rig::Rig* rig_;
   storage::CampaignStore* store_;
   DdsPublisher* dds_;
+  RigFaults faults_;
+  Admission admission_;
 
   mutable std::mutex mutex_;
-  std::mutex admission_mutex_;  // one submission at a time from the request-id check to insert
-  // Plan checks: one per submitter, one per core; planning_ (the submitters planning) under
-  // plan_mutex_ (a condition variable, not a timed_mutex: ThreadSanitizer does not see
-  // std::timed_mutex's timed lock on this toolchain).
-  std::mutex plan_mutex_;
-  std::condition_variable plan_cv_;
-  std::set<std::string> planning_;
   std::condition_variable wake_;
   bool stopping_ = false;
   std::string running_;
@@ -188,14 +119,8 @@ class Scheduler {
   Watchers watchers_;
   std::atomic<int> point_index_{-1};
   PacingCounters pacing_;
-  std::string fault_;  // guarded by mutex_
-  std::string storage_error_;                 // guarded by mutex_
-  std::optional<v1::Campaign> pending_;       // guarded by mutex_
   std::thread executor_;
   std::thread heartbeat_;
 };
-
-// A globally unique campaign id: "cmp-" + 32 hex digits of randomness.
-std::string NewCampaignId();
 
 }  // namespace conelab::server

@@ -7,14 +7,14 @@ add_library(conelab_cli_lib STATIC
   cli/results_json.cc
   cli/server_commands.cc
   cli/args.cc
-  cli/json_value.cc
+  cli/json_output.cc
   cli/common_options.cc
   cli/motion_commands.cc
   cli/kinematics_commands.cc
   cli/simulate_commands.cc
   cli/sweep_commands.cc
 )
-target_link_libraries(conelab_cli_lib PUBLIC conelab::core conelab::rig conelab::plan conelab::convert conelab::client conelab::dds
+target_link_libraries(conelab_cli_lib PUBLIC nlohmann_json::nlohmann_json conelab::core conelab::rig conelab::plan conelab::convert conelab::client conelab::dds
   conelab::auth
   PRIVATE conelab::warnings)
 

@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-#include "clients/cpp/cli/json_value.h"
+#include "clients/cpp/cli/json_output.h"
 #include "core/common/format.h"
 
 namespace conelab::cli {
@@ -88,7 +88,7 @@ struct CommandSpec {
   // The name of the one positional argument ("ID"), or empty for none. Its value is the
   // option "_" of ParsedArgs.
   std::string positional = "";
-  // The human-readable form of the result; default JsonValue::ToText.
+  // The human-readable form of the result; default ToText.
   std::function<std::string(const JsonValue&)> text = nullptr;
 };
 

@@ -10,7 +10,7 @@ namespace conelab::cli {
 namespace {
 
 JsonValue Points(const std::array<Eigen::Vector3d, kLegCount>& points) {
-  JsonValue::Array out;
+  JsonArray out;
   for (const Eigen::Vector3d& p : points) out.push_back(NumberArray(p.data(), 3));
   return JsonValue(std::move(out));
 }
@@ -20,14 +20,14 @@ JsonValue LegsJson(const LegVector& legs) { return NumberArray(legs.data(), kLeg
 JsonValue Geometry(const ParsedArgs& args) {
   const StewartGeometry g = LoadGeometry(args);
   JsonValue out;
-  out.Set("base_joints_m", Points(g.p_BA_B));
-  out.Set("platform_joints_m", Points(g.p_PB_P));
-  out.Set("home_height_m", g.home_height_m);
-  out.Set("leg_min_m", g.leg_min_m);
-  out.Set("leg_max_m", g.leg_max_m);
-  out.Set("leg_speed_max_m_s", g.leg_speed_max_m_s);
-  out.Set("leg_acceleration_max_m_s2", g.leg_acceleration_max_m_s2);
-  out.Set("home_legs_m", LegsJson(InverseKinematics(g, g.HomePose())));
+  out["base_joints_m"] = Points(g.p_BA_B);
+  out["platform_joints_m"] = Points(g.p_PB_P);
+  out["home_height_m"] = g.home_height_m;
+  out["leg_min_m"] = g.leg_min_m;
+  out["leg_max_m"] = g.leg_max_m;
+  out["leg_speed_max_m_s"] = g.leg_speed_max_m_s;
+  out["leg_acceleration_max_m_s2"] = g.leg_acceleration_max_m_s2;
+  out["home_legs_m"] = LegsJson(InverseKinematics(g, g.HomePose()));
   return out;
 }
 
@@ -50,7 +50,7 @@ JsonValue Ik(const ParsedArgs& args) {
   const Status reachable = CheckWorkspace(g, pose);
   if (!reachable.ok()) throw UsageError("--pose is outside the workspace: " + reachable.message());
   JsonValue out;
-  out.Set("legs_m", LegsJson(InverseKinematics(g, pose)));
+  out["legs_m"] = LegsJson(InverseKinematics(g, pose));
   return out;
 }
 
@@ -76,9 +76,9 @@ JsonValue Fk(const ParsedArgs& args) {
   const double pose[6] = {fk.pose.p_BP_B.x(), fk.pose.p_BP_B.y(), fk.pose.p_BP_B.z(),
                           RadToDeg(e.roll_rad), RadToDeg(e.pitch_rad), RadToDeg(e.yaw_rad)};
   JsonValue out;
-  out.Set("pose", NumberArray(pose, 6));
-  out.Set("iterations", fk.iterations);
-  out.Set("residual_m", fk.residual_m);
+  out["pose"] = NumberArray(pose, 6);
+  out["iterations"] = fk.iterations;
+  out["residual_m"] = fk.residual_m;
   return out;
 }
 
@@ -97,11 +97,11 @@ JsonValue Envelope(const ParsedArgs& args) {
   options.every_limit = true;  // each limit's own maximum is reported
   const EnvelopeResult r = CapabilityEnvelope(g, spec, pivot, options);
   JsonValue out;
-  out.Set("max_cone_angle_deg", RadToDeg(r.max_amplitude_rad));
-  out.Set("limiting", std::string(EnvelopeLimitName(r.limiting)));
-  out.Set("stroke_max_deg", RadToDeg(r.stroke_max_rad));
-  out.Set("leg_speed_max_deg", RadToDeg(r.leg_speed_max_rad));
-  out.Set("leg_acceleration_max_deg", RadToDeg(r.leg_acceleration_max_rad));
+  out["max_cone_angle_deg"] = RadToDeg(r.max_amplitude_rad);
+  out["limiting"] = std::string(EnvelopeLimitName(r.limiting));
+  out["stroke_max_deg"] = RadToDeg(r.stroke_max_rad);
+  out["leg_speed_max_deg"] = RadToDeg(r.leg_speed_max_rad);
+  out["leg_acceleration_max_deg"] = RadToDeg(r.leg_acceleration_max_rad);
   return out;
 }
 

@@ -112,10 +112,10 @@ int Run(int argc_in, char** argv_in) {
   }
   const ParsedArgs args = ParseOptions(*command, argc, argv, first_option);
   const JsonValue result = command->run(args);
-  if (result.IsNull()) return ExitCode();  // a streaming command printed as it went
+  if (result.is_null()) return ExitCode();  // a streaming command printed as it went
   std::string text, error;
   if (args.Flag("json")) {
-    if (!result.ToJson(&text, &error)) {
+    if (!ToJson(result, &text, &error)) {
       std::fprintf(stderr, "conelab: internal error: %s\n", error.c_str());
       return 1;
     }
@@ -123,11 +123,11 @@ int Run(int argc_in, char** argv_in) {
   } else {
     // Check finiteness the same way before printing text.
     std::string json;
-    if (!result.ToJson(&json, &error)) {
+    if (!ToJson(result, &json, &error)) {
       std::fprintf(stderr, "conelab: internal error: %s\n", error.c_str());
       return 1;
     }
-    text = command->text ? command->text(result) : result.ToText();
+    text = command->text ? command->text(result) : ToText(result);
   }
   std::fputs(text.c_str(), stdout);
   return std::fflush(stdout) == 0 ? ExitCode() : 1;

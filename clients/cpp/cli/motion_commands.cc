@@ -17,12 +17,12 @@ JsonValue MotionSample(const ParsedArgs& args) {
   const double w_deg_s[3] = {RadToDeg(sample.w_WB_W.x()), RadToDeg(sample.w_WB_W.y()),
                              RadToDeg(sample.w_WB_W.z())};
   JsonValue out;
-  out.Set("q", NumberArray(q_wxyz, 4));
-  out.Set("roll_deg", RadToDeg(e.roll_rad));
-  out.Set("pitch_deg", RadToDeg(e.pitch_rad));
-  out.Set("yaw_deg", RadToDeg(e.yaw_rad));
-  out.Set("tilt_deg", RadToDeg(TiltAngle(q)));
-  out.Set("angular_velocity_deg_s", NumberArray(w_deg_s, 3));
+  out["q"] = NumberArray(q_wxyz, 4);
+  out["roll_deg"] = RadToDeg(e.roll_rad);
+  out["pitch_deg"] = RadToDeg(e.pitch_rad);
+  out["yaw_deg"] = RadToDeg(e.yaw_rad);
+  out["tilt_deg"] = RadToDeg(TiltAngle(q));
+  out["angular_velocity_deg_s"] = NumberArray(w_deg_s, 3);
   return out;
 }
 

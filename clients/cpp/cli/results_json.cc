@@ -7,51 +7,51 @@ namespace {
 
 JsonValue StatsJson(const v1::AxisStatistics& s) {
   JsonValue out;
-  out.Set("freq_hz", s.freq_hz());
-  out.Set("platform_amplitude_deg", s.platform_amplitude_deg());
-  out.Set("sensor_amplitude_deg", s.sensor_amplitude_deg());
-  out.Set("sensitivity_db", s.sensitivity_db());
-  out.Set("phase_deg", s.phase_deg());
-  out.Set("relative_drift_pct_s", s.relative_drift_pct_s());
-  out.Set("residual_rms_deg", s.residual_rms_deg());
-  out.Set("sensitivity_db_std", s.sensitivity_db_std());
-  out.Set("platform_amplitude_deg_std", s.platform_amplitude_deg_std());
-  out.Set("sensor_amplitude_deg_std", s.sensor_amplitude_deg_std());
-  out.Set("phase_deg_std", s.phase_deg_std());
-  out.Set("relative_drift_pct_s_std", s.relative_drift_pct_s_std());
-  out.Set("tracking_gain", s.tracking_gain());
-  out.Set("replicates", s.replicates());
+  out["freq_hz"] = s.freq_hz();
+  out["platform_amplitude_deg"] = s.platform_amplitude_deg();
+  out["sensor_amplitude_deg"] = s.sensor_amplitude_deg();
+  out["sensitivity_db"] = s.sensitivity_db();
+  out["phase_deg"] = s.phase_deg();
+  out["relative_drift_pct_s"] = s.relative_drift_pct_s();
+  out["residual_rms_deg"] = s.residual_rms_deg();
+  out["sensitivity_db_std"] = s.sensitivity_db_std();
+  out["platform_amplitude_deg_std"] = s.platform_amplitude_deg_std();
+  out["sensor_amplitude_deg_std"] = s.sensor_amplitude_deg_std();
+  out["phase_deg_std"] = s.phase_deg_std();
+  out["relative_drift_pct_s_std"] = s.relative_drift_pct_s_std();
+  out["tracking_gain"] = s.tracking_gain();
+  out["replicates"] = s.replicates();
   return out;
 }
 
 std::string Cell(const JsonValue* axis, const char* key, const char* format) {
-  if (axis == nullptr || axis->Get(key) == nullptr) return "";
+  if (axis == nullptr || Member(*axis, key) == nullptr) return "";
   char buffer[32];
-  std::snprintf(buffer, sizeof buffer, format, axis->Get(key)->Number());
+  std::snprintf(buffer, sizeof buffer, format, axis->at(key).get<double>());
   return buffer;
 }
 
 }  // namespace
 
-JsonValue::Array PointsJson(const std::vector<v1::PointResult>& points) {
-  JsonValue::Array out;
+JsonArray PointsJson(const std::vector<v1::PointResult>& points) {
+  JsonArray out;
   for (const v1::PointResult& p : points) {
     JsonValue j;
-    j.Set("motion", p.motion());
-    j.Set("freq_hz", p.freq_hz());
-    j.Set("freq_x_hz", p.freq_x_hz());
-    j.Set("freq_y_hz", p.freq_y_hz());
-    j.Set("cone_angle_deg", p.cone_angle_deg());
-    j.Set("point_index", p.point_index());
+    j["motion"] = p.motion();
+    j["freq_hz"] = p.freq_hz();
+    j["freq_x_hz"] = p.freq_x_hz();
+    j["freq_y_hz"] = p.freq_y_hz();
+    j["cone_angle_deg"] = p.cone_angle_deg();
+    j["point_index"] = p.point_index();
     if (p.motion() == "attitude") {
       const double d[3] = {p.deflection().phi_deg(), p.deflection().theta_deg(),
                            p.deflection().psi_deg()};
-      j.Set("deflection_deg", NumberArray(d, 3));
+      j["deflection_deg"] = NumberArray(d, 3);
     }
-    if (!p.swing_axis().empty()) j.Set("axis", p.swing_axis());
-    JsonValue axes = JsonValue::EmptyObject();
-    for (const v1::AxisStatistics& s : p.stats()) axes.Set(s.axis(), StatsJson(s));
-    j.Set("axes", std::move(axes));
+    if (!p.swing_axis().empty()) j["axis"] = p.swing_axis();
+    JsonValue axes = JsonValue::object();
+    for (const v1::AxisStatistics& s : p.stats()) axes[s.axis()] = StatsJson(s);
+    j["axes"] = std::move(axes);
     out.push_back(std::move(j));
   }
   return out;
@@ -64,13 +64,13 @@ std::string PointsTable(const JsonValue& result) {
                 "motion", "fx Hz", "fy Hz", "cone°", "roll S dB", "std", "phase°", "drift%/s",
                 "pitch S", "std", "phase°", "drift%/s");
   out += line;
-  for (const JsonValue& p : *result.Get("points")->array()) {
-    const JsonValue* axes = p.Get("axes");
-    const JsonValue* roll = axes->Get("roll");
-    const JsonValue* pitch = axes->Get("pitch");
+  for (const JsonValue& p : result.at("points")) {
+    const JsonValue& axes = p.at("axes");
+    const JsonValue* roll = Member(axes, "roll");
+    const JsonValue* pitch = Member(axes, "pitch");
     std::snprintf(line, sizeof line, "%-10s %6.2f %6.2f %7.3f | %9s %7s %8s %9s | %9s %7s %8s %9s\n",
-                  p.Get("motion")->String()->c_str(), p.Get("freq_x_hz")->Number(),
-                  p.Get("freq_y_hz")->Number(), p.Get("cone_angle_deg")->Number(),
+                  p.at("motion").get_ref<const std::string&>().c_str(), p.at("freq_x_hz").get<double>(),
+                  p.at("freq_y_hz").get<double>(), p.at("cone_angle_deg").get<double>(),
                   Cell(roll, "sensitivity_db", "%.4f").c_str(),
                   Cell(roll, "sensitivity_db_std", "%.4f").c_str(),
                   Cell(roll, "phase_deg", "%.2f").c_str(),

@@ -5,12 +5,12 @@
 #include <string>
 #include <vector>
 
-#include "clients/cpp/cli/json_value.h"
+#include "clients/cpp/cli/json_output.h"
 #include "conelab/v1/rig_service.pb.h"
 
 namespace conelab::cli {
 
-JsonValue::Array PointsJson(const std::vector<v1::PointResult>& points);
+JsonArray PointsJson(const std::vector<v1::PointResult>& points);
 // The table `sweep` and `campaign results` print without --json.
 std::string PointsTable(const JsonValue& result);
 

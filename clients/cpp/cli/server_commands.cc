@@ -71,21 +71,21 @@ std::string PacingName(v1::Pacing p) {
 
 JsonValue CampaignJson(const v1::Campaign& c) {
   JsonValue j;
-  j.Set("campaign_id", c.campaign_id());
-  j.Set("rig_id", c.rig_id());
-  j.Set("name", c.name());
-  j.Set("state", StateName(c.state()));
-  j.Set("runs_done", c.runs_done());
-  j.Set("runs_total", c.runs_total());
-  j.Set("pacing", PacingName(c.pacing()));
-  j.Set("priority", c.priority());
-  j.Set("submitter", c.submitter());
-  j.Set("request_id", c.request_id());
-  j.Set("submitted_unix_s", c.submitted_unix_s());
-  j.Set("started_unix_s", c.started_unix_s());
-  j.Set("finished_unix_s", c.finished_unix_s());
-  j.Set("message", c.message());
-  if (c.has_spec()) j.Set("points", c.spec().points_size());
+  j["campaign_id"] = c.campaign_id();
+  j["rig_id"] = c.rig_id();
+  j["name"] = c.name();
+  j["state"] = StateName(c.state());
+  j["runs_done"] = c.runs_done();
+  j["runs_total"] = c.runs_total();
+  j["pacing"] = PacingName(c.pacing());
+  j["priority"] = c.priority();
+  j["submitter"] = c.submitter();
+  j["request_id"] = c.request_id();
+  j["submitted_unix_s"] = c.submitted_unix_s();
+  j["started_unix_s"] = c.started_unix_s();
+  j["finished_unix_s"] = c.finished_unix_s();
+  j["message"] = c.message();
+  if (c.has_spec()) j["points"] = c.spec().points_size();
   return j;
 }
 
@@ -97,48 +97,48 @@ JsonValue RigReset(const ParsedArgs& args) { return InfoJson(Check(Client(args).
 
 JsonValue InfoJson(const v1::RigInfo& info) {
   JsonValue j;
-  j.Set("rig_id", info.rig_id());
-  j.Set("version", info.version());
-  j.Set("servo_rate_hz", info.servo_rate_hz());
-  j.Set("max_frequency_hz", info.max_frequency_hz());
-  j.Set("home_height_m", info.geometry().home_height_m());
-  j.Set("leg_min_m", info.geometry().leg_min_m());
-  j.Set("leg_max_m", info.geometry().leg_max_m());
-  JsonValue::Array envelope;
+  j["rig_id"] = info.rig_id();
+  j["version"] = info.version();
+  j["servo_rate_hz"] = info.servo_rate_hz();
+  j["max_frequency_hz"] = info.max_frequency_hz();
+  j["home_height_m"] = info.geometry().home_height_m();
+  j["leg_min_m"] = info.geometry().leg_min_m();
+  j["leg_max_m"] = info.geometry().leg_max_m();
+  JsonArray envelope;
   for (const v1::EnvelopeSample& e : info.envelope()) {
     JsonValue s;
-    s.Set("freq_hz", e.freq_hz());
-    s.Set("max_cone_angle_deg", e.max_cone_angle_deg());
-    s.Set("limiting", e.limiting());
+    s["freq_hz"] = e.freq_hz();
+    s["max_cone_angle_deg"] = e.max_cone_angle_deg();
+    s["limiting"] = e.limiting();
     envelope.push_back(std::move(s));
   }
-  j.Set("envelope", std::move(envelope));
-  JsonValue::Array devices, presets;
+  j["envelope"] = std::move(envelope);
+  JsonArray devices, presets;
   for (const std::string& d : info.device_profiles()) devices.emplace_back(d);
   for (const std::string& p : info.presets()) presets.emplace_back(p);
-  j.Set("device_profiles", std::move(devices));
-  j.Set("presets", std::move(presets));
-  j.Set("has_turntable", info.has_turntable());
-  j.Set("default_pacing", PacingName(info.default_pacing()));
-  j.Set("queued", info.queued());
-  j.Set("running_campaign_id", info.running_campaign_id());
-  j.Set("fault", info.fault());
-  j.Set("storage_error", info.storage_error());
-  j.Set("backend", info.backend());
+  j["device_profiles"] = std::move(devices);
+  j["presets"] = std::move(presets);
+  j["has_turntable"] = info.has_turntable();
+  j["default_pacing"] = PacingName(info.default_pacing());
+  j["queued"] = info.queued();
+  j["running_campaign_id"] = info.running_campaign_id();
+  j["fault"] = info.fault();
+  j["storage_error"] = info.storage_error();
+  j["backend"] = info.backend();
   JsonValue safety;
-  safety.Set("max_tracking_error_m", info.safety().max_tracking_error_m());
-  safety.Set("stroke_margin_m", info.safety().stroke_margin_m());
-  safety.Set("max_point_duration_s", info.safety().max_point_duration_s());
-  safety.Set("max_campaign_motion_s", info.safety().max_campaign_motion_s());
-  j.Set("safety", std::move(safety));
-  j.Set("max_points_per_campaign", info.max_points_per_campaign());
+  safety["max_tracking_error_m"] = info.safety().max_tracking_error_m();
+  safety["stroke_margin_m"] = info.safety().stroke_margin_m();
+  safety["max_point_duration_s"] = info.safety().max_point_duration_s();
+  safety["max_campaign_motion_s"] = info.safety().max_campaign_motion_s();
+  j["safety"] = std::move(safety);
+  j["max_points_per_campaign"] = info.max_points_per_campaign();
   JsonValue counters;
-  counters.Set("realtime_cycles", static_cast<int64_t>(info.counters().realtime_cycles()));
-  counters.Set("realtime_late_cycles", static_cast<int64_t>(info.counters().realtime_late_cycles()));
-  counters.Set("realtime_max_lag_s", info.counters().realtime_max_lag_s());
-  counters.Set("dds_published", static_cast<int64_t>(info.counters().dds_published()));
-  counters.Set("dds_dropped", static_cast<int64_t>(info.counters().dds_dropped()));
-  j.Set("counters", std::move(counters));
+  counters["realtime_cycles"] = static_cast<int64_t>(info.counters().realtime_cycles());
+  counters["realtime_late_cycles"] = static_cast<int64_t>(info.counters().realtime_late_cycles());
+  counters["realtime_max_lag_s"] = info.counters().realtime_max_lag_s();
+  counters["dds_published"] = static_cast<int64_t>(info.counters().dds_published());
+  counters["dds_dropped"] = static_cast<int64_t>(info.counters().dds_dropped());
+  j["counters"] = std::move(counters);
   return j;
 }
 
@@ -167,9 +167,9 @@ JsonValue Submit(const ParsedArgs& args) {
   }
   const v1::SubmitCampaignResponse response = Check(std::move(r));
   JsonValue j;
-  j.Set("campaign_id", response.campaign_id());
-  j.Set("created", response.created());
-  j.Set("queue_position", response.queue_position());
+  j["campaign_id"] = response.campaign_id();
+  j["created"] = response.created();
+  j["queue_position"] = response.queue_position();
   return j;
 }
 
@@ -190,11 +190,11 @@ JsonValue List(const ParsedArgs& args) {
   }
   if (args.Has("page-token")) request.set_page_token(*args.Optional("page-token"));
   const v1::ListCampaignsResponse response = Check(Client(args).List(request));
-  JsonValue::Array campaigns;
+  JsonArray campaigns;
   for (const v1::Campaign& c : response.campaigns()) campaigns.push_back(CampaignJson(c));
   JsonValue j;
-  j.Set("campaigns", std::move(campaigns));
-  j.Set("next_page_token", response.next_page_token());
+  j["campaigns"] = std::move(campaigns);
+  j["next_page_token"] = response.next_page_token();
   return j;
 }
 
@@ -204,17 +204,17 @@ std::string ListTable(const JsonValue& result) {
   std::snprintf(line, sizeof line, "%-36s %-10s %9s %-9s %s\n", "campaign_id", "state", "runs",
                 "pacing", "name");
   out += line;
-  for (const JsonValue& c : *result.Get("campaigns")->array()) {
+  for (const JsonValue& c : result.at("campaigns")) {
     char runs[32];
-    std::snprintf(runs, sizeof runs, "%d/%d", static_cast<int>(c.Get("runs_done")->Number()),
-                  static_cast<int>(c.Get("runs_total")->Number()));
-    std::snprintf(line, sizeof line, "%-36s %-10s %9s %-9s %s\n", c.Get("campaign_id")->String()->c_str(),
-                  c.Get("state")->String()->c_str(), runs, c.Get("pacing")->String()->c_str(),
-                  c.Get("name")->String()->c_str());
+    std::snprintf(runs, sizeof runs, "%d/%d", static_cast<int>(c.at("runs_done").get<double>()),
+                  static_cast<int>(c.at("runs_total").get<double>()));
+    std::snprintf(line, sizeof line, "%-36s %-10s %9s %-9s %s\n", c.at("campaign_id").get_ref<const std::string&>().c_str(),
+                  c.at("state").get_ref<const std::string&>().c_str(), runs, c.at("pacing").get_ref<const std::string&>().c_str(),
+                  c.at("name").get_ref<const std::string&>().c_str());
     out += line;
   }
-  if (!result.Get("next_page_token")->String()->empty()) {
-    out += "(more: --page-token " + *result.Get("next_page_token")->String() + ")\n";
+  if (!result.at("next_page_token").get_ref<const std::string&>().empty()) {
+    out += "(more: --page-token " + result.at("next_page_token").get_ref<const std::string&>() + ")\n";
   }
   return out;
 }
@@ -227,10 +227,10 @@ JsonValue Cancel(const ParsedArgs& args) {
 
 JsonValue ResultsJson(const v1::CampaignResults& results) {
   JsonValue j;
-  j.Set("campaign_id", results.campaign_id());
-  j.Set("rig_id", results.rig_id());
-  j.Set("state", StateName(results.state()));
-  j.Set("points", PointsJson({results.points().begin(), results.points().end()}));
+  j["campaign_id"] = results.campaign_id();
+  j["rig_id"] = results.rig_id();
+  j["state"] = StateName(results.state());
+  j["points"] = PointsJson({results.points().begin(), results.points().end()});
   return j;
 }
 
@@ -258,15 +258,15 @@ JsonValue Watch(const ParsedArgs& args) {
   if (!s.ok()) Throw(s);
   if (ended.state() != v1::CAMPAIGN_STATE_FINISHED) SetExitCode(1);
   JsonValue j = ResultsJson(Check(c.Results(id)));
-  j.Set("message", ended.message());
+  j["message"] = ended.message();
   return j;
 }
 
 std::string ResultsText(const JsonValue& result) {
-  std::string out = "campaign " + *result.Get("campaign_id")->String() + ": " +
-                    *result.Get("state")->String() + "\n";
-  if (const JsonValue* m = result.Get("message"); m != nullptr && !m->String()->empty()) {
-    out += *m->String() + "\n";
+  std::string out = "campaign " + result.at("campaign_id").get_ref<const std::string&>() + ": " +
+                    result.at("state").get_ref<const std::string&>() + "\n";
+  if (const JsonValue* m = Member(result, "message"); m != nullptr && !m->get_ref<const std::string&>().empty()) {
+    out += m->get_ref<const std::string&>() + "\n";
   }
   return out + PointsTable(result);
 }
@@ -278,64 +278,64 @@ JsonValue Vector(const double* v, int n) { return NumberArray(v, n); }
 JsonValue SampleJson(dds::Topic topic, const void* data) {
   JsonValue j;
   auto header = [&](const auto& s) {
-    j.Set("rig_id", s.rig_id);
-    j.Set("campaign_id", s.campaign_id);
-    j.Set("point_index", static_cast<int>(s.point_index));
-    j.Set("stamp_ns", static_cast<int64_t>(s.stamp_ns));
+    j["rig_id"] = s.rig_id;
+    j["campaign_id"] = s.campaign_id;
+    j["point_index"] = static_cast<int>(s.point_index);
+    j["stamp_ns"] = static_cast<int64_t>(s.stamp_ns);
   };
   switch (topic) {
     case dds::Topic::kPose: {
       const auto& s = *static_cast<const conelab_dds_PoseSample*>(data);
       header(s);
-      j.Set("t_s", static_cast<double>(s.t_ns) * 1e-9);
-      j.Set("commanded_position_m", Vector(s.commanded_position_m, 3));
-      j.Set("commanded_quaternion", Vector(s.commanded_quaternion, 4));
-      j.Set("actual_position_m", Vector(s.actual_position_m, 3));
-      j.Set("actual_quaternion", Vector(s.actual_quaternion, 4));
+      j["t_s"] = static_cast<double>(s.t_ns) * 1e-9;
+      j["commanded_position_m"] = Vector(s.commanded_position_m, 3);
+      j["commanded_quaternion"] = Vector(s.commanded_quaternion, 4);
+      j["actual_position_m"] = Vector(s.actual_position_m, 3);
+      j["actual_quaternion"] = Vector(s.actual_quaternion, 4);
       break;
     }
     case dds::Topic::kLegs: {
       const auto& s = *static_cast<const conelab_dds_LegSample*>(data);
       header(s);
-      j.Set("t_s", static_cast<double>(s.t_ns) * 1e-9);
-      j.Set("commanded_m", Vector(s.commanded_m, 6));
-      j.Set("measured_m", Vector(s.measured_m, 6));
+      j["t_s"] = static_cast<double>(s.t_ns) * 1e-9;
+      j["commanded_m"] = Vector(s.commanded_m, 6);
+      j["measured_m"] = Vector(s.measured_m, 6);
       break;
     }
     case dds::Topic::kTilt: {
       const auto& s = *static_cast<const conelab_dds_TiltSample*>(data);
       header(s);
-      j.Set("t_s", static_cast<double>(s.t_ns) * 1e-9);
-      j.Set("roll_deg", RadToDeg(s.roll_rad));
-      j.Set("pitch_deg", RadToDeg(s.pitch_rad));
-      j.Set("true_roll_deg", RadToDeg(s.true_roll_rad));
-      j.Set("true_pitch_deg", RadToDeg(s.true_pitch_rad));
+      j["t_s"] = static_cast<double>(s.t_ns) * 1e-9;
+      j["roll_deg"] = RadToDeg(s.roll_rad);
+      j["pitch_deg"] = RadToDeg(s.pitch_rad);
+      j["true_roll_deg"] = RadToDeg(s.true_roll_rad);
+      j["true_pitch_deg"] = RadToDeg(s.true_pitch_rad);
       break;
     }
     case dds::Topic::kEvents: {
       const auto& s = *static_cast<const conelab_dds_Event*>(data);
       header(s);
-      j.Set("kind", s.kind);
-      j.Set("detail", s.detail);
+      j["kind"] = s.kind;
+      j["detail"] = s.detail;
       break;
     }
     case dds::Topic::kImu: {
       const auto& s = *static_cast<const conelab_dds_ImuSample*>(data);
       header(s);
-      j.Set("t_s", static_cast<double>(s.t_ns) * 1e-9);
-      j.Set("specific_force_m_s2", Vector(s.specific_force_m_s2, 3));
-      j.Set("angular_rate_rad_s", Vector(s.angular_rate_rad_s, 3));
+      j["t_s"] = static_cast<double>(s.t_ns) * 1e-9;
+      j["specific_force_m_s2"] = Vector(s.specific_force_m_s2, 3);
+      j["angular_rate_rad_s"] = Vector(s.angular_rate_rad_s, 3);
       break;
     }
     case dds::Topic::kStatus: {
       const auto& s = *static_cast<const conelab_dds_RigStatus*>(data);
-      j.Set("rig_id", s.rig_id);
-      j.Set("stamp_ns", static_cast<int64_t>(s.stamp_ns));
-      j.Set("state", s.state);
-      j.Set("campaign_id", s.campaign_id);
-      j.Set("point_index", static_cast<int>(s.point_index));
-      j.Set("faults", static_cast<int64_t>(s.faults));
-      j.Set("samples_dropped", static_cast<int64_t>(s.samples_dropped));
+      j["rig_id"] = s.rig_id;
+      j["stamp_ns"] = static_cast<int64_t>(s.stamp_ns);
+      j["state"] = s.state;
+      j["campaign_id"] = s.campaign_id;
+      j["point_index"] = static_cast<int>(s.point_index);
+      j["faults"] = static_cast<int64_t>(s.faults);
+      j["samples_dropped"] = static_cast<int64_t>(s.samples_dropped);
       break;
     }
   }
@@ -381,9 +381,9 @@ JsonValue Stream(const ParsedArgs& args) {
       const JsonValue sample = SampleJson(*topic, samples[i]);
       std::string line, error;
       if (json) {
-        (void)sample.ToJson(&line, &error);
+        (void)ToJson(sample, &line, &error);
       } else {
-        line = sample.ToText();
+        line = ToText(sample);
         for (char& c : line) c = c == '\n' ? ' ' : c;
       }
       std::fputs((line + "\n").c_str(), stdout);
@@ -403,28 +403,28 @@ JsonValue TokenNew(const ParsedArgs& args) {
   StatusOr<std::string> token = auth::NewToken();
   if (!token.ok()) throw std::runtime_error(token.status().message());
   JsonValue entry;
-  entry.Set("name", name);
-  entry.Set("role", v1::Role_Name(role));
-  entry.Set("sha256_hex", auth::Sha256Hex(*token));
+  entry["name"] = name;
+  entry["role"] = v1::Role_Name(role);
+  entry["sha256_hex"] = auth::Sha256Hex(*token);
   JsonValue j;
-  j.Set("token", *token);
-  j.Set("entry", std::move(entry));
+  j["token"] = *token;
+  j["entry"] = std::move(entry);
   return j;
 }
 
 std::string TokenNewText(const JsonValue& j) {
-  const JsonValue* e = j.Get("entry");
-  return "token (give it to its holder; it is shown once): " + *j.Get("token")->String() +
-         "\nconfig entry for `tokens`: {\"name\": \"" + *e->Get("name")->String() +
-         "\", \"role\": \"" + *e->Get("role")->String() + "\", \"sha256_hex\": \"" +
-         *e->Get("sha256_hex")->String() + "\"}\n";
+  // The entry as JSON (a name may hold a quote): what the config's `tokens` list takes.
+  std::string entry, error;
+  (void)ToJson(j.at("entry"), &entry, &error);
+  return "token (give it to its holder; it is shown once): " +
+         j.at("token").get_ref<const std::string&>() + "\nconfig entry for `tokens`: " + entry + "\n";
 }
 
 JsonValue WhoAmI(const ParsedArgs& args) {
   const v1::WhoAmIResponse who = Check(Client(args).WhoAmI());
   JsonValue j;
-  j.Set("name", who.name());
-  j.Set("role", who.role());
+  j["name"] = who.name();
+  j["role"] = who.role();
   return j;
 }
 
@@ -450,7 +450,7 @@ std::vector<CommandSpec> ServerCommands() {
                 {"priority", "N", "higher runs first among queued campaigns, in [-100, 100] (above 50: admin)"},
                 {"request-id", "ID", "client-chosen id: resubmitting it returns the same campaign"},
                 server, json},
-               Submit, "", [](const JsonValue& r) { return *r.Get("campaign_id")->String() + "\n"; }});
+               Submit, "", [](const JsonValue& r) { return r.at("campaign_id").get_ref<const std::string&>() + "\n"; }});
   c.push_back({"campaign list", "campaigns on the rig server, newest first",
                {{"state", "STATE", "queued | running | finished | cancelled | failed | interrupted"},
                 {"name", "TEXT", "only campaigns whose name contains TEXT"},

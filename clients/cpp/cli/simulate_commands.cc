@@ -14,27 +14,27 @@ namespace {
 // One run's axis, converted to degrees at the same edge the server uses (AxisResultMessage).
 JsonValue AxisJson(const v1::AxisResult& a) {
   JsonValue out;
-  out.Set("freq_hz", a.freq_hz());
-  out.Set("platform_amplitude_deg", a.platform_amplitude_deg());
-  out.Set("sensor_amplitude_deg", a.sensor_amplitude_deg());
-  out.Set("sensitivity_db", a.sensitivity_db());
-  out.Set("phase_deg", a.phase_deg());
-  out.Set("relative_drift_pct_s", a.relative_drift_pct_s());
-  out.Set("residual_rms_deg", a.residual_rms_deg());
-  out.Set("command_amplitude_deg", a.command_amplitude_deg());
-  out.Set("tracking_gain", a.tracking_gain());
-  out.Set("tracking_phase_deg", a.tracking_phase_deg());
-  out.Set("platform_drift_deg_s", a.platform_drift_deg_s());
-  out.Set("sensor_drift_deg_s", a.sensor_drift_deg_s());
+  out["freq_hz"] = a.freq_hz();
+  out["platform_amplitude_deg"] = a.platform_amplitude_deg();
+  out["sensor_amplitude_deg"] = a.sensor_amplitude_deg();
+  out["sensitivity_db"] = a.sensitivity_db();
+  out["phase_deg"] = a.phase_deg();
+  out["relative_drift_pct_s"] = a.relative_drift_pct_s();
+  out["residual_rms_deg"] = a.residual_rms_deg();
+  out["command_amplitude_deg"] = a.command_amplitude_deg();
+  out["tracking_gain"] = a.tracking_gain();
+  out["tracking_phase_deg"] = a.tracking_phase_deg();
+  out["platform_drift_deg_s"] = a.platform_drift_deg_s();
+  out["sensor_drift_deg_s"] = a.sensor_drift_deg_s();
   return out;
 }
 
 }  // namespace
 
 JsonValue AxesJson(const rig::PointResult& r) {
-  JsonValue axes = JsonValue::EmptyObject();
-  if (r.roll) axes.Set("roll", AxisJson(AxisResultMessage("roll", 0, *r.roll)));
-  if (r.pitch) axes.Set("pitch", AxisJson(AxisResultMessage("pitch", 0, *r.pitch)));
+  JsonValue axes = JsonValue::object();
+  if (r.roll) axes["roll"] = AxisJson(AxisResultMessage("roll", 0, *r.roll));
+  if (r.pitch) axes["pitch"] = AxisJson(AxisResultMessage("pitch", 0, *r.pitch));
   return axes;
 }
 
@@ -156,10 +156,10 @@ JsonValue Simulate(const ParsedArgs& args) {
     throw std::runtime_error(result.status().ToString());
   }
   JsonValue out;
-  out.Set("axes", AxesJson(*result));
-  out.Set("device", s.device.name);
-  out.Set("seed", static_cast<int64_t>(s.seed));
-  out.Set("simulated_s", result->simulated_s);
+  out["axes"] = AxesJson(*result);
+  out["device"] = s.device.name;
+  out["seed"] = static_cast<int64_t>(s.seed);
+  out["simulated_s"] = result->simulated_s;
   return out;
 }
 

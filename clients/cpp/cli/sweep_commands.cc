@@ -87,7 +87,7 @@ v1::CampaignSpec CampaignFromArgs(const ParsedArgs& args, std::string* source_te
 }
 
 // Runs a campaign and returns its "points" array in the sweep JSON shape.
-JsonValue::Array RunCampaignPoints(const v1::CampaignSpec& spec, const StewartGeometry& geometry,
+JsonArray RunCampaignPoints(const v1::CampaignSpec& spec, const StewartGeometry& geometry,
                                    int jobs, const std::string& label,
                                    const std::string& source_text = "",
                                    const std::string& source_path = "") {
@@ -126,13 +126,13 @@ JsonValue Sweep(const ParsedArgs& args) {
   std::string text, path;
   const v1::CampaignSpec spec = CampaignFromArgs(args, &text, &path);
   JsonValue out;
-  out.Set("points", RunCampaignPoints(spec, geometry, ParseJobs(args), "sweep", text, path));
+  out["points"] = RunCampaignPoints(spec, geometry, ParseJobs(args), "sweep", text, path);
   return out;
 }
 
 double AxisSensitivity(const JsonValue& point, const char* axis) {
-  const JsonValue* a = point.Get("axes")->Get(axis);
-  return a == nullptr ? std::nan("") : a->Get("sensitivity_db")->Number();
+  const JsonValue* a = Member(point.at("axes"), axis);
+  return a == nullptr ? std::nan("") : a->at("sensitivity_db").get<double>();
 }
 
 JsonValue Compare(const ParsedArgs& args) {
@@ -142,40 +142,40 @@ JsonValue Compare(const ParsedArgs& args) {
   ApplyOverrides(args, &cone);
   ApplyOverrides(args, &table);
   const int jobs = ParseJobs(args);
-  const JsonValue::Array cone_points = RunCampaignPoints(cone, geometry, jobs, "cone");
-  const JsonValue::Array table_points = RunCampaignPoints(table, geometry, jobs, "turntable");
-  JsonValue::Array points;
+  const JsonArray cone_points = RunCampaignPoints(cone, geometry, jobs, "cone");
+  const JsonArray table_points = RunCampaignPoints(table, geometry, jobs, "turntable");
+  JsonArray points;
   for (const JsonValue& c : cone_points) {
-    const double f = c.Get("freq_hz")->Number();
+    const double f = c.at("freq_hz").get<double>();
     double table_roll = std::nan(""), table_pitch = std::nan("");
     for (const JsonValue& t : table_points) {
-      if (std::fabs(t.Get("freq_hz")->Number() - f) > 1e-9) continue;
-      if (*t.Get("axis")->String() == "roll") table_roll = AxisSensitivity(t, "roll");
-      if (*t.Get("axis")->String() == "pitch") table_pitch = AxisSensitivity(t, "pitch");
+      if (std::fabs(t.at("freq_hz").get<double>() - f) > 1e-9) continue;
+      if (t.at("axis").get_ref<const std::string&>() == "roll") table_roll = AxisSensitivity(t, "roll");
+      if (t.at("axis").get_ref<const std::string&>() == "pitch") table_pitch = AxisSensitivity(t, "pitch");
     }
     const double cone_roll = AxisSensitivity(c, "roll"), cone_pitch = AxisSensitivity(c, "pitch");
     JsonValue p;
-    p.Set("freq_hz", f);
-    p.Set("roll_deviation_db", cone_roll - table_roll);
-    p.Set("pitch_deviation_db", cone_pitch - table_pitch);
-    p.Set("cone_angle_deg", c.Get("cone_angle_deg")->Number());
-    p.Set("cone_roll_sensitivity_db", cone_roll);
-    p.Set("cone_pitch_sensitivity_db", cone_pitch);
-    p.Set("table_roll_sensitivity_db", table_roll);
-    p.Set("table_pitch_sensitivity_db", table_pitch);
+    p["freq_hz"] = f;
+    p["roll_deviation_db"] = cone_roll - table_roll;
+    p["pitch_deviation_db"] = cone_pitch - table_pitch;
+    p["cone_angle_deg"] = c.at("cone_angle_deg").get<double>();
+    p["cone_roll_sensitivity_db"] = cone_roll;
+    p["cone_pitch_sensitivity_db"] = cone_pitch;
+    p["table_roll_sensitivity_db"] = table_roll;
+    p["table_pitch_sensitivity_db"] = table_pitch;
     points.push_back(std::move(p));
   }
   JsonValue out;
-  out.Set("points", std::move(points));
+  out["points"] = std::move(points);
   return out;
 }
 
 std::string CompareTable(const JsonValue& result) {
   std::string out = "  f Hz   roll dev dB  pitch dev dB   (S cone - S turntable)\n";
   char line[128];
-  for (const JsonValue& p : *result.Get("points")->array()) {
-    std::snprintf(line, sizeof line, "%6.2f  %11.4f  %12.4f\n", p.Get("freq_hz")->Number(),
-                  p.Get("roll_deviation_db")->Number(), p.Get("pitch_deviation_db")->Number());
+  for (const JsonValue& p : result.at("points")) {
+    std::snprintf(line, sizeof line, "%6.2f  %11.4f  %12.4f\n", p.at("freq_hz").get<double>(),
+                  p.at("roll_deviation_db").get<double>(), p.at("pitch_deviation_db").get<double>());
     out += line;
   }
   return out;

@@ -1,0 +1,128 @@
+#include "clients/cpp/cli/json_output.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+
+namespace conelab::cli {
+namespace {
+
+// The key path of the first non-finite number in `value` ("" when there is none).
+bool FindNonFinite(const JsonValue& value, const std::string& path, std::string* where) {
+  if (value.is_number_float() && !std::isfinite(value.get<double>())) {
+    *where = path;
+    return true;
+  }
+  if (value.is_array()) {
+    for (size_t k = 0; k < value.size(); ++k) {
+      if (FindNonFinite(value[k], path + "[" + std::to_string(k) + "]", where)) return true;
+    }
+  } else if (value.is_object()) {
+    for (const auto& [key, member] : value.items()) {
+      if (FindNonFinite(member, path.empty() ? key : path + "." + key, where)) return true;
+    }
+  }
+  return false;
+}
+
+// Whole numbers held as doubles print as integers ("servo_rate_hz": 1000, not 1000.0), as the
+// shortest round-trip form has always printed them: scripts that read a whole number as an int
+// keep doing so. Negative zero stays a double (an integer has no sign for it).
+void WholeNumbersAsIntegers(JsonValue* value) {
+  if (value->is_number_float()) {
+    const double d = value->get<double>();
+    if (d == std::trunc(d) && std::fabs(d) < 9007199254740992.0 && !(d == 0.0 && std::signbit(d))) {
+      *value = static_cast<int64_t>(d);
+    }
+  } else if (value->is_structured()) {
+    for (JsonValue& member : *value) WholeNumbersAsIntegers(&member);
+  }
+}
+
+std::string Compact(const JsonValue& value) {
+  JsonValue printed = value;
+  WholeNumbersAsIntegers(&printed);
+  // Invalid UTF-8 (a byte string from a device, say) is replaced, never thrown on.
+  return printed.dump(-1, ' ', false, JsonValue::error_handler_t::replace);
+}
+
+std::string TextNumber(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.10g", value);
+  return buffer;
+}
+
+// A scalar or an array on one line; objects inside arrays as compact JSON.
+void AppendInline(const JsonValue& value, std::string* out) {
+  if (value.is_number_float()) {
+    out->append(TextNumber(value.get<double>()));
+  } else if (value.is_string()) {
+    out->append(value.get_ref<const std::string&>());
+  } else if (value.is_array()) {
+    out->push_back('[');
+    for (size_t k = 0; k < value.size(); ++k) {
+      if (k) out->append(", ");
+      AppendInline(value[k], out);
+    }
+    out->push_back(']');
+  } else {
+    out->append(Compact(value));
+  }
+}
+
+void AppendObject(const JsonValue& object, int indent, std::string* out) {
+  size_t width = 0;
+  for (const auto& [key, value] : object.items()) width = std::max(width, key.size());
+  for (const auto& [key, value] : object.items()) {
+    out->append(static_cast<size_t>(indent), ' ');
+    out->append(key);
+    if (value.is_object()) {
+      out->append(":\n");
+      AppendObject(value, indent + 2, out);
+      continue;
+    }
+    out->append(": ");
+    out->append(width - key.size(), ' ');
+    AppendInline(value, out);
+    out->push_back('\n');
+  }
+}
+
+}  // namespace
+
+bool ToJson(const JsonValue& value, std::string* out, std::string* error) {
+  out->clear();
+  std::string where;
+  if (FindNonFinite(value, "", &where)) {
+    *error = "non-finite value at '" + where + "'";
+    return false;
+  }
+  *out = Compact(value);
+  return true;
+}
+
+std::string ToText(const JsonValue& value) {
+  std::string out;
+  if (value.is_object()) {
+    AppendObject(value, 0, &out);
+  } else {
+    AppendInline(value, &out);
+  }
+  return out;
+}
+
+const JsonValue* Member(const JsonValue& value, std::string_view key) {
+  if (!value.is_object()) return nullptr;
+  const auto it = value.find(key);
+  return it == value.end() ? nullptr : &*it;
+}
+
+JsonValue NumberArray(const double* values, int count) {
+  JsonArray a;
+  a.reserve(static_cast<size_t>(count));
+  for (int i = 0; i < count; ++i) a.emplace_back(values[i]);
+  return JsonValue(std::move(a));
+}
+
+}  // namespace conelab::cli
