@@ -30,6 +30,28 @@ class ProgressSink final : public RunSink {
   const std::function<void(const CampaignProgress&)>& progress_;
 };
 
+// `work` on `threads` threads, the caller's among them. An exception out of one is carried to
+// the caller's thread (where the caller's own runs would have thrown it) once all have ended;
+// `on_throw` tells the others to stop.
+void OnThreads(int threads, const std::function<void()>& work, const std::function<void()>& on_throw) {
+  std::mutex mutex;
+  std::exception_ptr thrown;
+  auto guarded = [&] {
+    try {
+      work();
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!thrown) thrown = std::current_exception();
+      on_throw();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(guarded);
+  guarded();
+  for (std::thread& t : pool) t.join();
+  if (thrown) std::rethrow_exception(thrown);
+}
+
 }  // namespace
 
 StatusOr<CampaignResult> RunCampaign(Rig& rig, const Campaign& campaign, const RunOptions& options,
@@ -93,23 +115,7 @@ StatusOr<CampaignResult> RunCampaign(Rig& rig, const Campaign& campaign, const R
   };
   const int threads = std::clamp(std::min(options.jobs, rig.Capabilities().max_parallel_runs), 1,
                                  std::max(1, static_cast<int>(pending.size())));
-  // An exception out of a run on a pool thread is carried to the caller's thread, where the
-  // caller's own runs would have thrown it.
-  std::exception_ptr thrown;
-  auto guarded = [&] {
-    try {
-      worker();
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!thrown) thrown = std::current_exception();
-      failed.store(true);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(guarded);
-  guarded();
-  for (std::thread& t : pool) t.join();
-  if (thrown) std::rethrow_exception(thrown);
+  OnThreads(threads, worker, [&] { failed.store(true); });
   if (failed.load()) {
     // A run stopped on request is the campaign's stop, not its failure.
     if (first_error.code() == StatusCode::kCancelled) {

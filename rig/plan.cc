@@ -208,11 +208,15 @@ std::vector<double> PaperFrequencies() {
   return f;
 }
 
-}  // namespace
+// What a whole campaign asks for: its name, size, device, sensor offset and seed, checked.
+struct CampaignFields {
+  int replicates = 1;
+  rig::DeviceUnderTest device;
+  Eigen::Vector3d offset_P = Eigen::Vector3d::Zero();
+  uint64_t seed = 1;
+};
 
-StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const StewartGeometry& geometry,
-                                     const rig::RigBounds& bounds,
-                                     const std::function<bool()>& cancelled) {
+StatusOr<CampaignFields> CheckCampaignFields(const v1::CampaignSpec& spec) {
   const FieldError top("");
   if (spec.name().size() > kMaxNameBytes) {
     return top.Message("name must be at most " + std::to_string(kMaxNameBytes) + " bytes, got " +
@@ -230,92 +234,96 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
     return top.Message("points: at most " + std::to_string(kMaxCampaignPoints) +
                        " points per campaign, got " + std::to_string(spec.points_size()));
   }
-  const int replicates = spec.replicates() == 0 ? 1 : spec.replicates();
-  CONELAB_RETURN_IF_ERROR(top.Range("replicates", replicates, 1, false, kMaxReplicates, false, ""));
-  const StatusOr<rig::DeviceUnderTest> device =
+  CampaignFields out;
+  out.replicates = spec.replicates() == 0 ? 1 : spec.replicates();
+  CONELAB_RETURN_IF_ERROR(top.Range("replicates", out.replicates, 1, false, kMaxReplicates, false, ""));
+  StatusOr<rig::DeviceUnderTest> device =
       DeviceOf(spec.device().empty() ? "bw-vg500" : spec.device(), "device");
   if (!device.ok()) return device.status();
+  out.device = *std::move(device);
   const v1::Point3& o = spec.sensor_offset_m();
-  const Eigen::Vector3d offset(o.x_m(), o.y_m(), o.z_m());
-  if (!offset.allFinite() || offset.norm() > 1.0) {
+  out.offset_P = Eigen::Vector3d(o.x_m(), o.y_m(), o.z_m());
+  if (!out.offset_P.allFinite() || out.offset_P.norm() > 1.0) {
     return top.Message("sensor_offset_m must be finite and within 1 m of the apex");
   }
-  const uint64_t seed = spec.seed() == 0 ? 1 : spec.seed();
+  out.seed = spec.seed() == 0 ? 1 : spec.seed();
+  return out;
+}
 
-  rig::Campaign campaign;
-  campaign.name = spec.name();
-  campaign.replicates = replicates;
-  for (int i = 0; i < spec.points_size(); ++i) {
-    const v1::TestPoint& p = spec.points(i);
-    const FieldError e("points[" + std::to_string(i) + "].");
-    StatusOr<MotionSpec> motion = MotionOf(p, e);
-    if (!motion.ok()) return motion.status();
-    rig::PlannedPoint sim;
-    sim.sensor_offset_P = offset;
-    sim.point.pivot_P = p.has_pivot_m()
-                            ? Eigen::Vector3d(p.pivot_m().x_m(), p.pivot_m().y_m(), p.pivot_m().z_m())
-                            : kDefaultPivot_m;
-    if (!sim.point.pivot_P.allFinite() || sim.point.pivot_P.norm() > 2.0) {
-      return e.Message("pivot_m must be finite and within 2 m of the platform centre");
-    }
-    StatusOr<double> amplitude = RequestedAmplitude(p, *motion, sim.point.pivot_P, geometry, e);
-    if (!amplitude.ok()) return amplitude.status();
-    sim.point.motion = WithAmplitude(*motion, *amplitude);
-    const int periods = p.periods() == 0 ? 5 : p.periods();
-    CONELAB_RETURN_IF_ERROR(e.Range("periods", periods, 1, false, 10000, false, ""));
-    sim.point.periods = periods;
-    if (p.has_settle_s()) {
-      CONELAB_RETURN_IF_ERROR(e.Range("settle_s", p.settle_s(), 0, false, 3600, false, "s"));
-      sim.point.settle_s = p.settle_s();
-    }
-    sim.point.max_tracking_error_m = bounds.max_tracking_error_m;
-    sim.point.rig_max_tracking_error_m = bounds.max_tracking_error_m;
-    sim.point.stroke_margin_m = bounds.stroke_margin_m;
-    if (p.has_max_tracking_error_m()) {
-      // The following-error bound is the rig's: a campaign may only tighten it.
-      if (p.max_tracking_error_m() > bounds.max_tracking_error_m) {
-        return e.Message("max_tracking_error_m " + FormatNumber(p.max_tracking_error_m()) +
-                         " m is looser than the rig's bound " +
-                         FormatNumber(bounds.max_tracking_error_m) +
-                         " m (rig configuration safety.max_tracking_error_m); a campaign may "
-                         "only tighten it");
-      }
-      CONELAB_RETURN_IF_ERROR(e.Range("max_tracking_error_m", p.max_tracking_error_m(), 0, true,
-                                      bounds.max_tracking_error_m, false, "m"));
-      sim.point.max_tracking_error_m = p.max_tracking_error_m();
-    }
-    if (p.device().empty()) {
-      sim.device = *device;
-    } else {
-      StatusOr<rig::DeviceUnderTest> own = DeviceOf(p.device(), e.path() + "device");
-      if (!own.ok()) return own.status();
-      sim.device = *std::move(own);
-    }
-    sim.seed = p.has_seed() ? p.seed() : Rng::Derive(seed, static_cast<uint64_t>(i));
-    const Status valid = rig::ValidateTestPoint(sim.point);
-    if (!valid.ok()) return valid.WithPrefix("points[" + std::to_string(i) + "]");
-    CONELAB_RETURN_IF_ERROR(CheckDuration(sim.point, bounds, e));
-    CONELAB_RETURN_IF_ERROR(CheckDeviceRate(sim.device.profile, sim.point, e));
-    campaign.motion_s += rig::TimelineOf(sim.point).total_s * replicates;
-    if (!(campaign.motion_s <= bounds.max_campaign_motion_s)) {
-      return top.Message("the campaign's motion time reaches " + FormatNumber(campaign.motion_s) +
-                         " s at points[" + std::to_string(i) + "] (points x replicates), more "
-                         "than the rig's limit of " + FormatNumber(bounds.max_campaign_motion_s) +
-                         " s (rig configuration safety.max_campaign_motion_s); split it");
-    }
-    campaign.points.push_back(std::move(sim));
+// The following-error bound of a point: the rig's, or tighter if the point asks.
+Status CheckTrackingBound(const v1::TestPoint& p, const rig::RigBounds& bounds,
+                          const FieldError& e, rig::TestPointSpec* point) {
+  point->max_tracking_error_m = bounds.max_tracking_error_m;
+  point->rig_max_tracking_error_m = bounds.max_tracking_error_m;
+  point->stroke_margin_m = bounds.stroke_margin_m;
+  if (!p.has_max_tracking_error_m()) return Status::Ok();
+  // The following-error bound is the rig's: a campaign may only tighten it.
+  if (p.max_tracking_error_m() > bounds.max_tracking_error_m) {
+    return e.Message("max_tracking_error_m " + FormatNumber(p.max_tracking_error_m()) +
+                     " m is looser than the rig's bound " + FormatNumber(bounds.max_tracking_error_m) +
+                     " m (rig configuration safety.max_tracking_error_m); a campaign may only "
+                     "tighten it");
   }
-  // Automatic angles from the envelope, and what runs checked as it will run, after the cheap
-  // checks of every point passed (a hostile campaign is refused before any search). Points are independent: checked on
-  // every core, the first failing point (by index) reported.
-  const size_t n = campaign.points.size();
+  CONELAB_RETURN_IF_ERROR(e.Range("max_tracking_error_m", p.max_tracking_error_m(), 0, true,
+                                  bounds.max_tracking_error_m, false, "m"));
+  point->max_tracking_error_m = p.max_tracking_error_m();
+  return Status::Ok();
+}
+
+// Point `i` with its cheap checks (everything but the envelope and the commands); an automatic
+// angle holds its ceiling until ResolveAutoAngle.
+StatusOr<rig::PlannedPoint> PlanPoint(const v1::TestPoint& p, int i, const CampaignFields& campaign,
+                                      const StewartGeometry& geometry, const rig::RigBounds& bounds) {
+  const FieldError e("points[" + std::to_string(i) + "].");
+  StatusOr<MotionSpec> motion = MotionOf(p, e);
+  if (!motion.ok()) return motion.status();
+  rig::PlannedPoint sim;
+  sim.sensor_offset_P = campaign.offset_P;
+  sim.point.pivot_P = p.has_pivot_m()
+                          ? Eigen::Vector3d(p.pivot_m().x_m(), p.pivot_m().y_m(), p.pivot_m().z_m())
+                          : kDefaultPivot_m;
+  if (!sim.point.pivot_P.allFinite() || sim.point.pivot_P.norm() > 2.0) {
+    return e.Message("pivot_m must be finite and within 2 m of the platform centre");
+  }
+  StatusOr<double> amplitude = RequestedAmplitude(p, *motion, sim.point.pivot_P, geometry, e);
+  if (!amplitude.ok()) return amplitude.status();
+  sim.point.motion = WithAmplitude(*motion, *amplitude);
+  const int periods = p.periods() == 0 ? 5 : p.periods();
+  CONELAB_RETURN_IF_ERROR(e.Range("periods", periods, 1, false, 10000, false, ""));
+  sim.point.periods = periods;
+  if (p.has_settle_s()) {
+    CONELAB_RETURN_IF_ERROR(e.Range("settle_s", p.settle_s(), 0, false, 3600, false, "s"));
+    sim.point.settle_s = p.settle_s();
+  }
+  CONELAB_RETURN_IF_ERROR(CheckTrackingBound(p, bounds, e, &sim.point));
+  if (p.device().empty()) {
+    sim.device = campaign.device;
+  } else {
+    StatusOr<rig::DeviceUnderTest> own = DeviceOf(p.device(), e.path() + "device");
+    if (!own.ok()) return own.status();
+    sim.device = *std::move(own);
+  }
+  sim.seed = p.has_seed() ? p.seed() : Rng::Derive(campaign.seed, static_cast<uint64_t>(i));
+  const Status valid = rig::ValidateTestPoint(sim.point);
+  if (!valid.ok()) return valid.WithPrefix("points[" + std::to_string(i) + "]");
+  CONELAB_RETURN_IF_ERROR(CheckDuration(sim.point, bounds, e));
+  CONELAB_RETURN_IF_ERROR(CheckDeviceRate(sim.device.profile, sim.point, e));
+  return sim;
+}
+
+// Automatic angles from the envelope, and what runs checked as it will run. Points are
+// independent: checked on every core, the first failing point (by index) reported.
+Status CheckPointsRunnable(const v1::CampaignSpec& spec, const StewartGeometry& geometry,
+                           const rig::RigBounds& bounds, const std::function<bool()>& cancelled,
+                           rig::Campaign* campaign) {
+  const size_t n = campaign->points.size();
   std::vector<Status> checked(n, Status::Ok());
   auto check = [&](size_t i) {
     const v1::TestPoint& p = spec.points(static_cast<int>(i));
-    ResolveAutoAngle(p, geometry, bounds, &campaign.points[i]);
+    ResolveAutoAngle(p, geometry, bounds, &campaign->points[i]);
     checked[i] = CheckRunnable(p, geometry, bounds.servo_rate_hz,
                                FieldError("points[" + std::to_string(i) + "]."),
-                               &campaign.points[i], /*name_largest=*/false, cancelled);
+                               &campaign->points[i], /*name_largest=*/false, cancelled);
   };
   const size_t jobs = std::min<size_t>(n, std::max(1u, std::thread::hardware_concurrency()));
   if (jobs <= 1) {
@@ -335,9 +343,37 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
     if (checked[i].code() != StatusCode::kOutOfRange) return checked[i];
     // The first refused point, again, naming the largest angle that runs.
     return CheckRunnable(spec.points(static_cast<int>(i)), geometry, bounds.servo_rate_hz,
-                         FieldError("points[" + std::to_string(i) + "]."), &campaign.points[i],
+                         FieldError("points[" + std::to_string(i) + "]."), &campaign->points[i],
                          /*name_largest=*/true, cancelled);
   }
+  return Status::Ok();
+}
+
+}  // namespace
+
+StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const StewartGeometry& geometry,
+                                     const rig::RigBounds& bounds,
+                                     const std::function<bool()>& cancelled) {
+  const StatusOr<CampaignFields> fields = CheckCampaignFields(spec);
+  if (!fields.ok()) return fields.status();
+  rig::Campaign campaign;
+  campaign.name = spec.name();
+  campaign.replicates = fields->replicates;
+  for (int i = 0; i < spec.points_size(); ++i) {
+    StatusOr<rig::PlannedPoint> point = PlanPoint(spec.points(i), i, *fields, geometry, bounds);
+    if (!point.ok()) return point.status();
+    campaign.motion_s += rig::TimelineOf(point->point).total_s * campaign.replicates;
+    if (!(campaign.motion_s <= bounds.max_campaign_motion_s)) {
+      return InvalidArgument("the campaign's motion time reaches " + FormatNumber(campaign.motion_s) +
+                             " s at points[" + std::to_string(i) + "] (points x replicates), more "
+                             "than the rig's limit of " + FormatNumber(bounds.max_campaign_motion_s) +
+                             " s (rig configuration safety.max_campaign_motion_s); split it");
+    }
+    campaign.points.push_back(*std::move(point));
+  }
+  // After the cheap checks of every point passed: a hostile campaign is refused before any
+  // envelope search.
+  CONELAB_RETURN_IF_ERROR(CheckPointsRunnable(spec, geometry, bounds, cancelled, &campaign));
   return campaign;
 }
 

@@ -282,6 +282,55 @@ std::string OutsideStroke(const StewartGeometry& g, const LegVector& measured, d
   return "";
 }
 
+// The watchdog's verdict on one cycle's leg measurements against the commands sent: "" when they
+// can be trusted. A tracking error within the rig's own bound (only the point's tighter one
+// exceeded) sets `own_bound_only`: the point's choice, not a fault of the rig.
+std::string MeasurementFault(const StewartGeometry& g, const TestPointSpec& spec, const Status& read,
+                             double t_measured, double last_measured_s, const LegVector& measured,
+                             const LegVector& legs, bool* own_bound_only) {
+  if (!read.ok()) return "leg measurements lost: " + read.message();
+  if (!(t_measured > last_measured_s)) {
+    return "leg measurements stopped arriving (time stamp " + FormatNumber(t_measured) + " s)";
+  }
+  if (std::string outside = OutsideStroke(g, measured, spec.stroke_margin_m); !outside.empty()) {
+    return outside;
+  }
+  const LegVector error = (measured - legs).cwiseAbs();
+  int worst = 0;
+  error.maxCoeff(&worst);
+  if (error[worst] <= spec.max_tracking_error_m) return "";
+  *own_bound_only = error[worst] <= spec.rig_max_tracking_error_m;
+  return "leg " + std::to_string(worst + 1) + " tracking error " + FormatNumber(error[worst]) +
+         " m exceeds " + FormatNumber(spec.max_tracking_error_m) + " m";
+}
+
+// One cycle's leg measurements and the actual pose from them (forward kinematics from the
+// predicted pose); the watchdog's fault, or "" when both can be trusted.
+std::string ReadActualPose(Platform& platform, const TestPointSpec& spec, const LegVector& legs,
+                           double last_measured_s, const PosePredictor& predictor,
+                           LegVector* measured, double* t_measured, FkResult* fk,
+                           bool* own_bound_only) {
+  const StewartGeometry& g = platform.geometry();
+  const Status read = platform.ReadLegs(measured, t_measured);
+  std::string fault = MeasurementFault(g, spec, read, *t_measured, last_measured_s, *measured,
+                                       legs, own_bound_only);
+  if (!fault.empty()) return fault;
+  *fk = ForwardKinematics(g, *measured, predictor.Predict());
+  if (!fk->ok()) return "actual pose lost: " + FkFailureStatus(*fk).message();
+  return "";
+}
+
+// A point the watchdog stopped: ABORTED (the rig's fault, latched) or, when only the point's
+// tighter tracking bound was exceeded, FAILED_PRECONDITION (the point's own choice).
+Status WatchdogStop(const std::string& fault, bool own_bound_only, const TestPointSpec& spec) {
+  if (own_bound_only) {
+    return FailedPrecondition("watchdog: " + fault + " (the point's own bound; the rig's is " +
+                              FormatNumber(spec.rig_max_tracking_error_m) +
+                              " m); the platform ramped home");
+  }
+  return Status(StatusCode::kAborted, "watchdog: " + fault + "; the platform ramped home");
+}
+
 // The leg commands of a Stewart point, cycle by cycle: the motion program inside its ramps, about
 // the pivot, interpolated by the spline from the coarse program points, through inverse
 // kinematics. The runner and the submission check (CheckStewartCommands) use this one generator,
@@ -369,6 +418,11 @@ Status ValidateTestPoint(const TestPointSpec& spec) {
   return Status::Ok();
 }
 
+// Every command is checked before it is sent: stroke, speed and acceleration of each leg. After a
+// violation the motion ramps home as after a watchdog stop, and every command from then on goes
+// through a speed- and acceleration-limited tracker of the plan. A stop's own ramp (its envelope
+// is the plan's times a decay) can ask for a few per cent more acceleration than the plan near a
+// ramp: then the tracker takes it home inside the limits, and the stop stays a stop, not a fault.
 StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinometer,
                                       const TestPointSpec& spec, const PointObserver* observer) {
   CONELAB_RETURN_IF_ERROR(ValidateTestPoint(spec));
@@ -395,31 +449,26 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
   LegVector measured;
   std::vector<TiltReading> readings;
   readings.reserve(64);
+  // Ramps home from rig time t; the spline's look-ahead points follow the new envelope.
+  auto stop_at = [&](double t) {
+    stopped = true;
+    cycles = std::min(cycles, std::lround(generator.Stop(t) / dt) + 1);
+  };
   Status result = Status::Ok();
   for (long k = 0; k < cycles && result.ok(); ++k) {
     const double t = static_cast<double>(k) * dt;
-    if (!stopped && StopRequested(observer)) {
-      // Ramp home from here; the spline's look-ahead points follow the new envelope.
-      stopped = true;
-      cycles = std::min(cycles, std::lround(generator.Stop(t) / dt) + 1);
-    }
+    if (!stopped && StopRequested(observer)) stop_at(t);
     Pose command;
     LegVector legs;
     generator.At(t, &command, &legs);
-    // Every command is checked before it is sent: stroke, speed and acceleration of each leg.
-    // After a violation the motion ramps home as after a watchdog stop, and every command from
-    // then on goes through a speed- and acceleration-limited tracker of the plan.
-    // A stop's own ramp (its envelope is the plan's times a decay) can ask for a few per cent
-    // more acceleration than the plan near a ramp: then the tracker takes it home inside the
-    // limits, and the stop stays a stop, not a fault.
+    // Every command is checked before it is sent (see above).
     if (!limits.limiting()) {
       const std::string limit = limits.Check(legs, t);
       if (!limit.empty()) {
         limits.StartLimiting();
         if (watchdog_fault.empty() && !stopped) {
           watchdog_fault = limit;
-          stopped = true;
-          cycles = std::min(cycles, std::lround(generator.Stop(t) / dt) + 1);
+          stop_at(t);
         }
       }
     }
@@ -435,40 +484,15 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
     result = platform.Command(legs, rates);
     if (!result.ok()) break;
     double t_measured = 0.0;
-    const Status read = platform.ReadLegs(&measured, &t_measured);
+    FkResult fk;
     // The watchdog: any fault stops the motion; the platform is commanded home along the ramp
     // (the commands come from the motion program, not from the measurements).
-    std::string fault;
-    if (!read.ok()) {
-      fault = "leg measurements lost: " + read.message();
-    } else if (!(t_measured > last_measured_s)) {
-      fault = "leg measurements stopped arriving (time stamp " + FormatNumber(t_measured) + " s)";
-    } else if (const std::string outside = OutsideStroke(g, measured, spec.stroke_margin_m);
-               !outside.empty()) {
-      fault = outside;
-    } else {
-      const LegVector error = (measured - legs).cwiseAbs();
-      int worst = 0;
-      error.maxCoeff(&worst);
-      if (!(error[worst] <= spec.max_tracking_error_m)) {
-        fault = "leg " + std::to_string(worst + 1) + " tracking error " +
-                FormatNumber(error[worst]) + " m exceeds " +
-                FormatNumber(spec.max_tracking_error_m) + " m";
-        // Within the rig's own bound, only the point's tighter one: the point's choice, not a
-        // fault of the rig.
-        own_bound_only = error[worst] <= spec.rig_max_tracking_error_m;
-      }
-    }
-    FkResult fk;
-    if (fault.empty()) {
-      fk = ForwardKinematics(g, measured, predictor.Predict());
-      if (!fk.ok()) fault = "actual pose lost: " + FkFailureStatus(fk).message();
-    }
+    const std::string fault = ReadActualPose(platform, spec, legs, last_measured_s, predictor,
+                                             &measured, &t_measured, &fk, &own_bound_only);
     if (!fault.empty()) {
       if (watchdog_fault.empty()) {
         watchdog_fault = fault + " at t = " + FormatNumber(t) + " s";
-        stopped = true;
-        cycles = std::min(cycles, std::lround(generator.Stop(t) / dt) + 1);
+        stop_at(t);
       }
       Progress(observer, k + 1, cycles);
       continue;  // no analysis without a trustworthy actual pose
@@ -482,12 +506,7 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
   if (result.ok() && !watchdog_fault.empty()) {
     (void)platform.Deactivate();
     (void)inclinometer.Deactivate();
-    if (own_bound_only) {
-      return FailedPrecondition("watchdog: " + watchdog_fault + " (the point's own bound; the "
-                                "rig's is " + FormatNumber(spec.rig_max_tracking_error_m) +
-                                " m); the platform ramped home");
-    }
-    return Status(StatusCode::kAborted, "watchdog: " + watchdog_fault + "; the platform ramped home");
+    return WatchdogStop(watchdog_fault, own_bound_only, spec);
   }
   return EndPoint(platform, inclinometer, result, stopped, analysis, cycles, dt);
 }

@@ -93,7 +93,10 @@ bool IsLoopbackListen(const std::string& listen, const HostResolver& resolve) {
   return std::all_of(addresses.begin(), addresses.end(), IsLoopbackAddress);
 }
 
-Status ResolveConfig(v1::RigConfig* c, const std::string& host_name, const HostResolver& resolve) {
+namespace {
+
+// The rig id (defaulted from the host name) and the listen address.
+Status ResolveIdentity(v1::RigConfig* c, const std::string& host_name) {
   if (c->rig_id().empty()) c->set_rig_id("rig-" + (host_name.empty() ? "localhost" : host_name));
   if (c->rig_id().size() > 63) return InvalidArgument("rig_id is at most 63 characters");
   // It names the rig on DDS, in the store and in file names: letters, digits, '-', '_', '.'.
@@ -117,6 +120,11 @@ Status ResolveConfig(v1::RigConfig* c, const std::string& host_name, const HostR
       return InvalidArgument("listen: the port must be 0 to 65535, got " + QuoteForMessage(port));
     }
   }
+  return Status::Ok();
+}
+
+// The server's own settings: database, DDS domain, pacing, servo rate, traces, backend, priority.
+Status ResolveRunSettings(v1::RigConfig* c) {
   if (c->db_path().empty()) c->set_db_path("conelab.db");
   CONELAB_RETURN_IF_ERROR(IntInRange("dds_domain", c->dds_domain(), 0, 232));
   if (!v1::Pacing_IsValid(c->pacing())) return InvalidArgument("pacing: unknown value");
@@ -139,8 +147,10 @@ Status ResolveConfig(v1::RigConfig* c, const std::string& host_name, const HostR
   if (c->realtime_priority() != -1) {
     CONELAB_RETURN_IF_ERROR(IntInRange("realtime_priority", c->realtime_priority(), 1, 99));
   }
+  return Status::Ok();
+}
 
-  v1::ServerLimits* l = c->mutable_limits();
+Status ResolveLimits(v1::ServerLimits* l) {
   Default(l->max_queued_per_submitter(), 20, [&](int v) { l->set_max_queued_per_submitter(v); });
   Default(l->max_watch_streams(), 64, [&](int v) { l->set_max_watch_streams(v); });
   Default(l->max_watch_backlog(), 1000, [&](int v) { l->set_max_watch_backlog(v); });
@@ -159,18 +169,25 @@ Status ResolveConfig(v1::RigConfig* c, const std::string& host_name, const HostR
   CONELAB_RETURN_IF_ERROR(IntInRange("limits.max_watch_streams_per_caller", l->max_watch_streams_per_caller(), 1, l->max_watch_streams()));
   CONELAB_RETURN_IF_ERROR(IntInRange("limits.watch_write_timeout_s", l->watch_write_timeout_s(), 1, 3600));
   CONELAB_RETURN_IF_ERROR(IntInRange("limits.max_page_bytes", l->max_page_bytes(), 65536, 64 << 20));
+  return Status::Ok();
+}
 
-  v1::SafetyLimits* safety = c->mutable_safety();
+// The safety bounds a campaign may only tighten.
+Status ResolveSafety(v1::SafetyLimits* safety) {
   auto default_double = [](double value, double fallback) { return value == 0.0 ? fallback : value; };
   safety->set_max_tracking_error_m(default_double(safety->max_tracking_error_m(), 0.03));
   safety->set_max_point_duration_s(default_double(safety->max_point_duration_s(), 3600.0));
   safety->set_max_campaign_motion_s(default_double(safety->max_campaign_motion_s(), 86400.0));
-  if (!c->safety().has_stroke_margin_m()) safety->set_stroke_margin_m(0.002);
+  if (!safety->has_stroke_margin_m()) safety->set_stroke_margin_m(0.002);
   CONELAB_RETURN_IF_ERROR(DoubleInRange("safety.max_tracking_error_m", safety->max_tracking_error_m(), 0.0, true, 0.1));
   CONELAB_RETURN_IF_ERROR(DoubleInRange("safety.stroke_margin_m", safety->stroke_margin_m(), 0.0, false, 0.01));
   CONELAB_RETURN_IF_ERROR(DoubleInRange("safety.max_point_duration_s", safety->max_point_duration_s(), 0.0, true, 86400.0));
   CONELAB_RETURN_IF_ERROR(DoubleInRange("safety.max_campaign_motion_s", safety->max_campaign_motion_s(), 0.0, true, 2592000.0));
+  return Status::Ok();
+}
 
+// Tokens and the transport: TLS (with tokens), or plaintext on a loopback address only.
+Status ResolveTransport(const v1::RigConfig* c, const HostResolver& resolve) {
   CONELAB_RETURN_IF_ERROR(auth::ValidateTokens(c->tokens()));
   const v1::TlsConfig& tls = c->tls();
   const bool want_tls = !tls.cert_file().empty() || !tls.key_file().empty() ||
@@ -196,6 +213,16 @@ Status ResolveConfig(v1::RigConfig* c, const std::string& host_name, const HostR
     return InvalidArgument("tls needs bearer tokens (config `tokens`; conelab token new)");
   }
   return Status::Ok();
+}
+
+}  // namespace
+
+Status ResolveConfig(v1::RigConfig* c, const std::string& host_name, const HostResolver& resolve) {
+  CONELAB_RETURN_IF_ERROR(ResolveIdentity(c, host_name));
+  CONELAB_RETURN_IF_ERROR(ResolveRunSettings(c));
+  CONELAB_RETURN_IF_ERROR(ResolveLimits(c->mutable_limits()));
+  CONELAB_RETURN_IF_ERROR(ResolveSafety(c->mutable_safety()));
+  return ResolveTransport(c, resolve);
 }
 
 }  // namespace conelab::server

@@ -80,16 +80,16 @@ const char* kUsage =
     "Transport: give TLS (config `tls` or the --tls-* flags) or --plaintext on loopback.\n"
     "Tokens (config `tokens`) are required with TLS; without them every local caller is admin.\n";
 
-// Parses the flags into the config; returns an error message or "".
+// The test hooks' flags (not for production).
 struct TestHooks {
   std::string storage_fault_file;
   std::optional<rig::InjectedPlatformFault> platform_fault;
   std::optional<InjectedCrash> crash;
 };
 
-std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string* config_file,
-                       TestHooks* hooks) {
-  std::map<std::string, std::string> flags;
+// The command line as flag -> value ("help" when asked for it); returns an error message or "".
+std::string ParseFlags(int argc, char** argv, std::map<std::string, std::string>* flags_out) {
+  std::map<std::string, std::string>& flags = *flags_out;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") return "help";
@@ -109,73 +109,90 @@ std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string
     }
     flags[arg.substr(2)] = value;
   }
+  return "";
+}
+
+// --NAME's value as a whole number in [lo, hi]; returns an error message or "".
+std::string WholeNumberFlag(const std::string& name, const std::string& text, int lo, int hi,
+                            int* out) {
+  char* end = nullptr;
+  const long v = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || v < lo || v > hi) {
+    return "--" + name + " must be a whole number in [" + std::to_string(lo) + ", " +
+           std::to_string(hi) + "], got '" + text + "'";
+  }
+  *out = static_cast<int>(v);
+  return "";
+}
+
+// One flag into the config (or the test hooks); returns an error message or "".
+std::string ApplyFlag(const std::string& name, const std::string& value, v1::RigConfig* config,
+                      TestHooks* hooks) {
+  if (name == "listen") {
+    config->set_listen(value);
+  } else if (name == "db") {
+    config->set_db_path(value);
+  } else if (name == "rig-id") {
+    config->set_rig_id(value);
+  } else if (name == "dds-domain") {
+    int v = 0;
+    if (std::string e = WholeNumberFlag(name, value, 0, 232, &v); !e.empty()) return e;
+    config->set_dds_domain(v);
+  } else if (name == "dds-config") {
+    config->set_dds_config(value);
+  } else if (name == "geometry") {
+    config->set_geometry_file(value);
+  } else if (name == "pacing") {
+    if (value == "realtime") {
+      config->set_pacing(v1::PACING_REALTIME);
+    } else if (value == "fast") {
+      config->set_pacing(v1::PACING_FAST);
+    } else {
+      return "--pacing must be realtime or fast, got '" + value + "'";
+    }
+  } else if (name == "raw-imu") {
+    if (value != "on" && value != "off") return "--raw-imu must be on or off, got '" + value + "'";
+    config->set_publish_raw_imu(value == "on");
+  } else if (name == "storage-fault-file") {
+    hooks->storage_fault_file = value;
+  } else if (name == "inject-platform-fault") {
+    StatusOr<rig::InjectedPlatformFault> f = rig::ParsePlatformFault(value);
+    if (!f.ok()) return "--inject-platform-fault: " + f.status().message();
+    hooks->platform_fault = *f;
+  } else if (name == "inject-crash") {
+    hooks->crash = ParseInjectedCrash(value);
+    if (!hooks->crash) return "--inject-crash must be abort@SECONDS or throw@SECONDS, got " + value;
+  } else if (name == "plaintext") {
+    config->set_plaintext(true);
+  } else if (name == "tls-cert") {
+    config->mutable_tls()->set_cert_file(value);
+  } else if (name == "tls-key") {
+    config->mutable_tls()->set_key_file(value);
+  } else if (name == "tls-client-ca") {
+    config->mutable_tls()->set_client_ca_file(value);
+  } else if (name == "trace-decimation") {
+    int v = 0;
+    if (std::string e = WholeNumberFlag(name, value, 1, 1000, &v); !e.empty()) return e;
+    config->set_trace_decimation(v);
+  } else {
+    return "unknown option --" + name + " (see --help)";
+  }
+  return "";
+}
+
+// Parses the flags into the config (over the --config file's); returns an error message or "".
+std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string* config_file,
+                       TestHooks* hooks) {
+  std::map<std::string, std::string> flags;
+  if (std::string e = ParseFlags(argc, argv, &flags); !e.empty()) return e;
   if (flags.count("config")) *config_file = flags["config"];
   if (!config_file->empty()) {
     const Status read = ReadJsonMessageFile(*config_file, config);
     if (!read.ok()) return "--config: " + read.message();
   }
-  auto integer = [&](const std::string& name, int lo, int hi, int* out) -> std::string {
-    const std::string& text = flags[name];
-    char* end = nullptr;
-    const long v = std::strtol(text.c_str(), &end, 10);
-    if (text.empty() || *end != '\0' || v < lo || v > hi) {
-      return "--" + name + " must be a whole number in [" + std::to_string(lo) + ", " +
-             std::to_string(hi) + "], got '" + text + "'";
-    }
-    *out = static_cast<int>(v);
-    return "";
-  };
   for (const auto& [name, value] : flags) {
     if (name == "config") continue;
-    if (name == "listen") {
-      config->set_listen(value);
-    } else if (name == "db") {
-      config->set_db_path(value);
-    } else if (name == "rig-id") {
-      config->set_rig_id(value);
-    } else if (name == "dds-domain") {
-      int v = 0;
-      if (std::string e = integer(name, 0, 232, &v); !e.empty()) return e;
-      config->set_dds_domain(v);
-    } else if (name == "dds-config") {
-      config->set_dds_config(value);
-    } else if (name == "geometry") {
-      config->set_geometry_file(value);
-    } else if (name == "pacing") {
-      if (value == "realtime") {
-        config->set_pacing(v1::PACING_REALTIME);
-      } else if (value == "fast") {
-        config->set_pacing(v1::PACING_FAST);
-      } else {
-        return "--pacing must be realtime or fast, got '" + value + "'";
-      }
-    } else if (name == "raw-imu") {
-      if (value != "on" && value != "off") return "--raw-imu must be on or off, got '" + value + "'";
-      config->set_publish_raw_imu(value == "on");
-    } else if (name == "storage-fault-file") {
-      hooks->storage_fault_file = value;
-    } else if (name == "inject-platform-fault") {
-      StatusOr<rig::InjectedPlatformFault> f = rig::ParsePlatformFault(value);
-      if (!f.ok()) return "--inject-platform-fault: " + f.status().message();
-      hooks->platform_fault = *f;
-    } else if (name == "inject-crash") {
-      hooks->crash = ParseInjectedCrash(value);
-      if (!hooks->crash) return "--inject-crash must be abort@SECONDS or throw@SECONDS, got " + value;
-    } else if (name == "plaintext") {
-      config->set_plaintext(true);
-    } else if (name == "tls-cert") {
-      config->mutable_tls()->set_cert_file(value);
-    } else if (name == "tls-key") {
-      config->mutable_tls()->set_key_file(value);
-    } else if (name == "tls-client-ca") {
-      config->mutable_tls()->set_client_ca_file(value);
-    } else if (name == "trace-decimation") {
-      int v = 0;
-      if (std::string e = integer(name, 1, 1000, &v); !e.empty()) return e;
-      config->set_trace_decimation(v);
-    } else {
-      return "unknown option --" + name + " (see --help)";
-    }
+    if (std::string e = ApplyFlag(name, value, config, hooks); !e.empty()) return e;
   }
   return "";
 }
@@ -233,6 +250,83 @@ v1::RigInfo MakeInfo(const v1::RigConfig& config, const rig::RigCapabilities& ri
   return info;
 }
 
+ServiceLimits ServiceLimitsOf(const v1::ServerLimits& l) {
+  ServiceLimits limits;
+  limits.max_queued_per_submitter = l.max_queued_per_submitter();
+  limits.max_watch_streams = l.max_watch_streams();
+  limits.max_watch_backlog = l.max_watch_backlog();
+  limits.max_watch_streams_per_caller = l.max_watch_streams_per_caller();
+  limits.watch_write_timeout_s = l.watch_write_timeout_s();
+  limits.max_page_bytes = l.max_page_bytes();
+  return limits;
+}
+
+SchedulerOptions SchedulerOptionsOf(const v1::RigConfig& config) {
+  SchedulerOptions options;
+  options.rig_id = config.rig_id();
+  options.default_pacing = config.pacing();
+  options.trace_decimation = config.trace_decimation();
+  options.publish_raw_imu = config.publish_raw_imu();
+  options.realtime_priority = std::max(0, config.realtime_priority());
+  options.bounds.servo_rate_hz = config.servo_rate_hz();
+  options.bounds.max_tracking_error_m = config.safety().max_tracking_error_m();
+  options.bounds.stroke_margin_m = config.safety().stroke_margin_m();
+  options.bounds.max_point_duration_s = config.safety().max_point_duration_s();
+  options.bounds.max_campaign_motion_s = config.safety().max_campaign_motion_s();
+  // Which campaign was running if this process dies of a fatal error (crash-loop quarantine).
+  options.crash_journal = config.db_path() + "-crashes";
+  return options;
+}
+
+// The store, locked to this process: one server per database (a second one would take the first
+// one's running campaign and run it again). The lock is the kernel's (flock on DB-lock): it goes
+// with the process, kill -9 included. The storage-fault test hook wraps it in a failing VFS.
+StatusOr<std::unique_ptr<storage::CampaignStore>> OpenStore(const std::string& db_path,
+                                                           const TestHooks& hooks) {
+  std::string vfs;
+  if (!hooks.storage_fault_file.empty()) {
+    CONELAB_RETURN_IF_ERROR(storage::RegisterFaultVfs(hooks.storage_fault_file));
+    vfs = storage::kFaultVfsName;
+    std::fprintf(stderr, "conelab-rigd: test hook: storage faults while %s exists\n",
+                 hooks.storage_fault_file.c_str());
+  }
+  const std::string lock_path = db_path + "-lock";
+  const int lock_fd = open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_fd < 0) {
+    return Status(StatusCode::kInternal, "database lock " + lock_path + ": " + std::strerror(errno));
+  }
+  if (flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
+    return Status(StatusCode::kFailedPrecondition,
+                  "database " + db_path + " is in use by another conelab-rigd (" + lock_path +
+                      " is locked); give each server its own --db");
+  }
+  StatusOr<std::unique_ptr<storage::CampaignStore>> store = storage::CampaignStore::Open(db_path, vfs);
+  if (!store.ok()) return Status(store.status().code(), "database " + db_path + ": " + store.status().message());
+  return store;
+}
+
+// The gRPC server with health and reflection, listening on config.listen (`port` the one bound;
+// 0 when it could not listen).
+std::unique_ptr<grpc::Server> BuildServer(const v1::RigConfig& config,
+                                          const std::shared_ptr<grpc::ServerCredentials>& credentials,
+                                          grpc::Service* service, int* port) {
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  builder.SetMaxReceiveMessageSize(4 << 20);
+  // Keepalive: ping idle connections, drop the dead ones; accept the clients' pings (every 10 s
+  // at most, also without calls in flight).
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, 1000 * config.limits().keepalive_time_s());
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 1000 * config.limits().keepalive_timeout_s());
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 10000);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 0);
+  builder.AddListeningPort(config.listen(), credentials, port);
+  builder.RegisterService(service);
+  return builder.BuildAndStart();
+}
+
 int Run(int argc, char** argv) {
   v1::RigConfig config;
   std::string config_file;
@@ -252,17 +346,6 @@ int Run(int argc, char** argv) {
     std::fprintf(stderr, "conelab-rigd: no tokens configured: every local caller is admin "
                          "(development mode)\n");
   }
-  const v1::ServerLimits& l = config.limits();
-  ServiceLimits limits;
-  limits.max_queued_per_submitter = l.max_queued_per_submitter();
-  limits.max_watch_streams = l.max_watch_streams();
-  limits.max_watch_backlog = l.max_watch_backlog();
-  limits.max_watch_streams_per_caller = l.max_watch_streams_per_caller();
-  limits.watch_write_timeout_s = l.watch_write_timeout_s();
-  limits.max_page_bytes = l.max_page_bytes();
-  const int keepalive_time_ms = 1000 * l.keepalive_time_s();
-  const int keepalive_timeout_ms = 1000 * l.keepalive_timeout_s();
-
   StewartGeometry geometry = DefaultGeometry();
   if (!config.geometry_file().empty()) {
     StatusOr<StewartGeometry> g = LoadGeometryFile(config.geometry_file());
@@ -279,28 +362,8 @@ int Run(int argc, char** argv) {
   sigaddset(&signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  std::string vfs;
-  if (!hooks.storage_fault_file.empty()) {
-    if (const Status s = storage::RegisterFaultVfs(hooks.storage_fault_file); !s.ok()) {
-      return Fail(1, s.message());
-    }
-    vfs = storage::kFaultVfsName;
-    std::fprintf(stderr, "conelab-rigd: test hook: storage faults while %s exists\n",
-                 hooks.storage_fault_file.c_str());
-  }
-  // One server per database: a second one would take the first one's running campaign and run
-  // it again. The lock is the kernel's (flock on DB-lock): it goes with the process, kill -9
-  // included.
-  const std::string lock_path = config.db_path() + "-lock";
-  const int lock_fd = open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (lock_fd < 0) return Fail(1, "database lock " + lock_path + ": " + std::strerror(errno));
-  if (flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
-    return Fail(1, "database " + config.db_path() + " is in use by another conelab-rigd (" +
-                       lock_path + " is locked); give each server its own --db");
-  }
-  StatusOr<std::unique_ptr<storage::CampaignStore>> store =
-      storage::CampaignStore::Open(config.db_path(), vfs);
-  if (!store.ok()) return Fail(1, "database " + config.db_path() + ": " + store.status().message());
+  StatusOr<std::unique_ptr<storage::CampaignStore>> store = OpenStore(config.db_path(), hooks);
+  if (!store.ok()) return Fail(1, store.status().message());
   StatusOr<std::unique_ptr<DdsPublisher>> dds = DdsPublisher::Create(
       static_cast<uint32_t>(config.dds_domain()), dds_config, config.rig_id());
   if (!dds.ok()) return Fail(1, dds.status().message());
@@ -315,42 +378,15 @@ int Run(int argc, char** argv) {
   std::optional<CrashingRig> crashing;
   if (hooks.crash) rig = &crashing.emplace(rig, *hooks.crash);
 
-  SchedulerOptions options;
-  options.rig_id = config.rig_id();
-  options.default_pacing = config.pacing();
-  options.trace_decimation = config.trace_decimation();
-  options.publish_raw_imu = config.publish_raw_imu();
-  options.realtime_priority = std::max(0, config.realtime_priority());
-  options.bounds.servo_rate_hz = config.servo_rate_hz();
-  options.bounds.max_tracking_error_m = config.safety().max_tracking_error_m();
-  options.bounds.stroke_margin_m = config.safety().stroke_margin_m();
-  options.bounds.max_point_duration_s = config.safety().max_point_duration_s();
-  options.bounds.max_campaign_motion_s = config.safety().max_campaign_motion_s();
-  // Which campaign was running if this process dies of a fatal error (crash-loop quarantine).
-  options.crash_journal = config.db_path() + "-crashes";
+  const SchedulerOptions options = SchedulerOptionsOf(config);
   if (const Status s = InstallCrashJournal(options.crash_journal); !s.ok()) return Fail(1, s.message());
   Scheduler scheduler(options, rig, store->get(), dds->get());
   RigServiceImpl service(&scheduler, store->get(),
                          MakeInfo(config, rig->Capabilities(), GeometryToProto(geometry, "platform")),
-                         Authorizer({config.tokens().begin(), config.tokens().end()}), limits,
-                         dds->get());
-
-  grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-  grpc::ServerBuilder builder;
-  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
-  builder.SetMaxReceiveMessageSize(4 << 20);
-  // Keepalive: ping idle connections, drop the dead ones; accept the clients' pings (every 10 s
-  // at most, also without calls in flight).
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, keepalive_time_ms);
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, keepalive_timeout_ms);
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
-  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 10000);
-  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 0);
+                         Authorizer({config.tokens().begin(), config.tokens().end()}),
+                         ServiceLimitsOf(config.limits()), dds->get());
   int port = 0;
-  builder.AddListeningPort(config.listen(), *credentials, &port);
-  builder.RegisterService(&service);
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  std::unique_ptr<grpc::Server> server = BuildServer(config, *credentials, &service, &port);
   if (server == nullptr || port == 0) return Fail(1, "cannot listen on " + config.listen());
   if (const Status s = scheduler.Start(); !s.ok()) return Fail(1, s.message());
 

@@ -324,6 +324,14 @@ void Scheduler::RunCampaign(const std::string& id) {
   events.Started();
   const bool realtime = c.pacing() == v1::PACING_REALTIME;
   const RealtimePriority priority(realtime ? options_.realtime_priority : 0);
+  Execution execution(ExecutionContextFor(realtime), &c, &events, realtime);
+  rig::RunOptions run;
+  run.skip = *std::move(done);
+  run.stop = rig::StopToken(&point_stop_);
+  EndRun(&c, rig::RunCampaign(*rig_, *plan, run, &execution).status());
+}
+
+ExecutionContext Scheduler::ExecutionContextFor(bool realtime) {
   ExecutionContext context;
   context.store = store_;
   context.dds = dds_;
@@ -334,23 +342,26 @@ void Scheduler::RunCampaign(const std::string& id) {
   context.trace_decimation = options_.trace_decimation;
   context.dds_decimation = realtime ? options_.dds_decimation : options_.fast_dds_decimation;
   context.publish_raw_imu = options_.publish_raw_imu;
-  Execution execution(context, &c, &events, realtime);
-  rig::RunOptions run;
-  run.skip = *std::move(done);
-  run.stop = rig::StopToken(&point_stop_);
-  const StatusOr<rig::CampaignResult> ran = rig::RunCampaign(*rig_, *plan, run, &execution);
+  return context;
+}
+
+void Scheduler::EndRun(v1::Campaign* c, const Status& ran) {
+  const std::string& id = c->campaign_id();
+  auto finish = [&](v1::CampaignState state, const std::string& message) {
+    EndCampaign(c, state, message);
+  };
   // CANCELLED is a stop the executor asked for; anything else is the campaign's failure.
-  if (!ran.ok() && (ran.status().code() != StatusCode::kCancelled || !point_stop_.load())) {
-    finish(v1::CAMPAIGN_STATE_FAILED, ran.status().message());
+  if (!ran.ok() && (ran.code() != StatusCode::kCancelled || !point_stop_.load())) {
+    finish(v1::CAMPAIGN_STATE_FAILED, ran.message());
     return;
   }
   if (cancel_running_.load()) {
-    finish(v1::CAMPAIGN_STATE_CANCELLED, "cancelled; " + std::to_string(c.runs_done()) + " of " +
-                                             std::to_string(c.runs_total()) + " runs kept");
+    finish(v1::CAMPAIGN_STATE_CANCELLED, "cancelled; " + std::to_string(c->runs_done()) + " of " +
+                                             std::to_string(c->runs_total()) + " runs kept");
   } else if (point_stop_.load()) {
-    if (c.spec().on_interrupt() == v1::INTERRUPT_POLICY_MARK_INTERRUPTED) {
+    if (c->spec().on_interrupt() == v1::INTERRUPT_POLICY_MARK_INTERRUPTED) {
       finish(v1::CAMPAIGN_STATE_INTERRUPTED, "interrupted by a server stop; on_interrupt asks not "
-                                             "to resume (" + std::to_string(c.runs_done()) +
+                                             "to resume (" + std::to_string(c->runs_done()) +
                                              " runs kept)");
     } else {
       finish(v1::CAMPAIGN_STATE_QUEUED, "interrupted by a server stop; resumes at the next start");

@@ -28,6 +28,7 @@
 #include "server/admission.h"
 #include "server/campaign_events.h"
 #include "server/dds_publisher.h"
+#include "server/execution.h"
 #include "server/realtime_pacer.h"
 #include "server/rig_faults.h"
 #include "server/scheduler_options.h"
@@ -95,6 +96,10 @@ class Scheduler {
   void Loop();
   void RunGuarded(const std::string& campaign_id);
   void RunCampaign(const std::string& campaign_id);
+  // Where an execution of a campaign writes (pacing decides the DDS decimation).
+  ExecutionContext ExecutionContextFor(bool realtime);
+  // The state a campaign ends in once the runner returned `ran`.
+  void EndRun(v1::Campaign* c, const Status& ran);
   // Stores the campaign's end (or its return to the queue), tells watchers and DDS, and frees
   // the executor's slot.
   void EndCampaign(v1::Campaign* c, v1::CampaignState state, const std::string& message);

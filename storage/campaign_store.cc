@@ -169,107 +169,124 @@ Status CampaignStore::UpdateCampaign(const v1::Campaign& c) {
   });
 }
 
+namespace {
+
+// A run's rows: its point (once per point), the run, and its axes' results.
+Status InsertRunRows(Database* db, const RunRecord& run) {
+  const v1::PointResult& p = run.point;
+  StatusOr<Statement> point = db->Prepare(
+      "INSERT OR IGNORE INTO points (campaign_id, point_index, motion, freq_hz, freq_x_hz, "
+      "freq_y_hz, cone_angle_deg) VALUES (?, ?, ?, ?, ?, ?, ?)");
+  if (!point.ok()) return point.status();
+  point->Bind(1, run.campaign_id).Bind(2, p.point_index()).Bind(3, p.motion())
+      .Bind(4, p.freq_hz()).Bind(5, p.freq_x_hz()).Bind(6, p.freq_y_hz())
+      .Bind(7, p.cone_angle_deg());
+  CONELAB_RETURN_IF_ERROR(point->Run());
+  StatusOr<Statement> r = db->Prepare(
+      "INSERT INTO runs (campaign_id, point_index, replicate, seed, simulated_s, "
+      "finished_unix_s) VALUES (?, ?, ?, ?, ?, strftime('%s','now'))");
+  if (!r.ok()) return r.status();
+  r->Bind(1, run.campaign_id).Bind(2, p.point_index()).Bind(3, run.replicate)
+      .Bind(4, static_cast<int64_t>(run.seed)).Bind(5, run.simulated_s);
+  CONELAB_RETURN_IF_ERROR(r->Run());
+  StatusOr<Statement> a = db->Prepare(
+      "INSERT INTO axis_results VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  if (!a.ok()) return a.status();
+  for (const v1::AxisResult& x : run.axes) {
+    a->Reset();
+    a->Bind(1, run.campaign_id).Bind(2, p.point_index()).Bind(3, run.replicate).Bind(4, x.axis())
+        .Bind(5, x.freq_hz()).Bind(6, x.platform_amplitude_deg()).Bind(7, x.sensor_amplitude_deg())
+        .Bind(8, x.sensitivity_db()).Bind(9, x.phase_deg()).Bind(10, x.relative_drift_pct_s())
+        .Bind(11, x.residual_rms_deg()).Bind(12, x.command_amplitude_deg())
+        .Bind(13, x.tracking_gain()).Bind(14, x.tracking_phase_deg())
+        .Bind(15, x.platform_drift_deg_s()).Bind(16, x.sensor_drift_deg_s());
+    CONELAB_RETURN_IF_ERROR(a->Run());
+  }
+  return Status::Ok();
+}
+
+// The chunks streamed while the run went on join it, in the run's transaction — all of them, or
+// the run is not stored: a chunk whose write failed would leave it incomplete.
+Status AdoptStreamedChunks(Database* db, const RunRecord& run) {
+  const int point_index = run.point.point_index();
+  int streamed = 0;
+  for (const TraceData& trace : run.traces) {
+    StatusOr<Statement> count = db->Prepare(
+        "SELECT COUNT(*) FROM pending_trace_chunks WHERE campaign_id = ? AND point_index = ? "
+        "AND replicate = ? AND stream = ? AND chunk_index < ?");
+    if (!count.ok()) return count.status();
+    count->Bind(1, run.campaign_id).Bind(2, point_index).Bind(3, run.replicate)
+        .Bind(4, trace.stream).Bind(5, trace.first_chunk);
+    StatusOr<bool> row = count->Step();
+    if (!row.ok()) return row.status();
+    if (count->ColumnInt(0) != trace.first_chunk) {
+      return Internal("the " + trace.stream + " trace streamed " +
+                      std::to_string(count->ColumnInt(0)) + " of its " +
+                      std::to_string(trace.first_chunk) + " chunks; the run is not stored");
+    }
+    streamed += trace.first_chunk;
+  }
+  StatusOr<Statement> all = db->Prepare(
+      "SELECT COUNT(*) FROM pending_trace_chunks WHERE campaign_id = ? AND point_index = ? "
+      "AND replicate = ?");
+  if (!all.ok()) return all.status();
+  all->Bind(1, run.campaign_id).Bind(2, point_index).Bind(3, run.replicate);
+  StatusOr<bool> row = all->Step();
+  if (!row.ok()) return row.status();
+  if (all->ColumnInt(0) != streamed) {
+    return Internal("the run has streamed chunks its traces do not account for");
+  }
+  for (const char* sql : {"INSERT INTO trace_chunks SELECT * FROM pending_trace_chunks WHERE "
+                          "campaign_id = ? AND point_index = ? AND replicate = ?",
+                          "DELETE FROM pending_trace_chunks WHERE campaign_id = ? AND "
+                          "point_index = ? AND replicate = ?"}) {
+    StatusOr<Statement> move = db->Prepare(sql);
+    if (!move.ok()) return move.status();
+    move->Bind(1, run.campaign_id).Bind(2, point_index).Bind(3, run.replicate);
+    CONELAB_RETURN_IF_ERROR(move->Run());
+  }
+  return Status::Ok();
+}
+
+// The traces' samples not streamed yet (after each trace's first_chunk), as chunks.
+Status InsertLastChunks(Database* db, const RunRecord& run) {
+  StatusOr<Statement> t = db->Prepare("INSERT INTO trace_chunks VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+  if (!t.ok()) return t.status();
+  for (const TraceData& trace : run.traces) {
+    const int columns = static_cast<int>(trace.columns.size());
+    const int samples = trace.samples();
+    for (int start = 0, chunk = trace.first_chunk; start < samples;
+         start += kChunkSamples, ++chunk) {
+      TraceChunk c;
+      c.columns = columns;
+      c.samples = std::min(kChunkSamples, samples - start);
+      c.row_major.assign(trace.row_major.begin() + static_cast<long>(start) * columns,
+                         trace.row_major.begin() + static_cast<long>(start + c.samples) * columns);
+      const std::string blob = EncodeTraceChunk(c);
+      t->Reset();
+      t->Bind(1, run.campaign_id).Bind(2, run.point.point_index()).Bind(3, run.replicate)
+          .Bind(4, trace.stream).Bind(5, chunk).Bind(6, Join(trace.columns)).Bind(7, c.samples)
+          .BindBlob(8, blob.data(), blob.size());
+      CONELAB_RETURN_IF_ERROR(t->Run());
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status CampaignStore::InsertRun(const RunRecord& run) {
   // By reference: Write returns only once the task ran, and a run's traces are megabytes.
   const Status stored = Write([&run](Database* db) -> Status {
-    const v1::PointResult& p = run.point;
-    StatusOr<Statement> point = db->Prepare(
-        "INSERT OR IGNORE INTO points (campaign_id, point_index, motion, freq_hz, freq_x_hz, "
-        "freq_y_hz, cone_angle_deg) VALUES (?, ?, ?, ?, ?, ?, ?)");
-    if (!point.ok()) return point.status();
-    point->Bind(1, run.campaign_id).Bind(2, p.point_index()).Bind(3, p.motion())
-        .Bind(4, p.freq_hz()).Bind(5, p.freq_x_hz()).Bind(6, p.freq_y_hz())
-        .Bind(7, p.cone_angle_deg());
-    CONELAB_RETURN_IF_ERROR(point->Run());
-    StatusOr<Statement> r = db->Prepare(
-        "INSERT INTO runs (campaign_id, point_index, replicate, seed, simulated_s, "
-        "finished_unix_s) VALUES (?, ?, ?, ?, ?, strftime('%s','now'))");
-    if (!r.ok()) return r.status();
-    r->Bind(1, run.campaign_id).Bind(2, p.point_index()).Bind(3, run.replicate)
-        .Bind(4, static_cast<int64_t>(run.seed)).Bind(5, run.simulated_s);
-    CONELAB_RETURN_IF_ERROR(r->Run());
-    StatusOr<Statement> a = db->Prepare(
-        "INSERT INTO axis_results VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    if (!a.ok()) return a.status();
-    for (const v1::AxisResult& x : run.axes) {
-      a->Reset();
-      a->Bind(1, run.campaign_id).Bind(2, p.point_index()).Bind(3, run.replicate).Bind(4, x.axis())
-          .Bind(5, x.freq_hz()).Bind(6, x.platform_amplitude_deg()).Bind(7, x.sensor_amplitude_deg())
-          .Bind(8, x.sensitivity_db()).Bind(9, x.phase_deg()).Bind(10, x.relative_drift_pct_s())
-          .Bind(11, x.residual_rms_deg()).Bind(12, x.command_amplitude_deg())
-          .Bind(13, x.tracking_gain()).Bind(14, x.tracking_phase_deg())
-          .Bind(15, x.platform_drift_deg_s()).Bind(16, x.sensor_drift_deg_s());
-      CONELAB_RETURN_IF_ERROR(a->Run());
-    }
-    // The chunks streamed while the run went on join it here, in the run's transaction — all
-    // of them, or the run is not stored: a chunk whose write failed would leave it incomplete.
-    int streamed = 0;
-    for (const TraceData& trace : run.traces) {
-      StatusOr<Statement> count = db->Prepare(
-          "SELECT COUNT(*) FROM pending_trace_chunks WHERE campaign_id = ? AND point_index = ? "
-          "AND replicate = ? AND stream = ? AND chunk_index < ?");
-      if (!count.ok()) return count.status();
-      count->Bind(1, run.campaign_id).Bind(2, p.point_index()).Bind(3, run.replicate)
-          .Bind(4, trace.stream).Bind(5, trace.first_chunk);
-      StatusOr<bool> row = count->Step();
-      if (!row.ok()) return row.status();
-      if (count->ColumnInt(0) != trace.first_chunk) {
-        return Internal("the " + trace.stream + " trace streamed " +
-                        std::to_string(count->ColumnInt(0)) + " of its " +
-                        std::to_string(trace.first_chunk) + " chunks; the run is not stored");
-      }
-      streamed += trace.first_chunk;
-    }
-    {
-      StatusOr<Statement> all = db->Prepare(
-          "SELECT COUNT(*) FROM pending_trace_chunks WHERE campaign_id = ? AND point_index = ? "
-          "AND replicate = ?");
-      if (!all.ok()) return all.status();
-      all->Bind(1, run.campaign_id).Bind(2, p.point_index()).Bind(3, run.replicate);
-      StatusOr<bool> row = all->Step();
-      if (!row.ok()) return row.status();
-      if (all->ColumnInt(0) != streamed) {
-        return Internal("the run has streamed chunks its traces do not account for");
-      }
-    }
+    CONELAB_RETURN_IF_ERROR(InsertRunRows(db, run));
+    CONELAB_RETURN_IF_ERROR(AdoptStreamedChunks(db, run));
     // A stored run is progress: the crash count starts again (quarantine is for crash loops).
-    {
-      StatusOr<Statement> progress = db->Prepare(
-          "UPDATE campaigns SET crashes = 0 WHERE campaign_id = ? AND crashes > 0");
-      if (!progress.ok()) return progress.status();
-      progress->Bind(1, run.campaign_id);
-      CONELAB_RETURN_IF_ERROR(progress->Run());
-    }
-    for (const char* sql : {"INSERT INTO trace_chunks SELECT * FROM pending_trace_chunks WHERE "
-                            "campaign_id = ? AND point_index = ? AND replicate = ?",
-                            "DELETE FROM pending_trace_chunks WHERE campaign_id = ? AND "
-                            "point_index = ? AND replicate = ?"}) {
-      StatusOr<Statement> move = db->Prepare(sql);
-      if (!move.ok()) return move.status();
-      move->Bind(1, run.campaign_id).Bind(2, p.point_index()).Bind(3, run.replicate);
-      CONELAB_RETURN_IF_ERROR(move->Run());
-    }
-    StatusOr<Statement> t = db->Prepare("INSERT INTO trace_chunks VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
-    if (!t.ok()) return t.status();
-    for (const TraceData& trace : run.traces) {
-      const int columns = static_cast<int>(trace.columns.size());
-      const int samples = trace.samples();
-      for (int start = 0, chunk = trace.first_chunk; start < samples;
-           start += kChunkSamples, ++chunk) {
-        TraceChunk c;
-        c.columns = columns;
-        c.samples = std::min(kChunkSamples, samples - start);
-        c.row_major.assign(trace.row_major.begin() + static_cast<long>(start) * columns,
-                           trace.row_major.begin() + static_cast<long>(start + c.samples) * columns);
-        const std::string blob = EncodeTraceChunk(c);
-        t->Reset();
-        t->Bind(1, run.campaign_id).Bind(2, p.point_index()).Bind(3, run.replicate)
-            .Bind(4, trace.stream).Bind(5, chunk).Bind(6, Join(trace.columns)).Bind(7, c.samples)
-            .BindBlob(8, blob.data(), blob.size());
-        CONELAB_RETURN_IF_ERROR(t->Run());
-      }
-    }
-    return Status::Ok();
+    StatusOr<Statement> progress =
+        db->Prepare("UPDATE campaigns SET crashes = 0 WHERE campaign_id = ? AND crashes > 0");
+    if (!progress.ok()) return progress.status();
+    progress->Bind(1, run.campaign_id);
+    CONELAB_RETURN_IF_ERROR(progress->Run());
+    return InsertLastChunks(db, run);
   });
   // A failed chunk write is this run's failure (counted above) or none: either way it is spent.
   const Status streamed = TakeAsyncError();
