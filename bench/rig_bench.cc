@@ -66,7 +66,7 @@ BENCHMARK(BM_TestPoint)->Unit(benchmark::kMillisecond);
 void BM_PlanPreset(benchmark::State& state, const char* preset) {
   const v1::CampaignSpec spec = *PresetCampaign(preset);
   for (auto _ : state) {
-    const StatusOr<Campaign> campaign = PlanCampaign(spec, DefaultGeometry());
+    const StatusOr<Campaign> campaign = PlanCampaign(spec, rig::TwinCapabilities());
     benchmark::DoNotOptimize(campaign.ok());
   }
   state.counters["points"] = spec.points_size();
@@ -76,7 +76,7 @@ BENCHMARK_CAPTURE(BM_PlanPreset, paper_dual, "paper-dual")->Unit(benchmark::kMil
 
 void BM_PaperClassicalCampaign(benchmark::State& state) {
   const StatusOr<Campaign> campaign =
-      PlanCampaign(*PresetCampaign("paper-classical"), DefaultGeometry());
+      PlanCampaign(*PresetCampaign("paper-classical"), rig::TwinCapabilities());
   const int jobs = static_cast<int>(std::thread::hardware_concurrency());
   for (auto _ : state) {
     TwinRig twin({});

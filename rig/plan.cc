@@ -10,7 +10,6 @@
 #include "core/math/random.h"
 #include "core/math/units.h"
 #include "proto/convert/json_message.h"
-#include "rig/twin/simulation.h"
 #include "proto/convert/campaign_convert.h"
 #include "rig/point_runner.h"
 
@@ -18,6 +17,10 @@ namespace conelab {
 namespace {
 
 constexpr double kDefaultMargin = 0.05;
+// The smallest amplitude a point may run [deg]: below a thousandth of a degree (3.6 arcsec, about
+// a BW-VG-class device's resolution) S is the ratio of two noise floors, and at 1e-300 deg the
+// radians underflow to a zero cone.
+constexpr double kMinAmplitude_deg = 1e-3;
 const Eigen::Vector3d kDefaultPivot_m(0.0, 0.0, 0.1);
 
 // The amplitude a point asks for, its fields checked: a fixed angle (a turntable swing's against
@@ -26,16 +29,21 @@ const Eigen::Vector3d kDefaultPivot_m(0.0, 0.0, 0.1);
 // checked by its commands (CheckRunnable), which names the largest angle that runs — not the
 // steady state's.
 StatusOr<double> RequestedAmplitude(const v1::TestPoint& p, const MotionSpec& motion,
-                                    const Eigen::Vector3d& pivot, const StewartGeometry& geometry,
-                                    const FieldError& e) {
+                                    const rig::RigCapabilities& rig, const FieldError& e) {
   const double max_deg = RadToDeg(kMaxConeAngle_rad);
   switch (p.amplitude_case()) {
     case v1::TestPoint::kConeAngleDeg: {
       // A zero amplitude has no sensitivity (the ratio of two noise floors).
       CONELAB_RETURN_IF_ERROR(e.Range("cone_angle_deg", p.cone_angle_deg(), 0, true, max_deg, false, "deg"));
+      if (p.cone_angle_deg() < kMinAmplitude_deg) {
+        return e.Message("cone_angle_deg " + FormatNumber(p.cone_angle_deg()) + " deg is below the "
+                         "smallest measurable amplitude, " + FormatNumber(kMinAmplitude_deg) + " deg");
+      }
       const double amplitude = DegToRad(p.cone_angle_deg());
-      if (std::holds_alternative<TurntableSwing>(motion)) {
-        const Status capable = rig::CheckEnvelope(geometry, WithAmplitude(motion, amplitude), pivot);
+      if (const auto* swing = std::get_if<TurntableSwing>(&motion)) {
+        TurntableSwing asked = *swing;
+        asked.amplitude_rad = amplitude;
+        const Status capable = rig::CheckSwing(rig, asked);
         if (!capable.ok()) return capable.WithPrefix(e.path() + "cone_angle_deg");
       }
       return amplitude;
@@ -43,32 +51,56 @@ StatusOr<double> RequestedAmplitude(const v1::TestPoint& p, const MotionSpec& mo
     case v1::TestPoint::kAutoAngle: {
       const v1::AutoAngle& a = p.auto_angle();
       CONELAB_RETURN_IF_ERROR(e.Range("auto_angle.max_deg", a.max_deg(), 0, true, max_deg, false, "deg"));
+      if (a.max_deg() < kMinAmplitude_deg) {
+        return e.Message("auto_angle.max_deg " + FormatNumber(a.max_deg()) + " deg is below the "
+                         "smallest measurable amplitude, " + FormatNumber(kMinAmplitude_deg) + " deg");
+      }
       CONELAB_RETURN_IF_ERROR(e.Range("auto_angle.margin_fraction", a.margin_fraction(), 0, false, 0.5, true, ""));
       return DegToRad(a.max_deg());
     }
     case v1::TestPoint::AMPLITUDE_NOT_SET:
       break;
   }
-  return e.Message("needs cone_angle_deg or auto_angle");
+  // "points[2]: needs ...": the message is about the point, not one of its fields.
+  std::string point = e.path();
+  if (!point.empty() && point.back() == '.') point.pop_back();
+  return InvalidArgument(point + (point.empty() ? "" : ": ") + "needs cone_angle_deg or auto_angle");
 }
 
 // An automatic angle of a validated point, resolved from the envelope: the largest amplitude the
 // steady state allows, less the margin, at most max_deg. A turntable swing takes the classical
 // cone's automatic angle at its frequency, so cone and swing run at the same amplitude.
-void ResolveAutoAngle(const v1::TestPoint& p, const StewartGeometry& geometry,
+void ResolveAutoAngle(const v1::TestPoint& p, const rig::RigCapabilities& rig,
                       const rig::RigBounds& bounds, rig::PlannedPoint* sim) {
   if (p.amplitude_case() != v1::TestPoint::kAutoAngle) return;
   const MotionSpec& motion = sim->point.motion;
   const double margin = p.auto_angle().margin_fraction() > 0.0 ? p.auto_angle().margin_fraction()
                                                                 : kDefaultMargin;
-  const MotionSpec envelope_motion = std::holds_alternative<TurntableSwing>(motion)
-                                         ? MotionSpec(ClassicalCone{0.0, FastestFrequency(motion)})
-                                         : motion;
+  const bool table = std::holds_alternative<TurntableSwing>(motion);
+  const MotionSpec envelope_motion =
+      table ? MotionSpec(ClassicalCone{0.0, FastestFrequency(motion)}) : motion;
   EnvelopeOptions options;
   options.samples_per_period = bounds.envelope_samples_per_period;
-  const EnvelopeResult env = CapabilityEnvelope(geometry, envelope_motion, sim->point.pivot_P, options);
-  sim->point.motion = WithAmplitude(
-      motion, std::min(DegToRad(p.auto_angle().max_deg()), (1.0 - margin) * env.max_amplitude_rad));
+  const EnvelopeResult env = CapabilityEnvelope(rig.geometry, envelope_motion, sim->point.pivot_P, options);
+  double largest = env.max_amplitude_rad;
+  // A swing the turntable cannot run at the cone's angle runs at the most the turntable can.
+  if (table && rig.turntable_amplitude_limit_rad) {
+    largest = std::min(largest, rig.turntable_amplitude_limit_rad(FastestFrequency(motion)));
+  }
+  sim->point.motion =
+      WithAmplitude(motion, std::min(DegToRad(p.auto_angle().max_deg()), (1.0 - margin) * largest));
+}
+
+// An automatic angle too small to measure (the motion is too fast for the platform).
+Status CheckResolvedAmplitude(const v1::TestPoint& p, const rig::PlannedPoint& sim,
+                              const FieldError& e) {
+  if (p.amplitude_case() != v1::TestPoint::kAutoAngle) return Status::Ok();
+  const double amplitude_deg = RadToDeg(MotionAmplitude(sim.point.motion));
+  if (amplitude_deg >= kMinAmplitude_deg) return Status::Ok();
+  return e.Message("auto_angle: the largest angle that runs at " +
+                   FormatNumber(FastestFrequency(sim.point.motion)) + " Hz, " +
+                   FormatNumber(amplitude_deg) + " deg with its margin, is below the smallest "
+                   "measurable amplitude, " + FormatNumber(kMinAmplitude_deg) + " deg");
 }
 
 constexpr size_t kMaxNameBytes = 256;
@@ -92,12 +124,18 @@ Status CheckDuration(const rig::TestPointSpec& point, const rig::RigBounds& boun
   rig::TestPointSpec one_period = point;
   one_period.periods = 1;
   const rig::Timeline shortest = rig::TimelineOf(one_period);
+  // Not the periods' fault when even one period is too long: the motion itself is too slow (or
+  // the settling too long); the slow frequency's field is named.
+  const double slow = SlowestFrequency(point.motion);
+  const auto* dual = std::get_if<DualFrequencyCone>(&point.motion);
+  const std::string field =
+      dual == nullptr ? "freq_hz" : dual->frequency_x_hz <= dual->frequency_y_hz ? "freq_x_hz" : "freq_y_hz";
+  if (!std::isfinite(shortest.total_s)) {
+    return e.Message(field + " " + FormatNumber(slow) + " Hz: one period lasts longer than any "
+                     "point may run (rig configuration safety.max_point_duration_s " +
+                     FormatNumber(bounds.max_point_duration_s) + " s)");
+  }
   if (shortest.total_s > bounds.max_point_duration_s) {
-    // Not the periods' fault: the motion itself is too slow (or the settling too long).
-    const double slow = SlowestFrequency(point.motion);
-    const auto* dual = std::get_if<DualFrequencyCone>(&point.motion);
-    const std::string field =
-        dual == nullptr ? "freq_hz" : dual->frequency_x_hz <= dual->frequency_y_hz ? "freq_x_hz" : "freq_y_hz";
     return e.Message(field + " " + FormatNumber(slow) + " Hz: even one period's point runs " +
                      FormatNumber(shortest.total_s) + " s (ramps 2 x " + FormatNumber(shortest.ramp_s) +
                      " s, settle " + FormatNumber(shortest.settle_s) + " s, window " +
@@ -115,14 +153,16 @@ Status CheckDuration(const rig::TestPointSpec& point, const rig::RigBounds& boun
 // A device must report often enough to see the motion: at least 8 readings per period of the
 // fastest component (the sine fit needs them; fewer alias).
 Status CheckDeviceRate(const DeviceProfile& device, const rig::TestPointSpec& point,
-                       const FieldError& e) {
+                       bool own_device, const FieldError& e) {
   const double rate_hz = device.kind == DeviceKind::kMems
                              ? std::min(device.output_rate_hz, device.imu.sample_rate_hz)
                              : device.output_rate_hz;
   if (!(rate_hz > 0.0)) return Status::Ok();  // every physics step
   const double f_hz = FastestFrequency(point.motion);
   if (rate_hz >= 8.0 * f_hz) return Status::Ok();
-  return e.Message("device: " + QuoteForMessage(device.name) + " reports at " +
+  // The point's own device is its field; the campaign's is the campaign's "device".
+  return e.Message(std::string(own_device ? "device: " : "motion too fast for the campaign's device: ") +
+                   QuoteForMessage(device.name) + " reports at " +
                    FormatNumber(rate_hz) + " Hz, too slow for " + FormatNumber(f_hz) +
                    " Hz motion (at least 8 readings per period)");
 }
@@ -143,14 +183,15 @@ double LargestPassing(double hi, Ok ok) {
 // automatic angle that fails is reduced to the largest that passes, less its margin. A fixed one
 // is refused; with `name_largest` the refusal names the largest angle that passes (a bisection of
 // full checks: done for the first refused point only).
-Status CheckRunnable(const v1::TestPoint& p, const StewartGeometry& geometry, double servo_rate_hz,
+Status CheckRunnable(const v1::TestPoint& p, const rig::RigCapabilities& rig, double servo_rate_hz,
                      const FieldError& e, rig::PlannedPoint* sim, bool name_largest,
                      const std::function<bool()>& cancelled) {
-  if (std::holds_alternative<TurntableSwing>(sim->point.motion)) {
-    const Status capable = rig::CheckEnvelope(geometry, sim->point.motion, sim->point.pivot_P);
-    if (!capable.ok()) return capable.WithPrefix(e.path() + "amplitude");
+  if (const auto* swing = std::get_if<TurntableSwing>(&sim->point.motion)) {
+    const Status capable = rig::CheckSwing(rig, *swing);
+    if (!capable.ok()) return capable.WithPrefix(e.path() + "auto_angle");
     return Status::Ok();
   }
+  const StewartGeometry& geometry = rig.geometry;
   const double period_s = 1.0 / servo_rate_hz;
   const Status first = rig::CheckStewartCommands(geometry, sim->point, period_s, cancelled);
   if (first.ok()) return first;
@@ -273,10 +314,13 @@ Status CheckTrackingBound(const v1::TestPoint& p, const rig::RigBounds& bounds,
 // Point `i` with its cheap checks (everything but the envelope and the commands); an automatic
 // angle holds its ceiling until ResolveAutoAngle.
 StatusOr<rig::PlannedPoint> PlanPoint(const v1::TestPoint& p, int i, const CampaignFields& campaign,
-                                      const StewartGeometry& geometry, const rig::RigBounds& bounds) {
+                                      const rig::RigCapabilities& rig, const rig::RigBounds& bounds) {
   const FieldError e("points[" + std::to_string(i) + "].");
   StatusOr<MotionSpec> motion = MotionOf(p, e);
   if (!motion.ok()) return motion.status();
+  if (std::holds_alternative<TurntableSwing>(*motion) && !rig.has_turntable) {
+    return e.Message("motion: this rig (" + rig.kind + ") has no turntable");
+  }
   rig::PlannedPoint sim;
   sim.sensor_offset_P = campaign.offset_P;
   sim.point.pivot_P = p.has_pivot_m()
@@ -285,7 +329,7 @@ StatusOr<rig::PlannedPoint> PlanPoint(const v1::TestPoint& p, int i, const Campa
   if (!sim.point.pivot_P.allFinite() || sim.point.pivot_P.norm() > 2.0) {
     return e.Message("pivot_m must be finite and within 2 m of the platform centre");
   }
-  StatusOr<double> amplitude = RequestedAmplitude(p, *motion, sim.point.pivot_P, geometry, e);
+  StatusOr<double> amplitude = RequestedAmplitude(p, *motion, rig, e);
   if (!amplitude.ok()) return amplitude.status();
   sim.point.motion = WithAmplitude(*motion, *amplitude);
   const int periods = p.periods() == 0 ? 5 : p.periods();
@@ -307,23 +351,34 @@ StatusOr<rig::PlannedPoint> PlanPoint(const v1::TestPoint& p, int i, const Campa
   const Status valid = rig::ValidateTestPoint(sim.point);
   if (!valid.ok()) return valid.WithPrefix("points[" + std::to_string(i) + "]");
   CONELAB_RETURN_IF_ERROR(CheckDuration(sim.point, bounds, e));
-  CONELAB_RETURN_IF_ERROR(CheckDeviceRate(sim.device.profile, sim.point, e));
+  CONELAB_RETURN_IF_ERROR(CheckDeviceRate(sim.device.profile, sim.point, !p.device().empty(), e));
   return sim;
 }
 
 // Automatic angles from the envelope, and what runs checked as it will run. Points are
 // independent: checked on every core, the first failing point (by index) reported.
-Status CheckPointsRunnable(const v1::CampaignSpec& spec, const StewartGeometry& geometry,
+Status CheckPointsRunnable(const v1::CampaignSpec& spec, const rig::RigCapabilities& rig,
                            const rig::RigBounds& bounds, const std::function<bool()>& cancelled,
                            rig::Campaign* campaign) {
   const size_t n = campaign->points.size();
   std::vector<Status> checked(n, Status::Ok());
+  // The lowest refused point so far: points after it need no check (its refusal is reported).
+  std::atomic<size_t> first_refused{n};
   auto check = [&](size_t i) {
+    if (i > first_refused.load()) return;
     const v1::TestPoint& p = spec.points(static_cast<int>(i));
-    ResolveAutoAngle(p, geometry, bounds, &campaign->points[i]);
-    checked[i] = CheckRunnable(p, geometry, bounds.servo_rate_hz,
-                               FieldError("points[" + std::to_string(i) + "]."),
-                               &campaign->points[i], /*name_largest=*/false, cancelled);
+    const FieldError e("points[" + std::to_string(i) + "].");
+    if (cancelled && cancelled()) {
+      checked[i] = Status(StatusCode::kCancelled, "the plan check was stopped");
+    } else {
+      ResolveAutoAngle(p, rig, bounds, &campaign->points[i]);
+      checked[i] = CheckRunnable(p, rig, bounds.servo_rate_hz, e, &campaign->points[i],
+                                 /*name_largest=*/false, cancelled);
+      if (checked[i].ok()) checked[i] = CheckResolvedAmplitude(p, campaign->points[i], e);
+    }
+    if (checked[i].ok()) return;
+    for (size_t seen = first_refused.load(); i < seen && !first_refused.compare_exchange_weak(seen, i);) {
+    }
   };
   const size_t jobs = std::min<size_t>(n, std::max(1u, std::thread::hardware_concurrency()));
   if (jobs <= 1) {
@@ -342,7 +397,7 @@ Status CheckPointsRunnable(const v1::CampaignSpec& spec, const StewartGeometry& 
     if (checked[i].ok()) continue;
     if (checked[i].code() != StatusCode::kOutOfRange) return checked[i];
     // The first refused point, again, naming the largest angle that runs.
-    return CheckRunnable(spec.points(static_cast<int>(i)), geometry, bounds.servo_rate_hz,
+    return CheckRunnable(spec.points(static_cast<int>(i)), rig, bounds.servo_rate_hz,
                          FieldError("points[" + std::to_string(i) + "]."), &campaign->points[i],
                          /*name_largest=*/true, cancelled);
   }
@@ -351,16 +406,24 @@ Status CheckPointsRunnable(const v1::CampaignSpec& spec, const StewartGeometry& 
 
 }  // namespace
 
-StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const StewartGeometry& geometry,
+StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const rig::RigCapabilities& rig,
                                      const rig::RigBounds& bounds,
                                      const std::function<bool()>& cancelled) {
+  StatusOr<rig::Campaign> campaign = CheckCampaign(spec, rig, bounds);
+  if (!campaign.ok()) return campaign.status();
+  CONELAB_RETURN_IF_ERROR(FinishPlan(spec, rig, bounds, cancelled, &*campaign));
+  return campaign;
+}
+
+StatusOr<rig::Campaign> CheckCampaign(const v1::CampaignSpec& spec, const rig::RigCapabilities& rig,
+                                      const rig::RigBounds& bounds) {
   const StatusOr<CampaignFields> fields = CheckCampaignFields(spec);
   if (!fields.ok()) return fields.status();
   rig::Campaign campaign;
   campaign.name = spec.name();
   campaign.replicates = fields->replicates;
   for (int i = 0; i < spec.points_size(); ++i) {
-    StatusOr<rig::PlannedPoint> point = PlanPoint(spec.points(i), i, *fields, geometry, bounds);
+    StatusOr<rig::PlannedPoint> point = PlanPoint(spec.points(i), i, *fields, rig, bounds);
     if (!point.ok()) return point.status();
     campaign.motion_s += rig::TimelineOf(point->point).total_s * campaign.replicates;
     if (!(campaign.motion_s <= bounds.max_campaign_motion_s)) {
@@ -371,10 +434,16 @@ StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const Stewart
     }
     campaign.points.push_back(*std::move(point));
   }
-  // After the cheap checks of every point passed: a hostile campaign is refused before any
-  // envelope search.
-  CONELAB_RETURN_IF_ERROR(CheckPointsRunnable(spec, geometry, bounds, cancelled, &campaign));
   return campaign;
+}
+
+Status FinishPlan(const v1::CampaignSpec& spec, const rig::RigCapabilities& rig,
+                  const rig::RigBounds& bounds, const std::function<bool()>& cancelled,
+                  rig::Campaign* campaign) {
+  if (campaign->points.size() != static_cast<size_t>(spec.points_size())) {
+    return InvalidArgument("FinishPlan: the campaign is not CheckCampaign's of this spec");
+  }
+  return CheckPointsRunnable(spec, rig, bounds, cancelled, campaign);
 }
 
 std::vector<std::string> PresetNames() {

@@ -21,20 +21,32 @@
 #include "core/kinematics/stewart_geometry.h"
 #include "proto/convert/campaign_convert.h"
 #include "rig/campaign.h"
+#include "rig/rig.h"
 
 namespace conelab {
 
 inline constexpr int kMaxCampaignPoints = 2000;
 inline constexpr int kMaxReplicates = 100;
 
-// Validates `spec` against the platform and the rig's bounds (a campaign may only tighten them)
-// and plans it. Every Stewart point's leg commands are generated and checked as they will run, so
+// Validates `spec` against the rig's capabilities (its platform's geometry, its turntable) and its
+// bounds (a campaign may only tighten them) and plans it. Every Stewart point's leg commands are generated and checked as they will run, so
 // an accepted campaign never trips the runner's command guard; each point's duration and the
 // campaign's motion time are bounded. Errors name the field path, the value and its range.
 // `cancelled`, when given, is polled during the command checks: true ends planning (CANCELLED).
-StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const StewartGeometry& geometry,
+StatusOr<rig::Campaign> PlanCampaign(const v1::CampaignSpec& spec, const rig::RigCapabilities& rig,
                                      const rig::RigBounds& bounds = {},
                                      const std::function<bool()>& cancelled = nullptr);
+
+// PlanCampaign in two halves. CheckCampaign: every field and bound of every point, nothing
+// searched (automatic angles hold their max_deg) — milliseconds for any campaign, so a server runs
+// it before it waits for a plan slot. FinishPlan: automatic angles from the envelope and every
+// command checked, on CheckCampaign's result for the same spec (points in parallel; the first
+// refused point ends the check).
+StatusOr<rig::Campaign> CheckCampaign(const v1::CampaignSpec& spec, const rig::RigCapabilities& rig,
+                                      const rig::RigBounds& bounds = {});
+Status FinishPlan(const v1::CampaignSpec& spec, const rig::RigCapabilities& rig,
+                  const rig::RigBounds& bounds, const std::function<bool()>& cancelled,
+                  rig::Campaign* campaign);
 
 std::vector<std::string> PresetNames();
 // NOT_FOUND naming the presets for an unknown name.

@@ -1,6 +1,24 @@
 #include "rig/rig.h"
 
+#include "core/common/format.h"
+#include "core/math/units.h"
+
 namespace conelab::rig {
+
+Status CheckSwing(const RigCapabilities& rig, const TurntableSwing& swing) {
+  if (!rig.has_turntable || !rig.turntable_amplitude_limit_rad) {
+    return FailedPrecondition("this rig (" + rig.kind + ") has no turntable");
+  }
+  return CheckSwingAmplitude(swing, rig.turntable_amplitude_limit_rad(swing.frequency_hz));
+}
+
+Status CheckSwingAmplitude(const TurntableSwing& swing, double limit) {
+  if (swing.amplitude_rad <= limit) return Status::Ok();
+  return OutOfRange("swing amplitude " + FormatNumber(RadToDeg(swing.amplitude_rad)) +
+                    " deg is beyond the turntable's capability at " +
+                    FormatNumber(swing.frequency_hz) + " Hz: at most " +
+                    FormatNumberDown(RadToDeg(limit)) + " deg (limit: axis speed and torque)");
+}
 
 std::vector<EnvelopeSample> ClassicalEnvelope(const StewartGeometry& geometry) {
   std::vector<EnvelopeSample> out;

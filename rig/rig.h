@@ -8,6 +8,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -63,6 +64,9 @@ struct RigCapabilities {
   StewartGeometry geometry = DefaultGeometry();
   double servo_rate_hz = 1000.0;
   bool has_turntable = false;
+  // The turntable's largest swing amplitude [rad] at a frequency [Hz] (its axis's speed and
+  // torque); set when has_turntable. Planning checks swings against it.
+  std::function<double(double frequency_hz)> turntable_amplitude_limit_rad;
   std::vector<std::string> device_profiles;  // the devices under test it can run
   std::vector<EnvelopeSample> envelope;
   int max_parallel_runs = 1;  // the twin: one per core; a machine: one
@@ -80,6 +84,12 @@ class Rig {
 };
 
 // The rig's envelope at the frequencies RigInfo reports (0.1 to 10 Hz).
+// OK when a swing's amplitude is within the rig's turntable capability at its frequency;
+// OUT_OF_RANGE naming the largest that is, or FAILED_PRECONDITION when the rig has no turntable.
+Status CheckSwing(const RigCapabilities& rig, const TurntableSwing& swing);
+// The same against a known limit [rad].
+Status CheckSwingAmplitude(const TurntableSwing& swing, double limit_rad);
+
 std::vector<EnvelopeSample> ClassicalEnvelope(const StewartGeometry& geometry);
 
 }  // namespace conelab::rig

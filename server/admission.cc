@@ -78,6 +78,10 @@ StatusOr<std::optional<v1::SubmitCampaignResponse>> Admission::Existing(
 
 StatusOr<rig::Campaign> Admission::Plan(const v1::CampaignSpec& spec, const Submitter& who,
                                         const std::function<bool()>& client_gone) {
+  // The cheap checks first, outside a slot: a campaign with a bad field is refused at once, even
+  // while other plans hold every slot.
+  StatusOr<rig::Campaign> plan = CheckCampaign(spec, rig_->Capabilities(), options_->bounds);
+  if (!plan.ok()) return plan.status();
   const auto budget_end = std::chrono::steady_clock::now() +
                           std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                               std::chrono::duration<double>(options_->plan_budget_s));
@@ -107,14 +111,15 @@ StatusOr<rig::Campaign> Admission::Plan(const v1::CampaignSpec& spec, const Subm
       a->plan_cv_.notify_all();
     }
   };
-  StatusOr<rig::Campaign> plan = [&] {
+  const Status finished = [&] {
     const PlanSlot slot{this, who.name};
-    return PlanCampaign(spec, rig_->Capabilities().geometry, options_->bounds,
-                        [&] { return gone() || over_budget(); });
+    return FinishPlan(spec, rig_->Capabilities(), options_->bounds,
+                      [&] { return gone() || over_budget(); }, &*plan);
   }();
-  if (plan.status().code() == StatusCode::kCancelled) {
+  if (finished.code() == StatusCode::kCancelled) {
     return gone() ? Status(StatusCode::kCancelled, "the client went away") : too_long;
   }
+  if (!finished.ok()) return finished;
   return plan;
 }
 

@@ -44,9 +44,9 @@ class Admission {
   StatusOr<std::optional<v1::SubmitCampaignResponse>> Existing(const std::string& request_id,
                                                                const Submitter& who,
                                                                const v1::CampaignSpec& spec);
-  // The plan check, in a slot: one per submitter and at most one per core, so that one
-  // submitter's huge campaign holds one slot and nobody else's submission waits behind it while
-  // another slot is free.
+  // The plan: its cheap checks at once, then the costly ones in a slot (one per submitter and at
+  // most one per core, so that one submitter's huge campaign holds one slot and nobody else's
+  // submission waits behind it while another slot is free).
   StatusOr<rig::Campaign> Plan(const v1::CampaignSpec& spec, const Submitter& who,
                                const std::function<bool()>& client_gone);
 

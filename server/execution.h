@@ -34,6 +34,8 @@ struct ExecutionContext {
   bool publish_raw_imu = false;
 };
 
+// One run at a time: the observer's callbacks share the recorder, pacer and pose of the run in
+// progress, so the runner must be given jobs = 1 (a rig moves one point at a time).
 class Execution final : public rig::RunSink {
  public:
   // `campaign` (its progress is kept up to date) and `events` outlive the execution; `realtime`

@@ -26,6 +26,7 @@
 #include <string>
 
 #include "conelab/v1/config.pb.h"
+#include "core/common/format.h"
 #include "core/kinematics/envelope.h"
 #include "core/math/units.h"
 #include "rig/plan.h"
@@ -250,6 +251,20 @@ v1::RigInfo MakeInfo(const v1::RigConfig& config, const rig::RigCapabilities& ri
   return info;
 }
 
+// The backend the config names (server/config.cc lists the known ones): where a hardware backend
+// is constructed from its driver settings.
+StatusOr<std::unique_ptr<rig::Rig>> MakeRig(const v1::RigConfig& config,
+                                            const StewartGeometry& geometry, const TestHooks& hooks) {
+  if (config.backend() == "twin") {
+    rig::TwinOptions twin;
+    twin.geometry = geometry;
+    twin.servo_rate_hz = config.servo_rate_hz();
+    twin.platform_fault = hooks.platform_fault;
+    return std::unique_ptr<rig::Rig>(std::make_unique<rig::TwinRig>(twin));
+  }
+  return InvalidArgument("backend: unknown rig backend " + QuoteForMessage(config.backend()));
+}
+
 ServiceLimits ServiceLimitsOf(const v1::ServerLimits& l) {
   ServiceLimits limits;
   limits.max_queued_per_submitter = l.max_queued_per_submitter();
@@ -368,13 +383,10 @@ int Run(int argc, char** argv) {
       static_cast<uint32_t>(config.dds_domain()), dds_config, config.rig_id());
   if (!dds.ok()) return Fail(1, dds.status().message());
 
-  // The rig backend (config `backend`; the twin is the only one yet), wrapped in the test hooks.
-  rig::TwinOptions twin;
-  twin.geometry = geometry;
-  twin.servo_rate_hz = config.servo_rate_hz();
-  twin.platform_fault = hooks.platform_fault;
-  rig::TwinRig twin_rig(twin);
-  rig::Rig* rig = &twin_rig;
+  // The rig backend (config `backend`), wrapped in the test hooks.
+  StatusOr<std::unique_ptr<rig::Rig>> backend = MakeRig(config, geometry, hooks);
+  if (!backend.ok()) return Fail(2, backend.status().message());
+  rig::Rig* rig = backend->get();
   std::optional<CrashingRig> crashing;
   if (hooks.crash) rig = &crashing.emplace(rig, *hooks.crash);
 

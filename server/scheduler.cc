@@ -293,7 +293,7 @@ void Scheduler::RunCampaign(const std::string& id) {
     EndCampaign(&c, state, message);
   };
 
-  StatusOr<rig::Campaign> plan = PlanCampaign(c.spec(), rig_->Capabilities().geometry, options_.bounds,
+  StatusOr<rig::Campaign> plan = PlanCampaign(c.spec(), rig_->Capabilities(), options_.bounds,
                                               [this] { return point_stop_.load(); });
   if (plan.status().code() == StatusCode::kCancelled) {  // stopped during the check
     if (cancel_running_.load()) {
@@ -326,6 +326,7 @@ void Scheduler::RunCampaign(const std::string& id) {
   const RealtimePriority priority(realtime ? options_.realtime_priority : 0);
   Execution execution(ExecutionContextFor(realtime), &c, &events, realtime);
   rig::RunOptions run;
+  run.jobs = 1;  // the rig runs one point at a time (and an Execution follows one run)
   run.skip = *std::move(done);
   run.stop = rig::StopToken(&point_stop_);
   EndRun(&c, rig::RunCampaign(*rig_, *plan, run, &execution).status());

@@ -6,21 +6,20 @@
 #include "core/common/format.h"
 #include "core/math/units.h"
 #include "core/servo/servo_axis.h"
+#include "rig/rig.h"
 #include "rig/twin/fault_injection.h"
 #include "rig/twin/simulated_rig.h"
 
 namespace conelab::rig {
 
+double TurntableAmplitudeLimit(double frequency_hz) {
+  return AxisAmplitudeLimit(DefaultTurntableActuator(), DefaultTurntableTuning(), frequency_hz);
+}
+
 Status CheckEnvelope(const StewartGeometry& geometry, const MotionSpec& motion,
                      const Eigen::Vector3d& pivot_P) {
   if (const auto* swing = std::get_if<TurntableSwing>(&motion)) {
-    const double limit = AxisAmplitudeLimit(DefaultTurntableActuator(), DefaultTurntableTuning(),
-                                            swing->frequency_hz);
-    if (swing->amplitude_rad <= limit) return Status::Ok();
-    return OutOfRange("swing amplitude " + FormatNumber(RadToDeg(swing->amplitude_rad)) +
-                      " deg is beyond the turntable's capability at " +
-                      FormatNumber(swing->frequency_hz) + " Hz: at most " +
-                      FormatNumberDown(RadToDeg(limit)) + " deg (limit: axis speed and torque)");
+    return CheckSwingAmplitude(*swing, TurntableAmplitudeLimit(swing->frequency_hz));
   }
   // One check at the requested amplitude; the whole envelope only to explain a refusal.
   const LimitCheck check = CheckSteadyStateLimits(geometry, motion, pivot_P);

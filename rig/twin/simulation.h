@@ -38,6 +38,9 @@ struct SimulatedPoint {
   std::optional<InjectedPlatformFault> platform_fault;  // Stewart points only
 };
 
+// The twin's turntable: its largest swing amplitude [rad] at a frequency (axis speed and torque).
+double TurntableAmplitudeLimit(double frequency_hz);
+
 // OK when the motion's amplitude is within the platform's capability envelope at its frequency;
 // otherwise OUT_OF_RANGE naming the amplitude, the largest feasible one and the binding limit.
 // Turntable swings are checked against the turntable axis's speed and torque instead.

@@ -5,12 +5,19 @@
 
 namespace conelab::rig {
 
+RigCapabilities TwinCapabilities(const StewartGeometry& geometry, double servo_rate_hz) {
+  RigCapabilities c;
+  c.kind = "twin";
+  c.geometry = geometry;
+  c.servo_rate_hz = servo_rate_hz;
+  c.has_turntable = true;
+  c.turntable_amplitude_limit_rad = TurntableAmplitudeLimit;
+  c.device_profiles = DeviceProfileNames();
+  return c;
+}
+
 TwinRig::TwinRig(TwinOptions options) : options_(std::move(options)) {
-  capabilities_.kind = "twin";
-  capabilities_.geometry = options_.geometry;
-  capabilities_.servo_rate_hz = options_.servo_rate_hz;
-  capabilities_.has_turntable = true;
-  capabilities_.device_profiles = DeviceProfileNames();
+  capabilities_ = TwinCapabilities(options_.geometry, options_.servo_rate_hz);
   capabilities_.envelope = ClassicalEnvelope(options_.geometry);
   capabilities_.max_parallel_runs =
       options_.max_parallel_runs > 0
@@ -30,7 +37,7 @@ StatusOr<PointResult> TwinRig::RunPoint(const PlannedPoint& planned, const Point
   s.check_envelope = false;  // planning checked every command against the limits
   s.platform_fault = options_.platform_fault;
   PointObserver run_observer = observer;
-  run_observer.stop = stop.flag();
+  if (stop.flag() != nullptr) run_observer.stop = stop.flag();  // else the observer's own
   return RunSimulatedPoint(s, &run_observer);
 }
 

@@ -21,6 +21,11 @@ struct TwinOptions {
   int max_parallel_runs = 0;  // 0: one per core
 };
 
+// The twin's capabilities for a geometry and servo rate, without the envelope table (RigInfo's,
+// a few milliseconds to compute): what planning needs.
+RigCapabilities TwinCapabilities(const StewartGeometry& geometry = DefaultGeometry(),
+                                 double servo_rate_hz = 1000.0);
+
 class TwinRig final : public Rig {
  public:
   explicit TwinRig(TwinOptions options);

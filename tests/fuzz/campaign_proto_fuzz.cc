@@ -7,6 +7,10 @@
 #include "conelab/v1/rig_service.pb.h"
 #include "rig/plan.h"
 #include "fuzz_bounds.h"
+#include "rig/twin/twin_rig.h"
+
+// The rig every input is planned for: the twin on the default platform.
+static const conelab::rig::RigCapabilities kRig = conelab::rig::TwinCapabilities();
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   conelab::v1::SubmitCampaignRequest request;
@@ -16,6 +20,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!resolved.ok()) return 0;
   const conelab::v1::CampaignSpec& spec = *resolved;
   if (spec.points_size() > conelab::kFuzzMaxPoints) return 0;
-  (void)conelab::PlanCampaign(spec, conelab::DefaultGeometry(), conelab::FuzzBounds());
+  (void)conelab::PlanCampaign(spec, kRig, conelab::FuzzBounds());
   return 0;
 }

@@ -302,13 +302,24 @@ class AdmissionTest(TempDir):
         t0 = time.time()
         cid = self.clients["bob"].submit(spec=SHORT_SPEC)
         bob_s = time.time() - t0
+        # AND alice submits a campaign with a bad field while her plan still holds her slot
+        t0 = time.time()
+        with self.assertRaises(RigError) as bad:
+            self.clients["alice"].submit(spec={"points": [
+                {"motion": "MOTION_CLASSICAL", "freq_hz": -1, "cone_angle_deg": 2}]})
+        bad_s = time.time() - t0
         still_planning = worker.is_alive()
         worker.join()
-        # THEN bob's is checked at once, beside alice's, not after it
+        # THEN bob's is checked at once, beside alice's, not after it, and alice's bad one is
+        # refused at once (the cheap checks wait for no slot)
         self.assertTrue(cid.startswith("cmp-"))
-        print(f"plan slots: alice {result['seconds']:.1f} s, bob {bob_s:.2f} s", flush=True)
+        print(f"plan slots: alice {result['seconds']:.1f} s, bob {bob_s:.2f} s, "
+              f"alice's bad field {bad_s:.2f} s", flush=True)
         self.assertTrue(still_planning, "alice's plan ended too soon to tell")
         self.assertLess(bob_s, 0.5 * result["seconds"])
+        self.assertEqual(bad.exception.code, "INVALID_ARGUMENT")
+        self.assertIn("points[0].freq_hz", str(bad.exception))
+        self.assertLess(bad_s, 0.25 * result["seconds"])
         for c in (cid, result["cid"]):
             try:
                 self.clients["root"].cancel(c)

@@ -23,7 +23,7 @@ struct AxisMeans {
 
 // Per test point of the spec, in order: its fastest frequency and the replicate statistics.
 std::vector<std::pair<double, AxisMeans>> RunSpec(const v1::CampaignSpec& spec) {
-  const StatusOr<rig::Campaign> campaign = PlanCampaign(spec, DefaultGeometry());
+  const StatusOr<rig::Campaign> campaign = PlanCampaign(spec, rig::TwinCapabilities());
   EXPECT_TRUE(campaign.ok()) << campaign.status().ToString();
   if (!campaign.ok()) return {};
   rig::TwinRig twin({});

@@ -1,6 +1,7 @@
 #include "clients/cpp/cli/json_output.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -26,15 +27,17 @@ bool FindNonFinite(const JsonValue& value, const std::string& path, std::string*
   return false;
 }
 
-// Whole numbers held as doubles print as integers ("servo_rate_hz": 1000, not 1000.0), as the
-// shortest round-trip form has always printed them: scripts that read a whole number as an int
-// keep doing so. Negative zero stays a double (an integer has no sign for it).
+// A double prints in its shortest round-trip form; where that form is a plain integer ("1000",
+// not "1e+05") it is printed as one, as the CLI always has: a script reading "servo_rate_hz": 1000
+// gets an int, not 1000.0. (nlohmann writes every double with a fraction or an exponent.)
 void WholeNumbersAsIntegers(JsonValue* value) {
   if (value->is_number_float()) {
     const double d = value->get<double>();
-    if (d == std::trunc(d) && std::fabs(d) < 9007199254740992.0 && !(d == 0.0 && std::signbit(d))) {
-      *value = static_cast<int64_t>(d);
-    }
+    char buffer[32];
+    const auto printed = std::to_chars(buffer, buffer + sizeof buffer, d);
+    const std::string_view text(buffer, static_cast<size_t>(printed.ptr - buffer));
+    const bool integral = !text.empty() && text.find_first_not_of("-0123456789") == std::string_view::npos;
+    if (integral) *value = static_cast<int64_t>(d);
   } else if (value->is_structured()) {
     for (JsonValue& member : *value) WholeNumbersAsIntegers(&member);
   }

@@ -91,16 +91,16 @@ JsonArray RunCampaignPoints(const v1::CampaignSpec& spec, const StewartGeometry&
                                    int jobs, const std::string& label,
                                    const std::string& source_text = "",
                                    const std::string& source_path = "") {
-  StatusOr<rig::Campaign> campaign = PlanCampaign(spec, geometry);
+  rig::TwinOptions twin_options;
+  twin_options.geometry = geometry;
+  rig::TwinRig twin(twin_options);
+  StatusOr<rig::Campaign> campaign = PlanCampaign(spec, twin.Capabilities());
   if (!campaign.ok()) {
     if (source_path.empty()) throw UsageError(campaign.status().message());
     throw UsageError("--spec: " +
                      LocateFieldError(campaign.status(), source_text, source_path).message());
   }
   ProgressBar bar(label);
-  rig::TwinOptions twin_options;
-  twin_options.geometry = geometry;
-  rig::TwinRig twin(twin_options);
   const StatusOr<rig::CampaignResult> result = rig::RunCampaign(
       twin, *campaign, jobs,
       [&](const rig::CampaignProgress& p) { bar.Update(p.runs_done, p.runs_total); });

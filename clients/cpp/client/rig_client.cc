@@ -1,5 +1,7 @@
 #include "clients/cpp/client/rig_client.h"
 
+#include <algorithm>
+
 #include <grpcpp/grpcpp.h>
 
 #include <cctype>
@@ -143,6 +145,9 @@ StatusOr<v1::SubmitCampaignResponse> RigClient::Submit(const v1::SubmitCampaignR
   return Unary<v1::SubmitCampaignResponse>(target_, [&](v1::SubmitCampaignResponse* r) {
     grpc::ClientContext c;
     Prepare(&c);
+    // The server checks the whole plan before it answers, for up to its plan budget (60 s): the
+    // client waits longer, so that a long plan ends in the server's verdict, not in a timeout.
+    c.set_deadline(std::chrono::system_clock::now() + std::max(deadline_, kSubmitDeadline));
     return stub_->SubmitCampaign(&c, request, r);
   });
 }

@@ -33,6 +33,9 @@ StatusOr<Connection> LoadConnection(const std::string& token_file, const std::st
 class RigClient {
  public:
   // target: "HOST:PORT".
+  // Submit's deadline at least: longer than the server's plan budget (60 s).
+  static constexpr std::chrono::milliseconds kSubmitDeadline{90000};
+
   explicit RigClient(const std::string& target, Connection connection = {},
                      std::chrono::milliseconds deadline = std::chrono::seconds(30));
 

@@ -60,7 +60,9 @@ def _read(path):
 
 
 class RigClient:
-    """A connection to one rig server. target: "HOST:PORT". timeout_s: deadline of unary calls.
+    """A connection to one rig server. target: "HOST:PORT". timeout_s: deadline of unary calls
+    (default 30 s, and 90 s for submit, which the server answers only once it has checked the
+    whole plan, for up to its 60 s plan budget; a timeout_s given applies to every call).
 
     token: the bearer token (default $CONELAB_TOKEN, or the file $CONELAB_TOKEN_FILE names).
     ca_file: PEM CA of the server's certificate; given, the channel uses TLS (default
@@ -68,10 +70,11 @@ class RigClient:
     a TCP connection of its own (gRPC shares one between channels to the same target by
     default; the server counts watch streams per connection when it has no tokens)."""
 
-    def __init__(self, target="127.0.0.1:50051", timeout_s=30.0, token=None, ca_file=None,
+    def __init__(self, target="127.0.0.1:50051", timeout_s=None, token=None, ca_file=None,
                  cert_file=None, key_file=None, own_connection=False):
         self.target = target
-        self.timeout_s = timeout_s
+        self.timeout_s = 30.0 if timeout_s is None else timeout_s
+        self.submit_timeout_s = 90.0 if timeout_s is None else timeout_s
         if token is None:
             token_file = os.environ.get("CONELAB_TOKEN_FILE")
             token = (_read(token_file).decode().strip() if token_file
@@ -107,9 +110,10 @@ class RigClient:
         self.close()
 
     def _call(self, method, request, timeout=True):
+        if timeout is True:
+            timeout = self.timeout_s
         try:
-            return method(request, timeout=self.timeout_s if timeout else None,
-                          metadata=self._metadata)
+            return method(request, timeout=timeout or None, metadata=self._metadata)
         except grpc.RpcError as e:
             raise RigError(e.code().name, e.details()) from None
 
@@ -152,7 +156,8 @@ class RigClient:
         if pacing is not None:
             request.pacing = {"realtime": campaign_pb2.PACING_REALTIME,
                               "fast": campaign_pb2.PACING_FAST}[pacing]
-        return self._call(self._stub.SubmitCampaign, request).campaign_id
+        return self._call(self._stub.SubmitCampaign, request,
+                          timeout=self.submit_timeout_s).campaign_id
 
     def get(self, campaign_id):
         return _campaign(self._call(self._stub.GetCampaign,

@@ -9,6 +9,7 @@
 #include "core/math/units.h"
 #include "proto/convert/json_locator.h"
 #include "proto/convert/json_message.h"
+#include "rig/twin/twin_rig.h"
 
 namespace conelab {
 namespace {
@@ -21,14 +22,14 @@ StatusOr<rig::Campaign> PlanFixedCone(double freq_hz, double angle_deg) {
   p->set_freq_hz(freq_hz);
   p->set_cone_angle_deg(angle_deg);
   p->set_periods(1);
-  return PlanCampaign(spec, DefaultGeometry());
+  return PlanCampaign(spec, rig::TwinCapabilities());
 }
 
 StatusOr<rig::Campaign> PlanJson(const std::string& json) {
   v1::CampaignSpec spec;
   const Status parsed = ParseJsonMessage(json, "spec", &spec);
   if (!parsed.ok()) return parsed;
-  return PlanCampaign(spec, DefaultGeometry());
+  return PlanCampaign(spec, rig::TwinCapabilities());
 }
 
 TEST(PlanCampaign, ResolvesAutomaticAnglesFromTheEnvelope) {
@@ -54,7 +55,7 @@ TEST(PlanCampaign, ErrorsNameTheFieldPathAndRange) {
            {R"({"points": [{"motion": "MOTION_CLASSICAL", "freq_hz": -1, "cone_angle_deg": 1}]})",
             "points[0].freq_hz must be in (0, 100] Hz"},
            {R"({"points": [{"motion": "MOTION_CLASSICAL", "freq_hz": 1}]})",
-            "points[0].needs cone_angle_deg or auto_angle"},
+            "points[0]: needs cone_angle_deg or auto_angle"},
            {R"({"points": [{"motion": "MOTION_CLASSICAL", "freq_hz": 4, "cone_angle_deg": 9}]})",
             "limit: leg_speed"},
            {R"({"points": [{"motion": "MOTION_TURNTABLE", "freq_hz": 1, "cone_angle_deg": 2}]})",
@@ -95,7 +96,7 @@ TEST(PlanCampaign, TheRigsBoundsMayOnlyBeTightened) {
   rig::RigBounds bounds;
   bounds.max_tracking_error_m = 0.02;
   bounds.stroke_margin_m = 0.001;
-  c = PlanCampaign(spec, DefaultGeometry(), bounds);
+  c = PlanCampaign(spec, rig::TwinCapabilities(), bounds);
   ASSERT_TRUE(c.ok());
   EXPECT_DOUBLE_EQ(c->points[0].point.max_tracking_error_m, 0.02);
   EXPECT_DOUBLE_EQ(c->points[0].point.stroke_margin_m, 0.001);
@@ -116,12 +117,12 @@ TEST(PlanCampaign, DurationsAreBoundedByTheRig) {
       "freq_hz": 0.1, "cone_angle_deg": 5, "periods": 300}]})", "s", &spec).ok());
   rig::RigBounds bounds;
   bounds.max_campaign_motion_s = 10000.0;
-  c = PlanCampaign(spec, DefaultGeometry(), bounds);
+  c = PlanCampaign(spec, rig::TwinCapabilities(), bounds);
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.status().message().find("safety.max_campaign_motion_s"), std::string::npos)
       << c.status().message();
   spec.set_replicates(1);
-  c = PlanCampaign(spec, DefaultGeometry(), bounds);
+  c = PlanCampaign(spec, rig::TwinCapabilities(), bounds);
   ASSERT_TRUE(c.ok()) << c.status().ToString();
   EXPECT_NEAR(c->motion_s, 3030.2, 1e-6);  // ramps 2 x 10 s, settle 10 s, window 3000 s, tail 0.2 s
 }
@@ -190,18 +191,18 @@ TEST(PlanCampaign, StopsWhenAskedAndNamesOnlyTheFirstRefusedPointsLargestAngle) 
   }
   // A cancelled plan stops at once.
   const StatusOr<rig::Campaign> stopped =
-      PlanCampaign(spec, DefaultGeometry(), {}, [] { return true; });
+      PlanCampaign(spec, rig::TwinCapabilities(), {}, [] { return true; });
   EXPECT_EQ(stopped.status().code(), StatusCode::kCancelled);
   // Four refused points: the refusal is the first's, with its largest angle, and the messages
   // never round that angle up past what runs.
-  const StatusOr<rig::Campaign> refused = PlanCampaign(spec, DefaultGeometry());
+  const StatusOr<rig::Campaign> refused = PlanCampaign(spec, rig::TwinCapabilities());
   ASSERT_EQ(refused.status().code(), StatusCode::kOutOfRange);
   const std::string& m = refused.status().message();
   EXPECT_EQ(m.rfind("points[0].cone_angle_deg", 0), 0u) << m;
   const double largest = std::stod(m.substr(m.find("at most ") + 8));
   spec.mutable_points()->DeleteSubrange(1, 3);
   spec.mutable_points(0)->set_cone_angle_deg(largest);
-  EXPECT_TRUE(PlanCampaign(spec, DefaultGeometry()).ok()) << largest;
+  EXPECT_TRUE(PlanCampaign(spec, rig::TwinCapabilities()).ok()) << largest;
   EXPECT_EQ(FormatNumberDown(5.937968235), "5.93796823");
   EXPECT_EQ(FormatNumberDown(5.937968239), "5.93796823");
   EXPECT_EQ(FormatNumberDown(2.0), "2");
@@ -214,7 +215,7 @@ TEST(JsonErrors, NameTheLine) {
   const std::string text = "{\n  \"points\": [\n    {\"motion\": \"MOTION_CLASSICAL\",\n     \"freq_hz\": -2,\n     \"cone_angle_deg\": 1}]}";
   ASSERT_TRUE(ParseJsonMessage(text, "f.json", &spec).ok());
   const Status located =
-      LocateFieldError(PlanCampaign(spec, DefaultGeometry()).status(), text, "f.json");
+      LocateFieldError(PlanCampaign(spec, rig::TwinCapabilities()).status(), text, "f.json");
   EXPECT_NE(located.message().find("f.json: line 4: points[0].freq_hz"), std::string::npos)
       << located.message();
   const Status unknown = ParseJsonMessage("{\n\"points\": [{\n\"motoin\": 1}]}", "f.json", &spec);
@@ -273,7 +274,7 @@ TEST(PlanCampaign, AMotionTooSlowForTheRigNamesItsFrequency) {
   p->set_motion(v1::MOTION_CLASSICAL);
   p->set_freq_hz(1e-300);
   p->set_cone_angle_deg(5);
-  const Status slow = PlanCampaign(spec, DefaultGeometry()).status();
+  const Status slow = PlanCampaign(spec, rig::TwinCapabilities()).status();
   EXPECT_NE(slow.message().find("points[0].freq_hz 1e-300 Hz: even one period's point runs"),
             std::string::npos) << slow.message();
   // A dual cone whose slow component is far too slow (its envelope's sample count once
@@ -284,12 +285,12 @@ TEST(PlanCampaign, AMotionTooSlowForTheRigNamesItsFrequency) {
   p->set_freq_y_hz(1e-117);
   p->clear_cone_angle_deg();
   p->mutable_auto_angle()->set_max_deg(5);
-  EXPECT_NE(PlanCampaign(spec, DefaultGeometry()).status().message().find("points[0].freq_y_hz"),
-            std::string::npos) << PlanCampaign(spec, DefaultGeometry()).status().message();
+  EXPECT_NE(PlanCampaign(spec, rig::TwinCapabilities()).status().message().find("points[0].freq_y_hz"),
+            std::string::npos) << PlanCampaign(spec, rig::TwinCapabilities()).status().message();
   // Both components subnormal: the envelope's window / step is inf / inf (UBSan, fuzzer).
   p->set_freq_x_hz(1e-310);
   p->set_freq_y_hz(2e-310);
-  EXPECT_EQ(PlanCampaign(spec, DefaultGeometry()).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(PlanCampaign(spec, rig::TwinCapabilities()).status().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(PlanCampaign, CheapChecksOfEveryPointComeBeforeAnyEnvelopeSearch) {
@@ -306,7 +307,7 @@ TEST(PlanCampaign, CheapChecksOfEveryPointComeBeforeAnyEnvelopeSearch) {
   }
   // WHEN it is planned
   const auto start = std::chrono::steady_clock::now();
-  const Status refused = PlanCampaign(spec, DefaultGeometry()).status();
+  const Status refused = PlanCampaign(spec, rig::TwinCapabilities()).status();
   const double took_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   // THEN the last point is refused before any search ran: in a small part of the searches' time
@@ -314,15 +315,94 @@ TEST(PlanCampaign, CheapChecksOfEveryPointComeBeforeAnyEnvelopeSearch) {
   EXPECT_LT(took_s, 0.5);
 }
 
+TEST(PlanCampaign, TheFirstRefusedPointEndsTheCheckOfTheOthers) {
+  // GIVEN a fixed angle beyond the envelope at point 0, then 40 automatic dual cones (each an
+  // envelope search and a command check)
+  v1::CampaignSpec spec;
+  v1::TestPoint* bad = spec.add_points();
+  bad->set_motion(v1::MOTION_CLASSICAL);
+  bad->set_freq_hz(1.0);
+  bad->set_cone_angle_deg(30.0);
+  bad->set_periods(1);
+  for (int i = 0; i < 40; ++i) {
+    v1::TestPoint* p = spec.add_points();
+    p->set_motion(v1::MOTION_DUAL);
+    p->set_freq_x_hz(2.0);
+    p->set_freq_y_hz(0.5);
+    p->mutable_auto_angle()->set_max_deg(5);
+    p->set_periods(1);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const Status refused = PlanCampaign(spec, rig::TwinCapabilities()).status();
+  const double took_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  v1::CampaignSpec alone;
+  *alone.add_points() = *bad;
+  const auto start_alone = std::chrono::steady_clock::now();
+  const Status alone_refused = PlanCampaign(alone, rig::TwinCapabilities()).status();
+  const double alone_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_alone).count();
+  // THEN point 0's refusal, as if it were alone, in about its own time (the others are skipped
+  // once it is known; at most a few started beside it)
+  EXPECT_EQ(refused.message(), alone_refused.message());
+  EXPECT_NE(refused.message().find("points[0].cone_angle_deg 30"), std::string::npos);
+  EXPECT_LT(took_s, 5.0 * alone_s + 0.5) << "alone " << alone_s << " s";
+}
+
+TEST(PlanCampaign, AmplitudesTooSmallToMeasureAreRefused) {
+  for (const char* amplitude : {R"("cone_angle_deg": 1e-300)", R"("cone_angle_deg": 0.0009)",
+                                       R"("auto_angle": {"max_deg": 5e-324})"}) {
+    const StatusOr<rig::Campaign> c = PlanJson(
+        R"({"points": [{"motion": "MOTION_CLASSICAL", "freq_hz": 1, )" + std::string(amplitude) + "}]}");
+    ASSERT_FALSE(c.ok()) << amplitude;
+    EXPECT_NE(c.status().message().find("below the smallest measurable amplitude, 0.001 deg"),
+              std::string::npos) << c.status().message();
+  }
+  EXPECT_TRUE(PlanJson(R"({"points": [{"motion": "MOTION_CLASSICAL", "freq_hz": 1,
+                          "cone_angle_deg": 0.001}]})").ok());
+  // A point without an amplitude is named as a point.
+  EXPECT_NE(PlanJson(R"({"points": [{"motion": "MOTION_CLASSICAL", "freq_hz": 1}]})")
+                .status().message().find("points[0]: needs cone_angle_deg or auto_angle"),
+            std::string::npos);
+}
+
+TEST(PlanCampaign, SwingsArePlannedAgainstTheRigsTurntable) {
+  v1::CampaignSpec spec;
+  v1::TestPoint* p = spec.add_points();
+  p->set_motion(v1::MOTION_TURNTABLE);
+  p->set_axis(v1::SWING_AXIS_ROLL);
+  p->set_freq_hz(4.0);
+  p->mutable_auto_angle()->set_max_deg(10);
+  // GIVEN a rig whose turntable swings at most 1 deg at any frequency
+  rig::RigCapabilities small = rig::TwinCapabilities();
+  small.turntable_amplitude_limit_rad = [](double) { return DegToRad(1.0); };
+  // THEN an automatic swing is reduced to it (less the margin), not refused
+  const StatusOr<rig::Campaign> c = PlanCampaign(spec, small);
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_NEAR(RadToDeg(MotionAmplitude(c->points[0].point.motion)), 0.95, 1e-12);
+  // AND a fixed one beyond it is refused naming the limit
+  p->set_cone_angle_deg(2.0);
+  EXPECT_NE(PlanCampaign(spec, small).status().message().find(
+                "points[0].cone_angle_deg: swing amplitude 2 deg is beyond the turntable's "
+                "capability at 4 Hz: at most 1 deg"),
+            std::string::npos) << PlanCampaign(spec, small).status().message();
+  // AND a rig without a turntable refuses swings
+  rig::RigCapabilities none = rig::TwinCapabilities();
+  none.has_turntable = false;
+  EXPECT_NE(PlanCampaign(spec, none).status().message().find(
+                "points[0].motion: this rig (twin) has no turntable"),
+            std::string::npos) << PlanCampaign(spec, none).status().message();
+}
+
 TEST(PlanCampaign, NamesWithControlCharactersAreRefused) {
   v1::CampaignSpec spec = *PresetCampaign("paper-classical");
   spec.set_name("ok\n  | forged row");
-  EXPECT_NE(PlanCampaign(spec, DefaultGeometry()).status().message().find("control characters"),
+  EXPECT_NE(PlanCampaign(spec, rig::TwinCapabilities()).status().message().find("control characters"),
             std::string::npos);
   spec.set_name("\x1b[31mred");
-  EXPECT_FALSE(PlanCampaign(spec, DefaultGeometry()).ok());
+  EXPECT_FALSE(PlanCampaign(spec, rig::TwinCapabilities()).ok());
   spec.set_name("Kalibrierung 0,1–4 Hz");  // UTF-8 is fine
-  EXPECT_TRUE(PlanCampaign(spec, DefaultGeometry()).ok());
+  EXPECT_TRUE(PlanCampaign(spec, rig::TwinCapabilities()).ok());
 }
 
 TEST(JsonErrors, LineOfFindsTheValueOrItsNearestParent) {
@@ -348,7 +428,7 @@ TEST(Presets, ReproduceThePapersExperiments) {
   EXPECT_EQ(PresetCampaign("paper-turntable")->points_size(), 80);
   EXPECT_EQ(PresetCampaign("nope").status().code(), StatusCode::kNotFound);
   for (const std::string& name : PresetNames()) {
-    EXPECT_TRUE(PlanCampaign(*PresetCampaign(name), DefaultGeometry()).ok()) << name;
+    EXPECT_TRUE(PlanCampaign(*PresetCampaign(name), rig::TwinCapabilities()).ok()) << name;
   }
   v1::CampaignSpec spec = *PresetCampaign("paper-classical");
   ASSERT_TRUE(FilterCampaignFrequencies({0.5, 1.0, 2.0}, &spec).ok());
