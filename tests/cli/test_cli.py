@@ -151,10 +151,22 @@ class KinematicsTest(unittest.TestCase):
         # A server command takes them before or after: here nothing listens, so the call fails
         # the same way both times (UNAVAILABLE, exit 1), not as a usage error.
         for args in (["--server=127.0.0.1:1", "campaign", "list"],
+                     ["campaign", "--server", "127.0.0.1:1", "list"],
                      ["campaign", "list", "--server", "127.0.0.1:1"]):
             code, out, err = run(*args)
             self.assertEqual(code, 1, (args, err))
             self.assertIn("UNAVAILABLE", err)
+
+    def test_global_options_may_come_between_the_group_and_the_command(self):
+        after = run_json("kinematics", "envelope", "--motion", "classical", "--freq", "1")
+        code, out, err = run("kinematics", "--json", "envelope", "--motion", "classical",
+                             "--freq", "1")
+        self.assertEqual(code, 0, err)
+        self.assertEqual(json.loads(out), after)
+        # An option before the command that is none of them is named as such.
+        code, out, err = run("--bogus", "campaign", "list")
+        self.assertEqual((code, out), (2, ""))
+        self.assertIn("unknown option --bogus before the command", err)
 
     def test_stream_timeout_says_when_the_count_was_not_reached(self):
         # A domain nobody publishes on (the loopback configuration is built in).

@@ -28,35 +28,46 @@ std::string TopHelp(const std::vector<CommandSpec>& commands) {
       "Stewart platform\n\n"
       "Usage: conelab [--server ADDR] [--json] [--token-file F] [--ca F] GROUP COMMAND [OPTIONS]\n"
       "       (conelab GROUP COMMAND --help for one command; the options before GROUP may also\n"
-      "       come after it)\n"
+      "       come between GROUP and COMMAND or after it; --cert F --key F: a client certificate)\n"
       "Angles in degrees, lengths in metres, time in seconds, frequencies in hertz.\n"
       "Exit status: 0 success, 2 bad input, 1 internal error.\n";
   for (const CommandSpec& c : commands) out += "\n" + CommandHelp(c);
   return out;
 }
 
-// Options a user may give before the command, as with git or kubectl
-// (`conelab --server HOST:PORT campaign list`); the value-taking ones need their value. They are
-// moved behind the command, whose own parser then checks them like any other option.
+// Options a user may give anywhere, as with git or kubectl: before the group, between the group
+// and the command, or after it (`conelab --server HOST:PORT campaign list`, `conelab campaign
+// --json list`); the value-taking ones need their value. They are moved behind the command,
+// whose own parser then checks them like any other option.
 const std::vector<std::pair<std::string, bool>> kGlobalOptions = {
     {"--json", false}, {"--server", true}, {"--token-file", true},
     {"--ca", true},    {"--cert", true},   {"--key", true}};
 
-// argv with the global options given before the command moved after it.
+// argv with the global options among the command's words moved after them. Scanning stops at the
+// second word or at the command's first own option: from there on, the command's parser reads.
 std::vector<char*> CommandFirst(int argc, char** argv) {
   std::vector<char*> globals, rest{argv[0]};
-  int i = 1;
-  for (; i < argc; ++i) {
+  int i = 1, words = 0;
+  for (; i < argc && words < 2; ++i) {
     const std::string arg = argv[i];
     const std::string name = arg.substr(0, arg.find('='));
     const auto known = std::find_if(kGlobalOptions.begin(), kGlobalOptions.end(),
                                     [&](const auto& o) { return o.first == name; });
-    if (known == kGlobalOptions.end()) break;
-    globals.push_back(argv[i]);
-    if (known->second && arg.find('=') == std::string::npos) {
-      if (i + 1 >= argc) throw UsageError(name + " needs a value");
-      globals.push_back(argv[++i]);
+    if (known != kGlobalOptions.end()) {
+      globals.push_back(argv[i]);
+      if (known->second && arg.find('=') == std::string::npos) {
+        if (i + 1 >= argc) throw UsageError(name + " needs a value (see conelab --help)");
+        globals.push_back(argv[++i]);
+      }
+      continue;
     }
+    if (arg.rfind("--", 0) == 0 && words == 0 && arg != "--help") {
+      throw UsageError("unknown option " + name + " before the command (options there: --server, "
+                       "--json, --token-file, --ca, --cert, --key; see conelab --help)");
+    }
+    if (arg.rfind("-", 0) == 0) break;  // the command's own options
+    rest.push_back(argv[i]);
+    ++words;
   }
   for (; i < argc; ++i) rest.push_back(argv[i]);
   rest.insert(rest.end(), globals.begin(), globals.end());
