@@ -138,6 +138,8 @@ void CampaignEvents::StorageError(int point_index) {
   dds_->PublishEvent(id_, point_index, "storage_error", "{}");
 }
 
+void CampaignEvents::Queued() { dds_->PublishEvent(id_, -1, "campaign_queued", "{}"); }
+
 void CampaignEvents::Ended(const v1::Campaign& c) {
   const bool queued = c.state() == v1::CAMPAIGN_STATE_QUEUED;
   dds_->PublishEvent(id_, -1, queued ? "campaign_interrupted" : "campaign_finished",

@@ -62,6 +62,8 @@ class CampaignEvents {
       : id_(std::move(campaign_id)), watchers_(watchers), dds_(dds) {}
   const std::string& campaign_id() const { return id_; }
 
+  // Admitted to the queue (DDS only: nobody watches a campaign before it exists).
+  void Queued();
   void Started();
   void RunStarted(int point_index, int replicate, int runs_done, int runs_total);
   void RunFinished(int point_index, int replicate, int runs_done, int runs_total,

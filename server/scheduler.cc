@@ -115,7 +115,7 @@ StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignR
   }
   StatusOr<v1::SubmitCampaignResponse> r = admission_.Admit(request, who, client_gone);
   if (!r.ok() || !r->created()) return r;
-  dds_->PublishEvent(r->campaign_id(), -1, "campaign_queued", "{}");
+  CampaignEvents(r->campaign_id(), &watchers_, dds_).Queued();
   wake_.notify_all();
   StatusOr<std::vector<std::string>> queue = store_->QueuedCampaigns(options_.rig_id);
   if (queue.ok()) {
@@ -151,9 +151,7 @@ StatusOr<v1::Campaign> Scheduler::Cancel(const std::string& campaign_id,
     }
   }
   if (queued) {
-    v1::CampaignEvent e;
-    *e.mutable_campaign_finished() = *c;
-    watchers_.Broadcast(campaign_id, e);
+    CampaignEvents(campaign_id, &watchers_, dds_).Ended(*c);  // watchers and DDS, as every end
     return *c;
   }
   // The executor finishes the cancellation (ramps home, stores the state); wait for it.
