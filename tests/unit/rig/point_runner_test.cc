@@ -40,6 +40,32 @@ TEST(RunSimulatedPoint, IdealDeviceReadsZeroDecibelsWhileTheServoAttenuates) {
   }
 }
 
+TEST(RunSimulatedPoint, TheIdealDeviceReadsNoErrorOnEveryMotion) {
+  // GIVEN the ideal device (its tilt is the actual pose's, exactly) on every kind of motion. (An
+  // attitude cone with a deflection reads 3e-4 dB and 3e-4 %/s: the deflected mount's tilt is not
+  // the platform's, the reference the analysis uses — for the metrology issue to settle.)
+  const MotionSpec motions[] = {
+      ClassicalCone{DegToRad(3.0), 2.0},
+      AttitudeCone{ClassicalCone{DegToRad(3.0), 2.0}, EulerZyx{0.0, 0.0, 0.0}},
+      DualFrequencyCone{DegToRad(3.0), 2.0, 1.0},
+      TurntableSwing{SwingAxis::kRoll, DegToRad(3.0), 2.0},
+      TurntableSwing{SwingAxis::kPitch, DegToRad(3.0), 2.0},
+  };
+  for (size_t k = 0; k < std::size(motions); ++k) {
+    SimulatedPoint p = Point(motions[k], "ideal");
+    p.point.periods = 10;
+    const StatusOr<PointResult> r = RunSimulatedPoint(p);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    for (const std::optional<AxisResult>& a : {r->roll, r->pitch}) {
+      if (!a) continue;
+      // THEN S = 0 dB, no phase and no drift, to the estimator's numerical floor
+      EXPECT_LT(std::fabs(a->sensitivity_db), 1e-5) << "motion " << k;
+      EXPECT_LT(std::fabs(RadToDeg(a->phase_rad)), 1e-4) << "motion " << k;
+      EXPECT_LT(std::fabs(a->relative_drift_pct_s), 1e-4) << "motion " << k;
+    }
+  }
+}
+
 TEST(RunSimulatedPoint, LowPassDeviceMatchesTheFirstOrderResponse) {
   const double fc = 1.5;
   for (const double f : {0.3, 1.5, 3.0}) {
