@@ -17,11 +17,22 @@ const OptionSpec* FindOption(const CommandSpec& spec, std::string_view name) {
 
 }  // namespace
 
+namespace {
+
+// A bound as the user would type it: whole numbers in full (9007199254740991, not 9.00719925e+15).
+std::string Bound(double v) {
+  if (std::isinf(v)) return v < 0 ? "-inf" : "inf";
+  if (v == std::floor(v) && std::fabs(v) < 1e16) return std::to_string(static_cast<long long>(v));
+  return FormatNumber(v);
+}
+
+}  // namespace
+
 std::string Range::ToString() const {
   std::string out = lo_open ? "(" : "[";
-  out += std::isinf(lo) ? "-inf" : FormatNumber(lo);
+  out += Bound(lo);
   out += ", ";
-  out += std::isinf(hi) ? "inf" : FormatNumber(hi);
+  out += Bound(hi);
   out += hi_open ? ")" : "]";
   if (*unit) {
     out += ' ';
@@ -72,6 +83,13 @@ double ParsedArgs::Number(const std::string& name, const Range& range,
                      std::string(what) + "), got '" + text + "'");
   }
   return *value;
+}
+
+int64_t ParsedArgs::WholeNumber(const std::string& name, const Range& range,
+                                std::string_view what) const {
+  const double value = Number(name, range, what);
+  if (value != std::floor(value)) throw UsageError("--" + name + " must be a whole number");
+  return static_cast<int64_t>(value);
 }
 
 double ParsedArgs::NumberOr(const std::string& name, const Range& range, double fallback) const {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -62,6 +63,8 @@ class ParsedArgs {
   // A finite number within `range`.
   double Number(const std::string& name, const Range& range, std::string_view what) const;
   double NumberOr(const std::string& name, const Range& range, double fallback) const;
+  // A whole number within `range`; "--name must be a whole number" for a fraction.
+  int64_t WholeNumber(const std::string& name, const Range& range, std::string_view what) const;
   // Exactly `count` comma-separated finite numbers, each within `range`.
   std::vector<double> NumberList(const std::string& name, size_t count, const Range& range,
                                  std::string_view what) const;

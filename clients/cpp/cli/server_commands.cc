@@ -152,9 +152,8 @@ JsonValue Submit(const ParsedArgs& args) {
                            : v1::PACING_REALTIME);
   }
   if (args.Has("priority")) {
-    const double p = args.Number("priority", Range{-100, 100, false, false, ""}, "priority");
-    if (p != std::floor(p)) throw UsageError("--priority must be a whole number");
-    request.set_priority(static_cast<int>(p));
+    request.set_priority(
+        static_cast<int>(args.WholeNumber("priority", Range{-100, 100, false, false, ""}, "priority")));
   }
   if (args.Has("request-id")) request.set_request_id(*args.Optional("request-id"));
   StatusOr<v1::SubmitCampaignResponse> r = Client(args).Submit(request);
@@ -186,7 +185,7 @@ JsonValue List(const ParsedArgs& args) {
   }
   if (args.Has("name")) request.set_name_contains(*args.Optional("name"));
   if (args.Has("limit")) {
-    request.set_page_size(static_cast<int>(args.Number("limit", Range{1, 1000, false, false, ""}, "campaigns")));
+    request.set_page_size(static_cast<int>(args.WholeNumber("limit", Range{1, 1000, false, false, ""}, "campaigns")));
   }
   if (args.Has("page-token")) request.set_page_token(*args.Optional("page-token"));
   const v1::ListCampaignsResponse response = Check(Client(args).List(request));

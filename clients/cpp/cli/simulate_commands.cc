@@ -47,10 +47,8 @@ DeviceProfile ParseDevice(const ParsedArgs& args, const std::string& fallback) {
 
 uint64_t ParseSeed(const ParsedArgs& args) {
   if (!args.Has("seed")) return 1;
-  const double seed = args.Number("seed", Range{0, 9007199254740991.0, false, false, ""},
-                                  "random seed, a whole number");
-  if (seed != std::floor(seed)) throw UsageError("--seed must be a whole number");
-  return static_cast<uint64_t>(seed);
+  return static_cast<uint64_t>(args.WholeNumber(
+      "seed", Range{0, 9007199254740991.0, false, false, ""}, "random seed, a whole number"));
 }
 
 namespace {
@@ -120,10 +118,8 @@ JsonValue Simulate(const ParsedArgs& args) {
   }
   s.point.motion = ParseMotion(args, /*with_amplitude=*/true);
   if (args.Has("periods")) {
-    const double periods = args.Number("periods", Range{1, 10000, false, false, ""},
-                                       "whole periods analysed");
-    if (periods != std::floor(periods)) throw UsageError("--periods must be a whole number");
-    s.point.periods = static_cast<int>(periods);
+    s.point.periods = static_cast<int>(
+        args.WholeNumber("periods", Range{1, 10000, false, false, ""}, "whole periods analysed"));
   }
   if (args.Has("pivot")) {
     const std::vector<double> p =

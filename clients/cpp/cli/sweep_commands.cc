@@ -20,9 +20,7 @@ namespace {
 int ParseJobs(const ParsedArgs& args) {
   const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (!args.Has("jobs")) return hardware;
-  const double jobs = args.Number("jobs", Range{1, 256, false, false, ""}, "worker threads");
-  if (jobs != std::floor(jobs)) throw UsageError("--jobs must be a whole number");
-  return static_cast<int>(jobs);
+  return static_cast<int>(args.WholeNumber("jobs", Range{1, 256, false, false, ""}, "worker threads"));
 }
 
 }  // namespace
@@ -48,10 +46,8 @@ std::vector<double> ParseFrequencyList(const std::string& text) {
 void ApplyOverrides(const ParsedArgs& args, v1::CampaignSpec* spec) {
   CampaignOverrides o;
   if (args.Has("replicates")) {
-    const double r = args.Number("replicates", Range{1, kMaxReplicates, false, false, ""},
-                                 "replicates of every point");
-    if (r != std::floor(r)) throw UsageError("--replicates must be a whole number");
-    o.replicates = static_cast<int>(r);
+    o.replicates = static_cast<int>(args.WholeNumber(
+        "replicates", Range{1, kMaxReplicates, false, false, ""}, "replicates of every point"));
   }
   if (args.Has("freqs")) o.freqs_hz = ParseFrequencyList(*args.Optional("freqs"));
   if (args.Has("device")) o.device = ParseDevice(args, "").name;
