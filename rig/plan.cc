@@ -17,10 +17,6 @@ namespace conelab {
 namespace {
 
 constexpr double kDefaultMargin = 0.05;
-// The smallest amplitude a point may run [deg]: below a thousandth of a degree (3.6 arcsec, about
-// a BW-VG-class device's resolution) S is the ratio of two noise floors, and at 1e-300 deg the
-// radians underflow to a zero cone.
-constexpr double kMinAmplitude_deg = 1e-3;
 const Eigen::Vector3d kDefaultPivot_m(0.0, 0.0, 0.1);
 
 // The amplitude a point asks for, its fields checked: a fixed angle (a turntable swing's against

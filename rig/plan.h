@@ -27,6 +27,10 @@ namespace conelab {
 
 inline constexpr int kMaxCampaignPoints = 2000;
 inline constexpr int kMaxReplicates = 100;
+// The smallest amplitude a point may run [deg]: below a thousandth of a degree (3.6 arcsec, about
+// a BW-VG-class device's resolution) S is the ratio of two noise floors, and at 1e-300 deg the
+// radians underflow to a zero cone.
+inline constexpr double kMinAmplitude_deg = 1e-3;
 
 // Validates `spec` against the rig's capabilities (its platform's geometry, its turntable) and its
 // bounds (a campaign may only tighten them) and plans it. Every Stewart point's leg commands are generated and checked as they will run, so

@@ -168,6 +168,25 @@ class KinematicsTest(unittest.TestCase):
         self.assertEqual((code, out), (2, ""))
         self.assertIn("unknown option --bogus before the command", err)
 
+    def test_simulate_reports_its_drift_protocol(self):
+        # A window in seconds becomes whole periods: 10 s at 4 Hz is 40 periods, 10 s.
+        r = run_json("simulate", "--motion", "classical", "--cone-angle", "3", "--freq", "4",
+                     "--window", "10", "--settle", "20", "--device", "ideal")
+        self.assertEqual((r["settle_s"], r["window_s"]), (20, 10))
+        # 5 s of a dual cone whose slow component is 0.3 Hz: 2 periods of it.
+        r = run_json("simulate", "--motion", "dual", "--cone-angle", "3", "--freq-x", "2",
+                     "--freq-y", "0.3", "--window", "5", "--device", "ideal")
+        self.assertAlmostEqual(r["window_s"], 2 / 0.3, places=12)
+        code, out, err = run("simulate", "--motion", "classical", "--cone-angle", "3", "--freq",
+                             "1", "--window", "3", "--periods", "2")
+        self.assertEqual((code, out), (2, ""))
+        self.assertIn("--periods or --window, not both", err)
+        # An amplitude too small to measure is refused, not run as a zero cone.
+        code, out, err = run("simulate", "--motion", "classical", "--cone-angle", "1e-300",
+                             "--freq", "1")
+        self.assertEqual((code, out), (2, ""))
+        self.assertIn("at least 0.001 deg", err)
+
     def test_stream_timeout_says_when_the_count_was_not_reached(self):
         # A domain nobody publishes on (the loopback configuration is built in).
         code, out, err = run("stream", "--topic", "status", "--count", "3", "--timeout", "0.5",

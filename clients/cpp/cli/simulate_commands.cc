@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -6,6 +7,7 @@
 #include "core/math/rotation.h"
 #include "core/math/units.h"
 #include "proto/convert/results_convert.h"
+#include "rig/plan.h"
 #include "rig/twin/simulation.h"
 
 namespace conelab::cli {
@@ -117,9 +119,23 @@ JsonValue Simulate(const ParsedArgs& args) {
     s.sensor_offset_P = {o[0], o[1], o[2]};
   }
   s.point.motion = ParseMotion(args, /*with_amplitude=*/true);
+  if (RadToDeg(MotionAmplitude(s.point.motion)) < kMinAmplitude_deg) {
+    throw UsageError("the amplitude (--cone-angle or --amplitude) must be at least " +
+                     FormatNumber(kMinAmplitude_deg) + " deg, the smallest measurable");
+  }
+  if (args.Has("periods") && args.Has("window")) {
+    throw UsageError("give --periods or --window, not both");
+  }
   if (args.Has("periods")) {
     s.point.periods = static_cast<int>(
         args.WholeNumber("periods", Range{1, 10000, false, false, ""}, "whole periods analysed"));
+  }
+  if (args.Has("window")) {
+    // Whole periods of the slowest component covering the window (the fit needs whole periods).
+    const double window_s = args.Number("window", Range{0, 36000, true, false, "s"}, "analysis window");
+    const double periods = std::ceil(window_s * SlowestFrequency(s.point.motion) - 1e-9);
+    if (!(periods <= 10000)) throw UsageError("--window: more than 10000 periods of the motion");
+    s.point.periods = std::max(1, static_cast<int>(periods));
   }
   if (args.Has("pivot")) {
     const std::vector<double> p =
@@ -156,6 +172,10 @@ JsonValue Simulate(const ParsedArgs& args) {
   out["device"] = s.device.name;
   out["seed"] = static_cast<int64_t>(s.seed);
   out["simulated_s"] = result->simulated_s;
+  // The drift protocol: where the analysis window starts and how long it is.
+  const rig::Timeline timeline = rig::TimelineOf(s.point);
+  out["settle_s"] = timeline.settle_s;
+  out["window_s"] = timeline.window_s;
   return out;
 }
 
@@ -174,6 +194,8 @@ std::vector<CommandSpec> SimulateCommands() {
   std::vector<OptionSpec> options = MotionOptions(true);
   options.push_back(DeviceOption());
   options.push_back({"periods", "N", "whole periods in the analysis window, >= 1 (default 5)"});
+  options.push_back({"window", "S", "analysis window [s], rounded up to whole periods of the "
+                                    "slowest component (instead of --periods)"});
   options.push_back({"settle", "S", "settling time after the ramp-in [s] (default max(1 s, one "
                                     "period))"});
   options.push_back({"pivot", "X,Y,Z", "the cone's apex in the platform frame [m] (default "
