@@ -45,7 +45,7 @@ Status Execution::Finished(const rig::PlannedPoint& run_point, const rig::PointR
   const int index = progress.point_index, r = progress.replicate;
   storage::RunRecord run;
   run.campaign_id = campaign_->campaign_id();
-  run.point = PointHeaderMessage(index, run_point.point.motion);
+  run.point = PointHeaderMessage(index, run_point.point);
   run.replicate = r;
   run.seed = run_point.seed;
   run.simulated_s = result.simulated_s;

@@ -153,8 +153,9 @@ StatusOr<v1::CampaignResults> CampaignStore::Results(const std::string& id) {
   out.set_state(campaign->state());
   std::lock_guard<std::mutex> lock(reader_mutex_);
   StatusOr<Statement> points = reader_db_->Prepare(
-      "SELECT point_index, motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg FROM points "
-      "WHERE campaign_id = ? ORDER BY point_index");
+      "SELECT point_index, motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg, "
+      "IFNULL(settle_s, 0), IFNULL(window_s, 0) FROM points WHERE campaign_id = ? "
+      "ORDER BY point_index");
   if (!points.ok()) return points.status();
   points->Bind(1, id);
   std::map<int, int> slot;  // point_index -> position in out.points
@@ -169,6 +170,8 @@ StatusOr<v1::CampaignResults> CampaignStore::Results(const std::string& id) {
     p->set_freq_x_hz(points->ColumnDouble(3));
     p->set_freq_y_hz(points->ColumnDouble(4));
     p->set_cone_angle_deg(points->ColumnDouble(5));
+    p->set_settle_s(points->ColumnDouble(6));
+    p->set_window_s(points->ColumnDouble(7));
     // A swing's axis is in the campaign's spec (the points table predates it), as a local
     // sweep reports it.
     const int index = p->point_index();

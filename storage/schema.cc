@@ -178,6 +178,12 @@ JOIN runs r USING (campaign_id, point_index, replicate)
 JOIN points p USING (campaign_id, point_index)
 JOIN campaigns c USING (campaign_id);
 )sql",
+    // 3: each point's drift protocol (settle time and analysis window [s]); NULL for points
+    // stored before it was recorded.
+    R"sql(
+ALTER TABLE points ADD COLUMN settle_s REAL;
+ALTER TABLE points ADD COLUMN window_s REAL;
+)sql",
 };
 
 }  // namespace

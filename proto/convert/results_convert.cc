@@ -24,8 +24,12 @@ v1::AxisResult AxisResultMessage(const std::string& axis, int replicate, const r
   return m;
 }
 
-v1::PointResult PointHeaderMessage(int index, const MotionSpec& motion) {
+v1::PointResult PointHeaderMessage(int index, const rig::TestPointSpec& point) {
+  const MotionSpec& motion = point.motion;
   v1::PointResult p;
+  const rig::Timeline timeline = rig::TimelineOf(point);
+  p.set_settle_s(timeline.settle_s);
+  p.set_window_s(timeline.window_s);
   p.set_point_index(index);
   p.set_motion(MotionName(motion));
   double fx = FastestFrequency(motion), fy = fx;

@@ -17,7 +17,9 @@ namespace conelab {
 
 v1::AxisResult AxisResultMessage(const std::string& axis, int replicate, const rig::AxisResult& a);
 rig::AxisResult AxisResultFromMessage(const v1::AxisResult& m);
-v1::PointResult PointHeaderMessage(int point_index, const MotionSpec& motion);
+// A point's header: motion, frequencies, amplitude, and the drift protocol it runs (settle and
+// window from its timeline).
+v1::PointResult PointHeaderMessage(int point_index, const rig::TestPointSpec& point);
 // rig::Summarize's statistics of one axis as the wire carries them.
 v1::AxisStatistics AxisStatisticsMessage(const std::string& axis, const rig::AxisStatistics& s);
 // Statistics per axis of every run in `point` (replacing point->stats).

@@ -51,6 +51,10 @@ class ServerTest(unittest.TestCase):
         local = subprocess.run([BIN, "sweep", *args, "--json"], capture_output=True, text=True,
                                check=True)
         self.assertEqual(results["points"], json.loads(local.stdout)["points"])
+        # Each point's drift protocol is stored with it: at 0.5 Hz settle one period (2 s) and
+        # 5 periods (10 s); at 4 Hz settle the 1 s floor and 40 periods (10 s).
+        self.assertEqual([(p["settle_s"], p["window_s"]) for p in results["points"]],
+                         [(2, 10), (1, 10)])
         shown = s.cli_json("campaign", "show", cid)
         self.assertEqual((shown["runs_done"], shown["runs_total"]), (4, 4))
         # Global options before the command, as git and kubectl users type them.

@@ -49,6 +49,9 @@ JsonArray PointsJson(const std::vector<v1::PointResult>& points) {
       j["deflection_deg"] = NumberArray(d, 3);
     }
     if (!p.swing_axis().empty()) j["axis"] = p.swing_axis();
+    // The drift protocol the point ran (0: stored before it was recorded).
+    j["settle_s"] = p.settle_s();
+    j["window_s"] = p.window_s();
     JsonValue axes = JsonValue::object();
     for (const v1::AxisStatistics& s : p.stats()) axes[s.axis()] = StatsJson(s);
     j["axes"] = std::move(axes);

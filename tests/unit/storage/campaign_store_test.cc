@@ -76,7 +76,7 @@ TEST(CampaignStore, MigratesASchemaOneDatabaseKeepingItsData) {
   // are per submitter
   StatusOr<std::unique_ptr<Database>> db = Database::Open(t.path());
   ASSERT_TRUE(db.ok());
-  EXPECT_EQ(Count(db->get(), "SELECT value FROM meta WHERE key = 'schema_version'"), 2);
+  EXPECT_EQ(Count(db->get(), "SELECT value FROM meta WHERE key = 'schema_version'"), 3);
   EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM point_results WHERE campaign_id = 'cmp-1'"), 1);
   EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM trace_chunks"), 1);
   EXPECT_EQ(Count(db->get(), "SELECT crashes FROM campaigns WHERE campaign_id = 'cmp-1'"), 0);
