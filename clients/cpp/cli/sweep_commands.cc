@@ -144,10 +144,13 @@ JsonValue Compare(const ParsedArgs& args) {
   for (const JsonValue& c : cone_points) {
     const double f = c.at("freq_hz").get<double>();
     double table_roll = std::nan(""), table_pitch = std::nan("");
+    double table_settle_s = std::nan(""), table_window_s = std::nan("");
     for (const JsonValue& t : table_points) {
       if (std::fabs(t.at("freq_hz").get<double>() - f) > 1e-9) continue;
       if (t.at("axis").get_ref<const std::string&>() == "roll") table_roll = AxisSensitivity(t, "roll");
       if (t.at("axis").get_ref<const std::string&>() == "pitch") table_pitch = AxisSensitivity(t, "pitch");
+      table_settle_s = t.at("settle_s").get<double>();
+      table_window_s = t.at("window_s").get<double>();
     }
     const double cone_roll = AxisSensitivity(c, "roll"), cone_pitch = AxisSensitivity(c, "pitch");
     JsonValue p;
@@ -159,6 +162,11 @@ JsonValue Compare(const ParsedArgs& args) {
     p["cone_pitch_sensitivity_db"] = cone_pitch;
     p["table_roll_sensitivity_db"] = table_roll;
     p["table_pitch_sensitivity_db"] = table_pitch;
+    // The drift protocol of the cone's point and of the swings'.
+    p["settle_s"] = c.at("settle_s").get<double>();
+    p["window_s"] = c.at("window_s").get<double>();
+    p["table_settle_s"] = table_settle_s;
+    p["table_window_s"] = table_window_s;
     points.push_back(std::move(p));
   }
   JsonValue out;
