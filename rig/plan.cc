@@ -307,6 +307,26 @@ Status CheckTrackingBound(const v1::TestPoint& p, const rig::RigBounds& bounds,
   return Status::Ok();
 }
 
+// The whole periods of the analysis window: `periods`, or those of the slowest component that
+// cover `window_s`.
+Status WindowPeriods(const v1::TestPoint& p, const MotionSpec& motion, const FieldError& e,
+                     int* periods) {
+  if (!p.has_window_s()) {
+    *periods = p.periods() == 0 ? 5 : p.periods();
+    return e.Range("periods", *periods, 1, false, 10000, false, "");
+  }
+  if (p.periods() != 0) return e.Message("window_s: give window_s or periods, not both");
+  CONELAB_RETURN_IF_ERROR(e.Range("window_s", p.window_s(), 0, true, 36000, false, "s"));
+  const double slow_hz = SlowestFrequency(motion);
+  const double whole = std::ceil(p.window_s() * slow_hz - 1e-9);
+  if (!(whole <= 10000)) {
+    return e.Message("window_s " + FormatNumber(p.window_s()) + " s is more than 10000 periods of " +
+                     FormatNumber(slow_hz) + " Hz");
+  }
+  *periods = std::max(1, static_cast<int>(whole));
+  return Status::Ok();
+}
+
 // Point `i` with its cheap checks (everything but the envelope and the commands); an automatic
 // angle holds its ceiling until ResolveAutoAngle.
 StatusOr<rig::PlannedPoint> PlanPoint(const v1::TestPoint& p, int i, const CampaignFields& campaign,
@@ -328,9 +348,7 @@ StatusOr<rig::PlannedPoint> PlanPoint(const v1::TestPoint& p, int i, const Campa
   StatusOr<double> amplitude = RequestedAmplitude(p, *motion, rig, e);
   if (!amplitude.ok()) return amplitude.status();
   sim.point.motion = WithAmplitude(*motion, *amplitude);
-  const int periods = p.periods() == 0 ? 5 : p.periods();
-  CONELAB_RETURN_IF_ERROR(e.Range("periods", periods, 1, false, 10000, false, ""));
-  sim.point.periods = periods;
+  CONELAB_RETURN_IF_ERROR(WindowPeriods(p, *motion, e, &sim.point.periods));
   if (p.has_settle_s()) {
     CONELAB_RETURN_IF_ERROR(e.Range("settle_s", p.settle_s(), 0, false, 3600, false, "s"));
     sim.point.settle_s = p.settle_s();

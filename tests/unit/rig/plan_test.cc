@@ -394,6 +394,26 @@ TEST(PlanCampaign, SwingsArePlannedAgainstTheRigsTurntable) {
             std::string::npos) << PlanCampaign(spec, none).status().message();
 }
 
+TEST(PlanCampaign, AWindowInSecondsIsWholePeriodsOfTheSlowestComponent) {
+  StatusOr<rig::Campaign> c = PlanJson(R"({"points": [
+      {"motion": "MOTION_CLASSICAL", "freq_hz": 4, "cone_angle_deg": 2, "window_s": 10},
+      {"motion": "MOTION_DUAL", "freq_x_hz": 2, "freq_y_hz": 0.3, "cone_angle_deg": 2,
+       "window_s": 5},
+      {"motion": "MOTION_CLASSICAL", "freq_hz": 1, "cone_angle_deg": 2, "window_s": 0.2}]})");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->points[0].point.periods, 40);  // 10 s at 4 Hz
+  EXPECT_EQ(c->points[1].point.periods, 2);   // 5 s of 0.3 Hz: 2 periods (6.67 s)
+  EXPECT_EQ(c->points[2].point.periods, 1);   // at least one period
+  for (const auto& [field, needle] : std::vector<std::pair<std::string, std::string>>{
+           {R"("window_s": 10, "periods": 3)", "window_s: give window_s or periods, not both"},
+           {R"("window_s": 0)", "window_s must be in (0, 36000] s"},
+           {R"("window_s": 1e9)", "window_s must be in (0, 36000] s"}}) {
+    const Status refused = PlanJson(R"({"points": [{"motion": "MOTION_CLASSICAL", "freq_hz": 4,
+        "cone_angle_deg": 2, )" + field + "}]}").status();
+    EXPECT_NE(refused.message().find("points[0]." + needle), std::string::npos) << refused.message();
+  }
+}
+
 TEST(PlanCampaign, NamesWithControlCharactersAreRefused) {
   v1::CampaignSpec spec = *PresetCampaign("paper-classical");
   spec.set_name("ok\n  | forged row");
