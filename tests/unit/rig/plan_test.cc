@@ -25,6 +25,24 @@ StatusOr<rig::Campaign> PlanFixedCone(double freq_hz, double angle_deg) {
   return PlanCampaign(spec, rig::TwinCapabilities());
 }
 
+// An automatic dual cone of one period (an envelope search and a command check to plan).
+void AddAutoDual(v1::CampaignSpec* spec, double freq_x_hz, double freq_y_hz) {
+  v1::TestPoint* p = spec->add_points();
+  p->set_motion(v1::MOTION_DUAL);
+  p->set_freq_x_hz(freq_x_hz);
+  p->set_freq_y_hz(freq_y_hz);
+  p->mutable_auto_angle()->set_max_deg(5);
+  p->set_periods(1);
+}
+
+// Plans `spec` for the twin; *seconds is how long it took.
+Status PlanTimed(const v1::CampaignSpec& spec, double* seconds) {
+  const auto start = std::chrono::steady_clock::now();
+  const Status s = PlanCampaign(spec, rig::TwinCapabilities()).status();
+  *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return s;
+}
+
 StatusOr<rig::Campaign> PlanJson(const std::string& json) {
   v1::CampaignSpec spec;
   const Status parsed = ParseJsonMessage(json, "spec", &spec);
@@ -297,19 +315,10 @@ TEST(PlanCampaign, CheapChecksOfEveryPointComeBeforeAnyEnvelopeSearch) {
   // GIVEN 1999 automatic dual cones (each an envelope search, ~1 ms or more) and a last point too
   // slow for the rig's point duration
   v1::CampaignSpec spec;
-  for (int i = 0; i < 2000; ++i) {
-    v1::TestPoint* p = spec.add_points();
-    p->set_motion(v1::MOTION_DUAL);
-    p->set_freq_x_hz(1.0 + 0.001 * i);
-    p->set_freq_y_hz(i == 1999 ? 1e-6 : 2.0);
-    p->mutable_auto_angle()->set_max_deg(5);
-    p->set_periods(1);
-  }
+  for (int i = 0; i < 2000; ++i) AddAutoDual(&spec, 1.0 + 0.001 * i, i == 1999 ? 1e-6 : 2.0);
   // WHEN it is planned
-  const auto start = std::chrono::steady_clock::now();
-  const Status refused = PlanCampaign(spec, rig::TwinCapabilities()).status();
-  const double took_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  double took_s = 0.0;
+  const Status refused = PlanTimed(spec, &took_s);
   // THEN the last point is refused before any search ran: in a small part of the searches' time
   EXPECT_NE(refused.message().find("points[1999].freq_y_hz"), std::string::npos) << refused.message();
   EXPECT_LT(took_s, 0.5);
@@ -324,24 +333,12 @@ TEST(PlanCampaign, TheFirstRefusedPointEndsTheCheckOfTheOthers) {
   bad->set_freq_hz(1.0);
   bad->set_cone_angle_deg(30.0);
   bad->set_periods(1);
-  for (int i = 0; i < 40; ++i) {
-    v1::TestPoint* p = spec.add_points();
-    p->set_motion(v1::MOTION_DUAL);
-    p->set_freq_x_hz(2.0);
-    p->set_freq_y_hz(0.5);
-    p->mutable_auto_angle()->set_max_deg(5);
-    p->set_periods(1);
-  }
-  const auto start = std::chrono::steady_clock::now();
-  const Status refused = PlanCampaign(spec, rig::TwinCapabilities()).status();
-  const double took_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  for (int i = 0; i < 40; ++i) AddAutoDual(&spec, 2.0, 0.5);
+  double took_s = 0.0, alone_s = 0.0;
+  const Status refused = PlanTimed(spec, &took_s);
   v1::CampaignSpec alone;
   *alone.add_points() = *bad;
-  const auto start_alone = std::chrono::steady_clock::now();
-  const Status alone_refused = PlanCampaign(alone, rig::TwinCapabilities()).status();
-  const double alone_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_alone).count();
+  const Status alone_refused = PlanTimed(alone, &alone_s);
   // THEN point 0's refusal, as if it were alone, in about its own time (the others are skipped
   // once it is known; at most a few started beside it)
   EXPECT_EQ(refused.message(), alone_refused.message());
