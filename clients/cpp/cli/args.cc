@@ -88,7 +88,10 @@ double ParsedArgs::Number(const std::string& name, const Range& range,
 int64_t ParsedArgs::WholeNumber(const std::string& name, const Range& range,
                                 std::string_view what) const {
   const double value = Number(name, range, what);
-  if (value != std::floor(value)) throw UsageError("--" + name + " must be a whole number");
+  if (value != std::floor(value)) {
+    throw UsageError("--" + name + " must be a whole number in " + range.ToString() + " (" +
+                     std::string(what) + "), got '" + *Optional(name) + "'");
+  }
   return static_cast<int64_t>(value);
 }
 

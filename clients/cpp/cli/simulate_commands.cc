@@ -120,8 +120,9 @@ JsonValue Simulate(const ParsedArgs& args) {
   }
   s.point.motion = ParseMotion(args, /*with_amplitude=*/true);
   if (RadToDeg(MotionAmplitude(s.point.motion)) < kMinAmplitude_deg) {
-    throw UsageError("the amplitude (--cone-angle or --amplitude) must be at least " +
-                     FormatNumber(kMinAmplitude_deg) + " deg, the smallest measurable");
+    throw UsageError("the amplitude (--cone-angle or --amplitude) of a measurement must be at least " +
+                     FormatNumber(kMinAmplitude_deg) + " deg (the smallest measurable), in [" +
+                     FormatNumber(kMinAmplitude_deg) + ", 45] deg");
   }
   if (args.Has("periods") && args.Has("window")) {
     throw UsageError("give --periods or --window, not both");
@@ -194,10 +195,10 @@ std::vector<CommandSpec> SimulateCommands() {
   std::vector<OptionSpec> options = MotionOptions(true);
   options.push_back(DeviceOption());
   options.push_back({"periods", "N", "whole periods in the analysis window, >= 1 (default 5)"});
-  options.push_back({"window", "S", "analysis window [s], rounded up to whole periods of the "
-                                    "slowest component (instead of --periods)"});
-  options.push_back({"settle", "S", "settling time after the ramp-in [s] (default max(1 s, one "
-                                    "period))"});
+  options.push_back({"window", "S", "analysis window [s], in (0, 36000], rounded up to whole "
+                                    "periods of the slowest component (instead of --periods)"});
+  options.push_back({"settle", "S", "settling time after the ramp-in [s], in [0, 3600] (default "
+                                    "max(1 s, one period))"});
   options.push_back({"pivot", "X,Y,Z", "the cone's apex in the platform frame [m] (default "
                                        "0,0,0.1); the sensor is mounted there"});
   options.push_back({"sensor-offset", "X,Y,Z", "the device's offset from the cone's apex in the "
