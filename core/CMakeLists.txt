@@ -16,6 +16,7 @@ target_link_libraries(conelab_core PUBLIC Eigen3::Eigen PRIVATE conelab::warning
 target_sources(conelab_core PRIVATE
   servo/servo_axis.cc
   analysis/sine_fit.cc
+  analysis/multisine_fit.cc
   sensor/imu_model.cc
   sensor/inclinometer_model.cc
   fusion/tilt_filter.cc

@@ -1,6 +1,7 @@
 #include "rig/campaign.h"
 
 #include <algorithm>
+#include <cmath>
 #include <exception>
 #include <mutex>
 #include <thread>
@@ -154,9 +155,29 @@ AxisStatistics Summarize(const std::vector<AxisResult>& replicates) {
         &AxisResult::sensitivity_db, &AxisResult::phase_rad, &AxisResult::platform_drift_rad_s,
         &AxisResult::sensor_drift_rad_s, &AxisResult::relative_drift_pct_s,
         &AxisResult::residual_rms_rad, &AxisResult::tracking_gain,
-        &AxisResult::tracking_phase_rad}) {
+        &AxisResult::tracking_phase_rad, &AxisResult::tilt_offset_rad}) {
     field(member, &(s.mean.*member), &(s.std.*member));
   }
+  // The mean's uncertainty: the replicates' scatter (Type A) and the fits' own, each over
+  // sqrt(n); the systematic terms as they are.
+  const double n = static_cast<double>(std::max<size_t>(1, replicates.size()));
+  auto budget = [&](double AxisResult::*value, Uncertainty AxisResult::*u) {
+    double fit2 = 0.0, pose = 0.0, skew = 0.0;
+    for (const AxisResult& r : replicates) {
+      fit2 += (r.*u).fit * (r.*u).fit;
+      pose += (r.*u).pose;
+      skew += (r.*u).time_skew;
+    }
+    Uncertainty& out = s.mean.*u;
+    out.fit = std::sqrt(fit2 / n) / std::sqrt(n);
+    out.pose = pose / n;
+    out.time_skew = skew / n;
+    out.type_a = (s.std.*value) / std::sqrt(n);
+  };
+  budget(&AxisResult::sensitivity_db, &AxisResult::sensitivity_u_db);
+  budget(&AxisResult::phase_rad, &AxisResult::phase_u_rad);
+  budget(&AxisResult::relative_drift_pct_s, &AxisResult::relative_drift_u_pct_s);
+  budget(&AxisResult::tilt_offset_rad, &AxisResult::tilt_offset_u_rad);
   return s;
 }
 

@@ -27,6 +27,8 @@ class Platform : public Lifecycle {
   virtual Status Command(const LegVector& legs_m, const LegVector& leg_rates_m_s) = 0;
   // The encoder leg lengths [m] at the end of the last cycle and their time [s].
   virtual Status ReadLegs(LegVector* legs_m, double* t_s) = 0;
+  // One count of the leg encoders [m] (the reference pose's uncertainty budget).
+  virtual double encoder_resolution_m() const = 0;
   // Latched fault bits (0: none).
   virtual uint32_t faults() const = 0;
 };
@@ -39,6 +41,8 @@ class Turntable : public Lifecycle {
   virtual double servo_period_s() const = 0;
   virtual Status Command(const Eigen::Vector2d& angles_rad, const Eigen::Vector2d& rates_rad_s) = 0;
   virtual Status ReadAngles(Eigen::Vector2d* angles_rad, double* t_s) = 0;
+  // One count of the axes' encoders [rad].
+  virtual double encoder_resolution_rad() const = 0;
   virtual uint32_t faults() const = 0;
 };
 
@@ -48,6 +52,9 @@ class Inclinometer : public Lifecycle {
   virtual std::string_view device() const = 0;
   // Appends the readings received since the last call (receive time on the rig's clock).
   virtual Status Read(std::vector<TiltReading>* out) = 0;
+  // The standard uncertainty [s] of a reading's time stamp against the clock that stamps the
+  // platform's measurements (the phase's time-skew budget term).
+  virtual double stamp_u_s() const = 0;
   // Raw sensor samples, for devices that expose them: asks for them from now on (UNIMPLEMENTED
   // for a device without raw output), then appends those since the last call.
   virtual Status EnableRaw() { return Status(StatusCode::kUnimplemented, "no raw IMU output"); }

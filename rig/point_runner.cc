@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/analysis/multisine_fit.h"
 #include "core/analysis/sine_fit.h"
 #include "core/common/format.h"
 #include "core/kinematics/pose_predictor.h"
@@ -35,85 +36,62 @@ AxisPlan AxesOf(const MotionSpec& m) {
   return {f, f};
 }
 
-// The fits of one axis: commanded, actual (platform) and sensor.
-class AxisFits {
- public:
-  AxisFits(double f_hz, double start_s, double window_s)
-      : f_(f_hz),
-        // Whole periods of this axis's own frequency.
-        end_(start_s + std::max(1.0, std::floor(window_s * f_hz + 1e-9)) / f_hz),
-        command_(f_hz, start_s, end_),
-        actual_(f_hz, start_s, end_),
-        sensor_(f_hz, start_s, end_) {}
+constexpr double kDbPerNeper = 20.0 / 2.302585092994046;  // 20 / ln 10
 
-  void AddCommand(double t_s, double rad) { command_.Add(t_s, rad); }
-  void AddActual(double t_s, double rad) { actual_.Add(t_s, rad); }
-  void AddSensor(double t_s, double rad) { sensor_.Add(t_s, rad); }
-
-  StatusOr<AxisResult> Solve(const char* axis) const {
-    const StatusOr<SineFit> c = command_.Solve(), a = actual_.Solve(), s = sensor_.Solve();
-    for (const auto* fit : {&c, &a, &s}) {
-      if (!fit->ok()) return fit->status().WithPrefix(std::string(axis) + " axis");
+// The index in `frequencies` of the one nearest `f_hz`.
+int IndexOf(const std::vector<double>& frequencies, double f_hz) {
+  int best = 0;
+  for (int i = 1; i < static_cast<int>(frequencies.size()); ++i) {
+    if (std::fabs(frequencies[static_cast<size_t>(i)] - f_hz) <
+        std::fabs(frequencies[static_cast<size_t>(best)] - f_hz)) {
+      best = i;
     }
-    AxisResult r;
-    r.frequency_hz = f_;
-    r.command_amplitude_rad = c->amplitude;
-    r.platform_amplitude_rad = a->amplitude;
-    r.sensor_amplitude_rad = s->amplitude;
-    if (!(a->amplitude > 0.0) || !(s->amplitude > 0.0)) {
-      return FailedPrecondition(std::string(axis) +
-                                " axis: zero amplitude, sensitivity undefined");
-    }
-    r.sensitivity_db = 20.0 * std::log10(s->amplitude / a->amplitude);
-    r.phase_rad = WrapAngle(s->phase_rad - a->phase_rad);
-    r.platform_drift_rad_s = a->drift_per_s;
-    r.sensor_drift_rad_s = s->drift_per_s;
-    r.relative_drift_pct_s = 100.0 * (s->drift_per_s - a->drift_per_s) / a->amplitude;
-    r.residual_rms_rad = s->residual_rms;
-    r.tracking_gain = c->amplitude > 0.0 ? a->amplitude / c->amplitude : 0.0;
-    r.tracking_phase_rad = WrapAngle(a->phase_rad - c->phase_rad);
-    return r;
   }
+  return best;
+}
 
- private:
-  double f_;
-  double end_;
-  SineFitter command_, actual_, sensor_;
-};
-
+// The analysis of a point: three fits over the window — the commanded, the actual (platform) and
+// the sensor's tilt — each of every axis the motion excites (one channel per axis) with every
+// component the motion contains (core/analysis/multisine_fit.h).
 class PointAnalysis {
  public:
-  PointAnalysis(const MotionSpec& motion, const Timeline& timeline) {
-    const AxisPlan plan = AxesOf(motion);
-    if (plan.roll_hz) roll_.emplace(*plan.roll_hz, timeline.window_start_s, timeline.window_s);
-    if (plan.pitch_hz) pitch_.emplace(*plan.pitch_hz, timeline.window_start_s, timeline.window_s);
-  }
+  PointAnalysis(const MotionSpec& motion, const Timeline& timeline, const ReferenceErrors& reference)
+      : plan_(AxesOf(motion)),
+        reference_(reference),
+        frequencies_(Frequencies(plan_, timeline.window_s)),
+        channels_(plan_.roll_hz && plan_.pitch_hz ? 2 : 1),
+        command_(frequencies_, Required(), channels_, timeline.window_start_s,
+                 timeline.window_start_s + timeline.window_s),
+        actual_(frequencies_, Required(), channels_, timeline.window_start_s,
+                timeline.window_start_s + timeline.window_s),
+        sensor_(frequencies_, Required(), channels_, timeline.window_start_s,
+                timeline.window_start_s + timeline.window_s, /*probes=*/true) {}
+
   // The command is for the start of a cycle (t_command_s), the legs are measured at its end
   // (t_actual_s): each is fitted on its own time stamps, so the servo's real lag shows.
   void AddPlatform(double t_command_s, const TiltEstimate& command, double t_actual_s,
                    const TiltEstimate& actual) {
-    if (roll_) {
-      roll_->AddCommand(t_command_s, command.roll_rad);
-      roll_->AddActual(t_actual_s, actual.roll_rad);
-    }
-    if (pitch_) {
-      pitch_->AddCommand(t_command_s, command.pitch_rad);
-      pitch_->AddActual(t_actual_s, actual.pitch_rad);
-    }
+    Add(&command_, t_command_s, command.roll_rad, command.pitch_rad);
+    Add(&actual_, t_actual_s, actual.roll_rad, actual.pitch_rad);
   }
-  void AddSensor(const TiltReading& r) {
-    if (roll_) roll_->AddSensor(r.t_s, r.roll_rad);
-    if (pitch_) pitch_->AddSensor(r.t_s, r.pitch_rad);
-  }
+  void AddSensor(const TiltReading& r) { Add(&sensor_, r.t_s, r.roll_rad, r.pitch_rad); }
+
   StatusOr<PointResult> Finish(double simulated_s, long cycles) const {
+    const StatusOr<MultiSineFit> c = command_.Solve(), a = actual_.Solve(), s = sensor_.Solve();
+    for (const auto* fit : {&c, &a, &s}) {
+      if (!fit->ok()) return fit->status();
+    }
     PointResult out;
-    if (roll_) {
-      StatusOr<AxisResult> r = roll_->Solve("roll");
+    int channel = 0;
+    if (plan_.roll_hz) {
+      StatusOr<AxisResult> r =
+          Axis("roll", *plan_.roll_hz, channel++, reference_.roll_u_rad, *c, *a, *s);
       if (!r.ok()) return r.status();
       out.roll = *r;
     }
-    if (pitch_) {
-      StatusOr<AxisResult> p = pitch_->Solve("pitch");
+    if (plan_.pitch_hz) {
+      StatusOr<AxisResult> p =
+          Axis("pitch", *plan_.pitch_hz, channel, reference_.pitch_u_rad, *c, *a, *s);
       if (!p.ok()) return p.status();
       out.pitch = *p;
     }
@@ -123,8 +101,94 @@ class PointAnalysis {
   }
 
  private:
-  std::optional<AxisFits> roll_, pitch_;
+  static std::vector<double> Frequencies(const AxisPlan& plan, double window_s) {
+    std::vector<double> axes;
+    if (plan.roll_hz) axes.push_back(*plan.roll_hz);
+    if (plan.pitch_hz) axes.push_back(*plan.pitch_hz);
+    return MotionComponents(axes, window_s);
+  }
+  // The axis frequencies (the first one or two of the set) must be fitted.
+  int Required() const {
+    int n = 1;
+    if (plan_.roll_hz && plan_.pitch_hz && frequencies_.size() > 1 &&
+        IndexOf(frequencies_, *plan_.pitch_hz) == 1) {
+      n = 2;
+    }
+    return n;
+  }
+  void Add(MultiSineFitter* fitter, double t_s, double roll_rad, double pitch_rad) const {
+    double y[2];
+    int n = 0;
+    if (plan_.roll_hz) y[n++] = roll_rad;
+    if (plan_.pitch_hz) y[n++] = pitch_rad;
+    fitter->Add(t_s, y);
+  }
+
+  StatusOr<AxisResult> Axis(const char* axis, double f_hz, int channel, double pose_u_rad,
+                            const MultiSineFit& command, const MultiSineFit& actual,
+                            const MultiSineFit& sensor) const {
+    const size_t k = static_cast<size_t>(IndexOf(frequencies_, f_hz));
+    const size_t ch = static_cast<size_t>(channel);
+    const SineEstimate& c = command.channels[ch].sines[k];
+    const SineEstimate& a = actual.channels[ch].sines[k];
+    const SineEstimate& s = sensor.channels[ch].sines[k];
+    const ChannelEstimate& ap = actual.channels[ch];
+    const ChannelEstimate& sp = sensor.channels[ch];
+    if (!(a.amplitude > 0.0) || !(s.amplitude > 0.0)) {
+      return FailedPrecondition(std::string(axis) +
+                                " axis: zero amplitude, sensitivity undefined");
+    }
+    AxisResult r;
+    r.frequency_hz = f_hz;
+    r.command_amplitude_rad = c.amplitude;
+    r.platform_amplitude_rad = a.amplitude;
+    r.sensor_amplitude_rad = s.amplitude;
+    r.sensitivity_db = 20.0 * std::log10(s.amplitude / a.amplitude);
+    r.phase_rad = WrapAngle(s.phase_rad - a.phase_rad);
+    r.platform_drift_rad_s = ap.drift_per_s;
+    r.sensor_drift_rad_s = sp.drift_per_s;
+    r.relative_drift_pct_s = 100.0 * (sp.drift_per_s - ap.drift_per_s) / a.amplitude;
+    r.residual_rms_rad = sp.residual_rms;
+    r.tracking_gain = c.amplitude > 0.0 ? a.amplitude / c.amplitude : 0.0;
+    r.tracking_phase_rad = WrapAngle(a.phase_rad - c.phase_rad);
+    r.tilt_offset_rad = sp.offset - ap.offset;
+    // The budget. What the platform's fit leaves as residual is its real motion's ripple, which
+    // the sensor rides too: it is common to both amplitudes and cancels in S, phase and V_p. The
+    // fit term is the sensor's; the platform's measurement error is the pose term.
+    r.sensitivity_u_db.fit = kDbPerNeper * s.amplitude_u / s.amplitude;
+    r.sensitivity_u_db.pose = kDbPerNeper * pose_u_rad / a.amplitude;
+    r.phase_u_rad.fit = s.phase_u_rad;
+    r.phase_u_rad.pose = pose_u_rad / a.amplitude;
+    r.phase_u_rad.time_skew = kTwoPi * f_hz * reference_.time_skew_u_s;
+    r.relative_drift_u_pct_s.fit = 100.0 * sp.drift_u_per_s / a.amplitude;
+    r.tilt_offset_u_rad.fit = sp.offset_u;
+    r.tilt_offset_u_rad.pose = pose_u_rad;
+    return r;
+  }
+
+  AxisPlan plan_;
+  ReferenceErrors reference_;
+  std::vector<double> frequencies_;
+  int channels_;
+  MultiSineFitter command_, actual_, sensor_;
 };
+
+// A rectangular distribution one count wide: its standard uncertainty.
+constexpr double kRectangular = 0.28867513459481287;  // 1 / sqrt(12)
+
+// The Stewart platform's reference errors: the leg encoders' resolution through the inverse of
+// the leg Jacobian at home (columns: position, then rotation about x = roll and y = pitch).
+ReferenceErrors StewartReference(const Platform& platform, const Inclinometer& inclinometer) {
+  const StewartGeometry& g = platform.geometry();
+  const Matrix6d inverse = LegJacobian(g, g.HomePose()).inverse();
+  const double leg_u = kRectangular * platform.encoder_resolution_m();
+  return {leg_u * inverse.row(3).norm(), leg_u * inverse.row(4).norm(), inclinometer.stamp_u_s()};
+}
+
+ReferenceErrors TurntableReference(const Turntable& table, const Inclinometer& inclinometer) {
+  const double u = kRectangular * table.encoder_resolution_rad();
+  return {u, u, inclinometer.stamp_u_s()};
+}
 
 // The tilt (ZYX roll, pitch) of a platform orientation.
 TiltEstimate TiltOfPose(const Pose& pose) { return TiltOf(pose.q_BP); }
@@ -379,6 +443,11 @@ class CommandGenerator {
 
 }  // namespace
 
+double Uncertainty::Combined() const {
+  const double random = std::max(type_a, fit);
+  return std::sqrt(random * random + pose * pose + time_skew * time_skew);
+}
+
 Timeline TimelineOf(const TestPointSpec& spec) {
   const double period = 1.0 / SlowestFrequency(spec.motion);
   Timeline t;
@@ -433,7 +502,7 @@ StatusOr<PointResult> RunStewartPoint(Platform& platform, Inclinometer& inclinom
   const double dt = platform.servo_period_s();
   const Timeline timeline = TimelineOf(spec);
   CommandGenerator generator(g, spec, timeline);
-  PointAnalysis analysis(spec.motion, timeline);
+  PointAnalysis analysis(spec.motion, timeline, StewartReference(platform, inclinometer));
   long cycles = std::lround(timeline.total_s / dt);
   bool stopped = false;
 
@@ -548,7 +617,7 @@ StatusOr<PointResult> RunTurntablePoint(Turntable& table, Inclinometer& inclinom
                         RampTiming{timeline.ramp_s,
                                    timeline.settle_s + timeline.window_s + timeline.tail_s,
                                    timeline.ramp_s});
-  PointAnalysis analysis(spec.motion, timeline);
+  PointAnalysis analysis(spec.motion, timeline, TurntableReference(table, inclinometer));
   long cycles = std::lround(timeline.total_s / dt);
   bool stopped = false;
   // Axis 0 is the outer (pitch) axis, axis 1 the inner (roll) axis.

@@ -55,6 +55,19 @@ struct Timeline {
 };
 Timeline TimelineOf(const TestPointSpec& spec);
 
+// A standard uncertainty (k = 1) and its budget (GUM). Every term is a standard uncertainty of
+// the quantity it belongs to, in its unit.
+struct Uncertainty {
+  double fit = 0.0;        // the sensor's and the platform's fits (their covariance: core/analysis)
+  double pose = 0.0;       // the reference pose: encoder resolution through the kinematics
+  double time_skew = 0.0;  // the stamps of pose and sensor samples (phase only)
+  double type_a = 0.0;     // repeatability: s / sqrt(n) over replicates (statistics only)
+  // sqrt(max(type_a, fit)^2 + pose^2 + time_skew^2): the replicates' scatter and the fits' own
+  // covariance are two estimates of the same random effects, the larger counts; pose and skew
+  // are systematic (not reduced by replicates).
+  double Combined() const;
+};
+
 struct AxisResult {
   double frequency_hz = 0.0;
   double command_amplitude_rad = 0.0;
@@ -68,6 +81,16 @@ struct AxisResult {
   double residual_rms_rad = 0.0;        // of the sensor's fit
   double tracking_gain = 0.0;           // actual / commanded amplitude
   double tracking_phase_rad = 0.0;      // actual relative to commanded
+  // The sensor's steady-state tilt offset: its mean tilt minus the platform's over the window.
+  double tilt_offset_rad = 0.0;
+  Uncertainty sensitivity_u_db, phase_u_rad, relative_drift_u_pct_s, tilt_offset_u_rad;
+};
+
+// What the rig knows of its reference's errors (the uncertainty budget's Type B terms).
+struct ReferenceErrors {
+  double roll_u_rad = 0.0;   // one pose's tilt: encoder resolution (rectangular) through the
+  double pitch_u_rad = 0.0;  // kinematics, taken as a possible error of the amplitude
+  double time_skew_u_s = 0.0;
 };
 
 struct PointResult {

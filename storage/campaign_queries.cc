@@ -185,7 +185,9 @@ StatusOr<v1::CampaignResults> CampaignStore::Results(const std::string& id) {
   StatusOr<Statement> axes = reader_db_->Prepare(
       "SELECT point_index, replicate, axis, freq_hz, platform_amplitude_deg, sensor_amplitude_deg, "
       "sensitivity_db, phase_deg, relative_drift_pct_s, residual_rms_deg, command_amplitude_deg, "
-      "tracking_gain, tracking_phase_deg, platform_drift_deg_s, sensor_drift_deg_s "
+      "tracking_gain, tracking_phase_deg, platform_drift_deg_s, sensor_drift_deg_s, "
+      "IFNULL(sensitivity_u_db, 0), IFNULL(phase_u_deg, 0), IFNULL(relative_drift_u_pct_s, 0), "
+      "IFNULL(tilt_offset_deg, 0), IFNULL(tilt_offset_u_deg, 0), IFNULL(uncertainty, x'') "
       "FROM axis_results WHERE campaign_id = ? ORDER BY point_index, replicate, axis DESC");
   if (!axes.ok()) return axes.status();
   axes->Bind(1, id);
@@ -210,6 +212,14 @@ StatusOr<v1::CampaignResults> CampaignStore::Results(const std::string& id) {
     a->set_tracking_phase_deg(axes->ColumnDouble(12));
     a->set_platform_drift_deg_s(axes->ColumnDouble(13));
     a->set_sensor_drift_deg_s(axes->ColumnDouble(14));
+    a->set_sensitivity_u_db(axes->ColumnDouble(15));
+    a->set_phase_u_deg(axes->ColumnDouble(16));
+    a->set_relative_drift_u_pct_s(axes->ColumnDouble(17));
+    a->set_tilt_offset_deg(axes->ColumnDouble(18));
+    a->set_tilt_offset_u_deg(axes->ColumnDouble(19));
+    if (!a->mutable_uncertainty()->ParseFromString(axes->ColumnBlob(20))) {
+      return Status(StatusCode::kDataLoss, "campaign " + id + ": an uncertainty budget does not parse");
+    }
   }
   StatusOr<Statement> stats = reader_db_->Prepare(
       "SELECT point_index, stats FROM replicate_stats WHERE campaign_id = ? "

@@ -190,16 +190,21 @@ Status InsertRunRows(Database* db, const RunRecord& run) {
       .Bind(4, static_cast<int64_t>(run.seed)).Bind(5, run.simulated_s);
   CONELAB_RETURN_IF_ERROR(r->Run());
   StatusOr<Statement> a = db->Prepare(
-      "INSERT INTO axis_results VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "INSERT INTO axis_results VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+      "?, ?, ?, ?, ?, ?)");
   if (!a.ok()) return a.status();
   for (const v1::AxisResult& x : run.axes) {
+    const std::string budget = x.uncertainty().SerializeAsString();
     a->Reset();
     a->Bind(1, run.campaign_id).Bind(2, p.point_index()).Bind(3, run.replicate).Bind(4, x.axis())
         .Bind(5, x.freq_hz()).Bind(6, x.platform_amplitude_deg()).Bind(7, x.sensor_amplitude_deg())
         .Bind(8, x.sensitivity_db()).Bind(9, x.phase_deg()).Bind(10, x.relative_drift_pct_s())
         .Bind(11, x.residual_rms_deg()).Bind(12, x.command_amplitude_deg())
         .Bind(13, x.tracking_gain()).Bind(14, x.tracking_phase_deg())
-        .Bind(15, x.platform_drift_deg_s()).Bind(16, x.sensor_drift_deg_s());
+        .Bind(15, x.platform_drift_deg_s()).Bind(16, x.sensor_drift_deg_s())
+        .Bind(17, x.sensitivity_u_db()).Bind(18, x.phase_u_deg())
+        .Bind(19, x.relative_drift_u_pct_s()).Bind(20, x.tilt_offset_deg())
+        .Bind(21, x.tilt_offset_u_deg()).BindBlob(22, budget.data(), budget.size());
     CONELAB_RETURN_IF_ERROR(a->Run());
   }
   return Status::Ok();

@@ -184,6 +184,29 @@ JOIN campaigns c USING (campaign_id);
 ALTER TABLE points ADD COLUMN settle_s REAL;
 ALTER TABLE points ADD COLUMN window_s REAL;
 )sql",
+    // 4: each run's standard uncertainties (k = 1) and the steady-state tilt offset, the budgets
+    // as conelab.v1.UncertaintyBudget (protobuf binary); NULL for runs stored before (read as 0).
+    // The view gains the three uncertainties.
+    R"sql(
+ALTER TABLE axis_results ADD COLUMN sensitivity_u_db REAL;
+ALTER TABLE axis_results ADD COLUMN phase_u_deg REAL;
+ALTER TABLE axis_results ADD COLUMN relative_drift_u_pct_s REAL;
+ALTER TABLE axis_results ADD COLUMN tilt_offset_deg REAL;
+ALTER TABLE axis_results ADD COLUMN tilt_offset_u_deg REAL;
+ALTER TABLE axis_results ADD COLUMN uncertainty BLOB;
+DROP VIEW point_results;
+CREATE VIEW point_results AS
+SELECT c.campaign_id, c.rig_id, c.name AS campaign_name, c.state AS campaign_state,
+       p.point_index, p.motion, p.freq_hz, p.freq_x_hz, p.freq_y_hz, p.cone_angle_deg,
+       a.axis, a.replicate, a.freq_hz AS axis_freq_hz, a.sensitivity_db, a.phase_deg,
+       a.relative_drift_pct_s, a.platform_amplitude_deg, a.sensor_amplitude_deg,
+       a.residual_rms_deg, a.tracking_gain, r.finished_unix_s,
+       a.sensitivity_u_db, a.phase_u_deg, a.relative_drift_u_pct_s
+FROM axis_results a
+JOIN runs r USING (campaign_id, point_index, replicate)
+JOIN points p USING (campaign_id, point_index)
+JOIN campaigns c USING (campaign_id);
+)sql",
 };
 
 }  // namespace

@@ -29,7 +29,8 @@ target_link_libraries(core_kinematics_test PRIVATE conelab::core)
 conelab_unit_test(core_servo_test unit/core/servo/servo_axis_test.cc)
 target_link_libraries(core_servo_test PRIVATE conelab::core)
 
-conelab_unit_test(core_analysis_test unit/core/analysis/sine_fit_test.cc)
+conelab_unit_test(core_analysis_test unit/core/analysis/sine_fit_test.cc
+                  unit/core/analysis/multisine_fit_test.cc)
 target_link_libraries(core_analysis_test PRIVATE conelab::core)
 
 conelab_unit_test(core_sensor_test unit/core/sensor/imu_model_test.cc unit/core/sensor/filters_test.cc
@@ -39,7 +40,7 @@ target_link_libraries(core_sensor_test PRIVATE conelab::core)
 
 conelab_unit_test(rig_test unit/rig/simulated_rig_test.cc unit/rig/point_runner_test.cc
   unit/rig/campaign_runner_test.cc
-  unit/rig/watchdog_test.cc unit/rig/stop_safety_test.cc)
+  unit/rig/watchdog_test.cc unit/rig/stop_safety_test.cc unit/rig/uncertainty_test.cc)
 target_link_libraries(rig_test PRIVATE conelab::rig)
 
 conelab_unit_test(storage_test unit/storage/fault_vfs_test.cc unit/storage/trace_codec_test.cc

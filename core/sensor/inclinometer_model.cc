@@ -182,7 +182,7 @@ Status UnknownProfile(std::string_view name) {
 }  // namespace
 
 std::vector<std::string> DeviceProfileNames() {
-  return {"ideal", "lowpass:fc=HZ", "bw-vg500",
+  return {"ideal", "ideal:cross=C", "lowpass:fc=HZ", "bw-vg500",
           "bw-vg500:filter=kalman|complementary|mahony,accel_bw_hz=HZ,gyro_bw_hz=HZ,"
           "bias_noise=X,up_noise=X,dyn_accel=M_S2,rate_gain=X,output_hz=HZ,latency_ms=MS,"
           "xy_tilt_mrad=X,yaw_lead_ms=MS"};
@@ -192,6 +192,16 @@ StatusOr<DeviceProfile> ParseDeviceProfile(std::string_view name) {
   DeviceProfile p;
   if (name == "ideal") {
     p.kind = DeviceKind::kIdeal;
+  } else if (name.substr(0, 12) == "ideal:cross=") {
+    double c = 0.0;
+    const std::string_view arg = name.substr(12);
+    const auto r = std::from_chars(arg.data(), arg.data() + arg.size(), c);
+    if (r.ec != std::errc() || r.ptr != arg.data() + arg.size() || !(std::fabs(c) <= 0.1)) {
+      return InvalidArgument("device profile " + QuoteForMessage(name) +
+                             ": cross must be a number in [-0.1, 0.1]");
+    }
+    p.kind = DeviceKind::kIdeal;
+    p.cross_coupling = c;
   } else if (name.substr(0, 8) == "lowpass:") {
     const std::string_view arg = name.substr(8);
     if (arg.substr(0, 3) != "fc=") return UnknownProfile(name);
@@ -264,7 +274,8 @@ void InclinometerModel::Step(const SensorTruth& truth) {
       if (++output_counter_ < output_decimation_) return;
       output_counter_ = 0;
       const TiltEstimate t = TiltOf(truth.q_WS);
-      Emit(truth.t_s, t.roll_rad, t.pitch_rad);
+      const double c = profile_.cross_coupling;
+      Emit(truth.t_s, t.roll_rad + c * t.pitch_rad, t.pitch_rad + c * t.roll_rad);
       return;
     }
     case DeviceKind::kLowPass: {

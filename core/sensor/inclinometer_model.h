@@ -1,6 +1,8 @@
 // A simulated MEMS inclinometer: the device under test, selected by a profile name.
 //
 //   ideal            the true roll/pitch of the sensor frame, every physics step, no lag
+//   ideal:cross=C    the same with a cross-axis sensitivity C (|C| <= 0.1): each axis reads
+//                    C times the other's tilt too (a reference device with a known defect)
 //   lowpass:fc=HZ    the true roll/pitch through an exact first-order low-pass at fc
 //   bw-vg500         a realistic dynamic inclinometer of the Bewis BW-VG family: MEMS accelerometer
 //                    and gyroscope with their error models (core/sensor/imu_model.h) and the
@@ -38,6 +40,7 @@ struct DeviceProfile {
   std::string name;                  // as selected, e.g. "lowpass:fc=2"
   DeviceKind kind = DeviceKind::kIdeal;
   double lowpass_corner_hz = 0.0;    // kLowPass
+  double cross_coupling = 0.0;       // kIdeal: roll += C pitch, pitch += C roll
   ImuParams imu;                     // kMems
   FusionKind fusion = FusionKind::kKalman;
   KalmanTiltParams kalman;
@@ -47,7 +50,7 @@ struct DeviceProfile {
   double latency_s = 0.0;
 };
 
-// "ideal", "lowpass:fc=HZ", "bw-vg500[:filter=kalman|complementary|mahony]". INVALID_ARGUMENT
+// "ideal[:cross=C]", "lowpass:fc=HZ", "bw-vg500[:filter=kalman|complementary|mahony]". INVALID_ARGUMENT
 // naming the profile and what is allowed otherwise.
 StatusOr<DeviceProfile> ParseDeviceProfile(std::string_view name);
 // The names a user can pass (with placeholders for parameters).

@@ -4,6 +4,48 @@
 #include "proto/convert/campaign_convert.h"
 
 namespace conelab {
+namespace {
+
+constexpr double kCoverageFactor = 2.0;
+
+// One budget in the wire's unit: `scale` converts the rig's (1 or degrees per radian).
+v1::Uncertainty UncertaintyMessage(const rig::Uncertainty& u, double scale) {
+  v1::Uncertainty m;
+  m.set_combined(scale * u.Combined());
+  m.set_expanded(kCoverageFactor * scale * u.Combined());
+  m.set_fit(scale * u.fit);
+  m.set_pose(scale * u.pose);
+  m.set_time_skew(scale * u.time_skew);
+  m.set_type_a(scale * u.type_a);
+  return m;
+}
+
+rig::Uncertainty UncertaintyFromMessage(const v1::Uncertainty& m, double scale) {
+  rig::Uncertainty u;
+  u.fit = m.fit() / scale;
+  u.pose = m.pose() / scale;
+  u.time_skew = m.time_skew() / scale;
+  u.type_a = m.type_a() / scale;
+  return u;
+}
+
+// The uncertainties of an axis (a run's or a mean's) into its message.
+template <typename Message>
+void SetUncertainties(const rig::AxisResult& a, Message* m) {
+  const double deg = RadToDeg(1.0);
+  m->set_sensitivity_u_db(a.sensitivity_u_db.Combined());
+  m->set_phase_u_deg(deg * a.phase_u_rad.Combined());
+  m->set_relative_drift_u_pct_s(a.relative_drift_u_pct_s.Combined());
+  m->set_tilt_offset_deg(RadToDeg(a.tilt_offset_rad));
+  m->set_tilt_offset_u_deg(deg * a.tilt_offset_u_rad.Combined());
+  v1::UncertaintyBudget* b = m->mutable_uncertainty();
+  *b->mutable_sensitivity_db() = UncertaintyMessage(a.sensitivity_u_db, 1.0);
+  *b->mutable_phase_deg() = UncertaintyMessage(a.phase_u_rad, deg);
+  *b->mutable_relative_drift_pct_s() = UncertaintyMessage(a.relative_drift_u_pct_s, 1.0);
+  *b->mutable_tilt_offset_deg() = UncertaintyMessage(a.tilt_offset_u_rad, deg);
+}
+
+}  // namespace
 
 v1::AxisResult AxisResultMessage(const std::string& axis, int replicate, const rig::AxisResult& a) {
   v1::AxisResult m;
@@ -21,6 +63,7 @@ v1::AxisResult AxisResultMessage(const std::string& axis, int replicate, const r
   m.set_tracking_phase_deg(RadToDeg(a.tracking_phase_rad));
   m.set_platform_drift_deg_s(RadToDeg(a.platform_drift_rad_s));
   m.set_sensor_drift_deg_s(RadToDeg(a.sensor_drift_rad_s));
+  SetUncertainties(a, &m);
   return m;
 }
 
@@ -66,6 +109,12 @@ rig::AxisResult AxisResultFromMessage(const v1::AxisResult& m) {
   a.tracking_phase_rad = DegToRad(m.tracking_phase_deg());
   a.platform_drift_rad_s = DegToRad(m.platform_drift_deg_s());
   a.sensor_drift_rad_s = DegToRad(m.sensor_drift_deg_s());
+  a.tilt_offset_rad = DegToRad(m.tilt_offset_deg());
+  const double deg = RadToDeg(1.0);
+  a.sensitivity_u_db = UncertaintyFromMessage(m.uncertainty().sensitivity_db(), 1.0);
+  a.phase_u_rad = UncertaintyFromMessage(m.uncertainty().phase_deg(), deg);
+  a.relative_drift_u_pct_s = UncertaintyFromMessage(m.uncertainty().relative_drift_pct_s(), 1.0);
+  a.tilt_offset_u_rad = UncertaintyFromMessage(m.uncertainty().tilt_offset_deg(), deg);
   return a;
 }
 
@@ -86,6 +135,7 @@ v1::AxisStatistics AxisStatisticsMessage(const std::string& axis, const rig::Axi
   m.set_sensor_amplitude_deg_std(RadToDeg(s.std.sensor_amplitude_rad));
   m.set_phase_deg_std(RadToDeg(s.std.phase_rad));
   m.set_relative_drift_pct_s_std(s.std.relative_drift_pct_s);
+  SetUncertainties(s.mean, &m);
   return m;
 }
 

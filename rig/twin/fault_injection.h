@@ -29,6 +29,7 @@ class FaultInjectingPlatform final : public Platform {
 
   const StewartGeometry& geometry() const override { return inner_->geometry(); }
   double servo_period_s() const override { return inner_->servo_period_s(); }
+  double encoder_resolution_m() const override { return inner_->encoder_resolution_m(); }
   Status Command(const LegVector& legs_m, const LegVector& rates_m_s) override {
     CONELAB_RETURN_IF_ERROR(RequireActive("platform command"));
     return inner_->Command(legs_m, rates_m_s);

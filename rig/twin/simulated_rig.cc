@@ -71,8 +71,11 @@ Status ValidateCommon(double servo_rate_hz, const ActuatorParams& a, const Casca
 class SimInclinometer final : public Inclinometer {
  public:
   SimInclinometer(const DeviceProfile& profile, double physics_rate_hz, uint64_t seed)
-      : model_(profile, physics_rate_hz, seed) {}
+      : model_(profile, physics_rate_hz, seed), stamp_u_s_(1.0 / physics_rate_hz / std::sqrt(12.0)) {}
   std::string_view device() const override { return model_.profile().name; }
+  // The twin's one clock ticks once per servo cycle: a reading's stamp and a leg measurement's
+  // agree to a tick (rectangular, one cycle wide).
+  double stamp_u_s() const override { return stamp_u_s_; }
   Status Read(std::vector<TiltReading>* out) override {
     CONELAB_RETURN_IF_ERROR(RequireActive("inclinometer read"));
     model_.Drain(now_s_, out);
@@ -106,6 +109,7 @@ class SimInclinometer final : public Inclinometer {
 
  private:
   InclinometerModel model_;
+  double stamp_u_s_;
   double now_s_ = 0.0;
 };
 
@@ -150,6 +154,9 @@ class SimulatedStewartRig::Twin {
     explicit SimPlatform(Twin* twin) : twin_(twin) {}
     const StewartGeometry& geometry() const override { return twin_->config_.geometry; }
     double servo_period_s() const override { return twin_->dt_; }
+    double encoder_resolution_m() const override {
+      return twin_->config_.actuator.encoder_resolution;
+    }
     Status Command(const LegVector& legs_m, const LegVector& rates_m_s) override {
       CONELAB_RETURN_IF_ERROR(RequireActive("platform command"));
       if (!legs_m.allFinite() || !rates_m_s.allFinite()) {
@@ -243,6 +250,9 @@ class SimulatedTurntableRig::Twin {
    public:
     explicit SimTable(Twin* twin) : twin_(twin) {}
     double servo_period_s() const override { return twin_->dt_; }
+    double encoder_resolution_rad() const override {
+      return twin_->config_.actuator.encoder_resolution;
+    }
     Status Command(const Eigen::Vector2d& angles_rad, const Eigen::Vector2d& rates) override {
       CONELAB_RETURN_IF_ERROR(RequireActive("turntable command"));
       if (!angles_rad.allFinite() || !rates.allFinite()) {

@@ -21,6 +21,7 @@ JsonValue StatsJson(const v1::AxisStatistics& s) {
   out["relative_drift_pct_s_std"] = s.relative_drift_pct_s_std();
   out["tracking_gain"] = s.tracking_gain();
   out["replicates"] = s.replicates();
+  AddUncertainties(s, &out);
   return out;
 }
 
@@ -32,6 +33,17 @@ std::string Cell(const JsonValue* axis, const char* key, const char* format) {
 }
 
 }  // namespace
+
+JsonValue UncertaintyJson(const v1::Uncertainty& u) {
+  JsonValue out;
+  out["combined"] = u.combined();
+  out["expanded"] = u.expanded();
+  out["fit"] = u.fit();
+  out["pose"] = u.pose();
+  out["time_skew"] = u.time_skew();
+  out["type_a"] = u.type_a();
+  return out;
+}
 
 JsonArray PointsJson(const std::vector<v1::PointResult>& points) {
   JsonArray out;

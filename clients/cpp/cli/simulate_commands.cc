@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "clients/cpp/cli/results_json.h"
 #include "clients/cpp/cli/commands.h"
 #include "core/math/rotation.h"
 #include "core/math/units.h"
@@ -28,6 +29,7 @@ JsonValue AxisJson(const v1::AxisResult& a) {
   out["tracking_phase_deg"] = a.tracking_phase_deg();
   out["platform_drift_deg_s"] = a.platform_drift_deg_s();
   out["sensor_drift_deg_s"] = a.sensor_drift_deg_s();
+  AddUncertainties(a, &out);
   return out;
 }
 

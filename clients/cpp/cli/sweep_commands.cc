@@ -126,9 +126,10 @@ JsonValue Sweep(const ParsedArgs& args) {
   return out;
 }
 
-double AxisSensitivity(const JsonValue& point, const char* axis) {
+// An axis's `key` (sensitivity_db, sensitivity_u_db) of a point; NaN without that axis.
+double AxisValue(const JsonValue& point, const char* axis, const char* key = "sensitivity_db") {
   const JsonValue* a = Member(point.at("axes"), axis);
-  return a == nullptr ? std::nan("") : a->at("sensitivity_db").get<double>();
+  return a == nullptr ? std::nan("") : a->at(key).get<double>();
 }
 
 JsonValue Compare(const ParsedArgs& args) {
@@ -145,18 +146,34 @@ JsonValue Compare(const ParsedArgs& args) {
     const double f = c.at("freq_hz").get<double>();
     double table_roll = std::nan(""), table_pitch = std::nan("");
     double table_settle_s = std::nan(""), table_window_s = std::nan("");
+    double table_roll_u = std::nan(""), table_pitch_u = std::nan("");
     for (const JsonValue& t : table_points) {
       if (std::fabs(t.at("freq_hz").get<double>() - f) > 1e-9) continue;
-      if (t.at("axis").get_ref<const std::string&>() == "roll") table_roll = AxisSensitivity(t, "roll");
-      if (t.at("axis").get_ref<const std::string&>() == "pitch") table_pitch = AxisSensitivity(t, "pitch");
+      if (t.at("axis").get_ref<const std::string&>() == "roll") {
+        table_roll = AxisValue(t, "roll");
+        table_roll_u = AxisValue(t, "roll", "sensitivity_u_db");
+      }
+      if (t.at("axis").get_ref<const std::string&>() == "pitch") {
+        table_pitch = AxisValue(t, "pitch");
+        table_pitch_u = AxisValue(t, "pitch", "sensitivity_u_db");
+      }
       table_settle_s = t.at("settle_s").get<double>();
       table_window_s = t.at("window_s").get<double>();
     }
-    const double cone_roll = AxisSensitivity(c, "roll"), cone_pitch = AxisSensitivity(c, "pitch");
+    const double cone_roll = AxisValue(c, "roll"), cone_pitch = AxisValue(c, "pitch");
+    const double cone_roll_u = AxisValue(c, "roll", "sensitivity_u_db");
+    const double cone_pitch_u = AxisValue(c, "pitch", "sensitivity_u_db");
     JsonValue p;
     p["freq_hz"] = f;
     p["roll_deviation_db"] = cone_roll - table_roll;
     p["pitch_deviation_db"] = cone_pitch - table_pitch;
+    // Standard uncertainties (k = 1): the two measurements' are independent.
+    p["roll_deviation_u_db"] = std::hypot(cone_roll_u, table_roll_u);
+    p["pitch_deviation_u_db"] = std::hypot(cone_pitch_u, table_pitch_u);
+    p["cone_roll_sensitivity_u_db"] = cone_roll_u;
+    p["cone_pitch_sensitivity_u_db"] = cone_pitch_u;
+    p["table_roll_sensitivity_u_db"] = table_roll_u;
+    p["table_pitch_sensitivity_u_db"] = table_pitch_u;
     p["cone_angle_deg"] = c.at("cone_angle_deg").get<double>();
     p["cone_roll_sensitivity_db"] = cone_roll;
     p["cone_pitch_sensitivity_db"] = cone_pitch;

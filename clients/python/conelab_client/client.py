@@ -38,14 +38,35 @@ def _campaign(c):
 _STAT_KEYS = ["freq_hz", "platform_amplitude_deg", "sensor_amplitude_deg", "sensitivity_db",
               "phase_deg", "relative_drift_pct_s", "residual_rms_deg", "sensitivity_db_std",
               "platform_amplitude_deg_std", "sensor_amplitude_deg_std", "phase_deg_std",
-              "relative_drift_pct_s_std", "tracking_gain", "replicates"]
+              "relative_drift_pct_s_std", "tracking_gain", "replicates",
+              "sensitivity_u_db", "phase_u_deg", "relative_drift_u_pct_s", "tilt_offset_deg",
+              "tilt_offset_u_deg"]
+_BUDGET_KEYS = ["combined", "expanded", "fit", "pose", "time_skew", "type_a"]
+
+
+def _uncertainty(u):
+    return {k: getattr(u, k) for k in _BUDGET_KEYS}
+
+
+def _axis(s):
+    """One axis's statistics: the values, their standard uncertainties (k = 1), the drift's
+    interval (value -+ U, k = 2) and the budgets, as `conelab campaign results --json` prints."""
+    out = {k: getattr(s, k) for k in _STAT_KEYS}
+    u = s.uncertainty
+    drift_u = u.relative_drift_pct_s.expanded
+    out["relative_drift_interval_pct_s"] = [s.relative_drift_pct_s - drift_u,
+                                            s.relative_drift_pct_s + drift_u]
+    out["uncertainty"] = {name: _uncertainty(getattr(u, name)) for name in
+                          ("sensitivity_db", "phase_deg", "relative_drift_pct_s",
+                           "tilt_offset_deg")}
+    return out
 
 
 def _point(p):
     out = {"motion": p.motion, "freq_hz": p.freq_hz, "freq_x_hz": p.freq_x_hz,
            "freq_y_hz": p.freq_y_hz, "cone_angle_deg": p.cone_angle_deg,
-           "point_index": p.point_index,
-           "axes": {s.axis: {k: getattr(s, k) for k in _STAT_KEYS} for s in p.stats}}
+           "point_index": p.point_index, "settle_s": p.settle_s, "window_s": p.window_s,
+           "axes": {s.axis: _axis(s) for s in p.stats}}
     if p.motion == "attitude":
         out["deflection_deg"] = [p.deflection.phi_deg, p.deflection.theta_deg,
                                  p.deflection.psi_deg]

@@ -25,6 +25,11 @@ rig::AxisResult AxisRun(double s_db, double amplitude_deg) {
   a.tracking_phase_rad = DegToRad(-3.0);
   a.platform_drift_rad_s = 1e-6;
   a.sensor_drift_rad_s = 2e-6;
+  a.tilt_offset_rad = DegToRad(0.01);
+  a.sensitivity_u_db = {3e-4, 4e-5, 0.0, 0.0};
+  a.phase_u_rad = {DegToRad(0.002), DegToRad(5e-5), DegToRad(0.4), 0.0};
+  a.relative_drift_u_pct_s = {0.03, 0.0, 0.0, 0.0};
+  a.tilt_offset_u_rad = {DegToRad(0.006), DegToRad(3e-6), 0.0, 0.0};
   return a;
 }
 
@@ -43,6 +48,14 @@ TEST(ResultsConvert, AnAxisRoundTripsThroughTheWire) {
   EXPECT_DOUBLE_EQ(back.sensor_drift_rad_s, a.sensor_drift_rad_s);
   EXPECT_EQ(back.sensitivity_db, a.sensitivity_db);
   EXPECT_EQ(back.relative_drift_pct_s, a.relative_drift_pct_s);
+  // The uncertainties: combined (k = 1) and expanded (k = 2) on the wire, the budget back.
+  EXPECT_DOUBLE_EQ(m.phase_u_deg(), std::hypot(std::hypot(0.002, 5e-5), 0.4));
+  EXPECT_DOUBLE_EQ(m.uncertainty().phase_deg().expanded(), 2 * m.phase_u_deg());
+  EXPECT_DOUBLE_EQ(m.relative_drift_u_pct_s(), 0.03);
+  EXPECT_DOUBLE_EQ(m.tilt_offset_deg(), 0.01);
+  EXPECT_DOUBLE_EQ(back.phase_u_rad.time_skew, a.phase_u_rad.time_skew);
+  EXPECT_DOUBLE_EQ(back.sensitivity_u_db.pose, a.sensitivity_u_db.pose);
+  EXPECT_DOUBLE_EQ(back.tilt_offset_u_rad.fit, a.tilt_offset_u_rad.fit);
 }
 
 TEST(ResultsConvert, PointStatisticsAreTheMeanAndBesselStdOfEachAxis) {
@@ -66,6 +79,13 @@ TEST(ResultsConvert, PointStatisticsAreTheMeanAndBesselStdOfEachAxis) {
   EXPECT_NEAR(roll.phase_deg(), -30.0, 1e-13);
   EXPECT_EQ(p.stats(1).axis(), "pitch");
   EXPECT_EQ(p.stats(1).replicates(), 1);
+  // The mean's budget: Type A s / sqrt(3), the fits' 3e-4 / sqrt(3), the pose term as it was;
+  // combined from the larger of the two random terms.
+  const v1::Uncertainty& u = roll.uncertainty().sensitivity_db();
+  EXPECT_NEAR(u.type_a(), std::sqrt(0.07 / 3), 1e-15);
+  EXPECT_NEAR(u.fit(), 3e-4 / std::sqrt(3.0), 1e-15);
+  EXPECT_NEAR(u.pose(), 4e-5, 1e-15);
+  EXPECT_NEAR(roll.sensitivity_u_db(), std::hypot(std::sqrt(0.07 / 3), 4e-5), 1e-15);
 }
 
 }  // namespace

@@ -76,8 +76,13 @@ TEST(CampaignStore, MigratesASchemaOneDatabaseKeepingItsData) {
   // are per submitter
   StatusOr<std::unique_ptr<Database>> db = Database::Open(t.path());
   ASSERT_TRUE(db.ok());
-  EXPECT_EQ(Count(db->get(), "SELECT value FROM meta WHERE key = 'schema_version'"), 3);
+  EXPECT_EQ(Count(db->get(), "SELECT value FROM meta WHERE key = 'schema_version'"),
+            kSchemaVersion);
   EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM point_results WHERE campaign_id = 'cmp-1'"), 1);
+  // The run stored before uncertainties were: NULL in the view, 0 through the API.
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM point_results WHERE sensitivity_u_db IS NULL "
+                             "AND phase_u_deg IS NULL AND relative_drift_u_pct_s IS NULL"),
+            1);
   EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM trace_chunks"), 1);
   EXPECT_EQ(Count(db->get(), "SELECT crashes FROM campaigns WHERE campaign_id = 'cmp-1'"), 0);
   EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM pragma_foreign_key_check"), 0);
@@ -86,6 +91,12 @@ TEST(CampaignStore, MigratesASchemaOneDatabaseKeepingItsData) {
   ASSERT_TRUE(old.ok());
   EXPECT_EQ(old->submitter(), "alice");
   EXPECT_EQ(old->request_id(), "r1");
+  StatusOr<v1::CampaignResults> results = (*store)->Results("cmp-1");
+  ASSERT_TRUE(results.ok()) << results.status().ToString();
+  ASSERT_EQ(results->points_size(), 1);
+  ASSERT_EQ(results->points(0).runs_size(), 1);
+  EXPECT_EQ(results->points(0).runs(0).sensitivity_u_db(), 0.0);
+  EXPECT_EQ(results->points(0).runs(0).uncertainty().phase_deg().combined(), 0.0);
   EXPECT_TRUE((*store)->InsertCampaign(MakeCampaign("cmp-2", "bob", "r1")).ok());
   EXPECT_EQ((*store)->InsertCampaign(MakeCampaign("cmp-3", "alice", "r1")).code(),
             StatusCode::kAlreadyExists);
