@@ -306,7 +306,9 @@ class BadInputTest(UsageErrorCase):
 
 
 AXIS_KEYS = {"platform_amplitude_deg", "sensor_amplitude_deg", "sensitivity_db", "phase_deg",
-             "relative_drift_pct_s", "residual_rms_deg"}
+             "relative_drift_pct_s", "residual_rms_deg", "sensitivity_u_db", "phase_u_deg",
+             "relative_drift_u_pct_s", "relative_drift_interval_pct_s", "tilt_offset_deg",
+             "tilt_offset_u_deg", "uncertainty"}
 
 
 def write_json(obj):

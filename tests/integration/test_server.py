@@ -55,6 +55,16 @@ class ServerTest(unittest.TestCase):
         # 5 periods (10 s); at 4 Hz settle the 1 s floor and 40 periods (10 s).
         self.assertEqual([(p["settle_s"], p["window_s"]) for p in results["points"]],
                          [(2, 10), (1, 10)])
+        # Every figure with its standard uncertainty (k = 1) and budget; the drift's interval is
+        # the value -+ U (k = 2).
+        for p in results["points"]:
+            for axis in p["axes"].values():
+                for key in ("sensitivity_u_db", "phase_u_deg", "relative_drift_u_pct_s"):
+                    self.assertGreater(axis[key], 0, key)
+                drift = axis["uncertainty"]["relative_drift_pct_s"]
+                self.assertAlmostEqual(drift["expanded"], 2 * drift["combined"], places=15)
+                self.assertAlmostEqual(axis["relative_drift_interval_pct_s"][1] -
+                                       axis["relative_drift_pct_s"], drift["expanded"], places=12)
         shown = s.cli_json("campaign", "show", cid)
         self.assertEqual((shown["runs_done"], shown["runs_total"]), (4, 4))
         # Global options before the command, as git and kubectl users type them.
@@ -81,6 +91,8 @@ class ServerTest(unittest.TestCase):
         self.assertIn("point_finished", [e["kind"] for e in events])
         points = rig.results(cid)
         self.assertEqual(len(points), 1)
+        # The Python client's shape is the CLI's, to the bit.
+        self.assertEqual(points, self.server.cli_json("campaign", "results", cid)["points"])
         self.assertEqual(points[0]["axes"]["roll"]["replicates"], 2)
         self.assertLess(points[0]["axes"]["roll"]["sensitivity_db"], 0.0)
         trace = rig.trace(cid, 0, replicate=1, stream="tilt")
@@ -146,9 +158,12 @@ class ServerTest(unittest.TestCase):
         db = sqlite3.connect(self.db)
         rows = db.execute("SELECT campaign_id, rig_id, motion, freq_hz, freq_x_hz, freq_y_hz, "
                           "cone_angle_deg, axis, replicate, sensitivity_db, phase_deg, "
-                          "relative_drift_pct_s, platform_amplitude_deg, sensor_amplitude_deg "
+                          "relative_drift_pct_s, platform_amplitude_deg, sensor_amplitude_deg, "
+                          "sensitivity_u_db, phase_u_deg, relative_drift_u_pct_s "
                           "FROM point_results WHERE campaign_id = ?", (interrupted,)).fetchall()
         self.assertEqual(len(rows), 3 * 2)
+        # Stored with their uncertainties (the ideal device's drift has none: no noise).
+        self.assertTrue(all(r[14] > 0 and r[15] > 0 and r[16] >= 0 for r in rows))
         self.assertEqual({r[1] for r in rows}, {"rig-test"})
         self.assertEqual(db.execute("PRAGMA integrity_check").fetchone()[0], "ok")
 
