@@ -1,6 +1,7 @@
 #include "core/analysis/multisine_fit.h"
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -108,7 +109,11 @@ McResult MonteCarlo(Noise noise, int trials) {
     drift_u2 += c.drift_u_per_s * c.drift_u_per_s / trials;
     amplitude_u2 += c.sines[0].amplitude_u * c.sines[0].amplitude_u / trials;
   }
-  return {SampleStd(drift), std::sqrt(drift_u2), SampleStd(amplitude), std::sqrt(amplitude_u2)};
+  const McResult r{SampleStd(drift), std::sqrt(drift_u2), SampleStd(amplitude),
+                   std::sqrt(amplitude_u2)};
+  std::printf("u / scatter: drift %.3f, amplitude %.3f\n", r.drift_u / r.drift_scatter,
+              r.amplitude_u / r.amplitude_scatter);
+  return r;
 }
 
 TEST(MultiSineFitter, UncertaintyOfWhiteNoiseMatchesItsScatter) {
@@ -123,7 +128,7 @@ TEST(MultiSineFitter, UncertaintyOfWhiteNoiseMatchesItsScatter) {
 
 TEST(MultiSineFitter, UncertaintyOfARandomWalkMatchesItsScatter) {
   // A random walk (a fusion filter's tilt error over a window shorter than its time constant)
-  // plus white noise: the white-noise formula would understate the drift's scatter ~20-fold.
+  // plus white noise: the white-noise formula would understate the drift's scatter 39-fold.
   const McResult r = MonteCarlo(
       [](Rng* rng, double* state) {
         *state += 1e-4 * rng->Normal();
@@ -193,6 +198,8 @@ TEST(MultiSineFitter, ProbesTellAmplitudeNoiseFromPhaseNoise) {
     // and its uncertainty is understated — docs/analysis.md.)
     const double a_ratio = std::sqrt(amplitude_u2) / SampleStd(amplitude);
     const double p_ratio = std::sqrt(phase_u2) / SampleStd(phase);
+    std::printf("%s noise: u / scatter amplitude %.3f, phase %.3f\n",
+                amplitude_noise ? "amplitude" : "phase", a_ratio, p_ratio);
     if (amplitude_noise) {
       EXPECT_GT(a_ratio, 0.75);
       EXPECT_LT(a_ratio, 1.25);
