@@ -38,108 +38,44 @@ AxisPlan AxesOf(const MotionSpec& m) {
 
 constexpr double kDbPerNeper = 20.0 / 2.302585092994046;  // 20 / ln 10
 
-// The index in `frequencies` of the one nearest `f_hz`.
-int IndexOf(const std::vector<double>& frequencies, double f_hz) {
-  int best = 0;
-  for (int i = 1; i < static_cast<int>(frequencies.size()); ++i) {
-    if (std::fabs(frequencies[static_cast<size_t>(i)] - f_hz) <
-        std::fabs(frequencies[static_cast<size_t>(best)] - f_hz)) {
-      best = i;
-    }
-  }
-  return best;
-}
-
-// The analysis of a point: three fits over the window — the commanded, the actual (platform) and
-// the sensor's tilt — each of every axis the motion excites (one channel per axis) with every
-// component the motion contains (core/analysis/multisine_fit.h).
-class PointAnalysis {
+// One axis's fits over the window: the commanded, the actual (platform) and the sensor's tilt,
+// each with every component the motion contains (core/analysis/multisine_fit.h): the axis's own
+// frequency first, then the other axis's (a dual cone's cross-coupling) and the harmonics and
+// intermodulation products the window can resolve. Each axis has its own set: two frequencies
+// too close for the window to tell apart are each fitted at their own axis.
+class AxisFits {
  public:
-  PointAnalysis(const MotionSpec& motion, const Timeline& timeline, const ReferenceErrors& reference)
-      : plan_(AxesOf(motion)),
-        reference_(reference),
-        frequencies_(Frequencies(plan_, timeline.window_s)),
-        channels_(plan_.roll_hz && plan_.pitch_hz ? 2 : 1),
-        command_(frequencies_, Required(), channels_, timeline.window_start_s,
+  AxisFits(double f_hz, std::optional<double> other_hz, const Timeline& timeline)
+      : f_(f_hz),
+        frequencies_(Components(f_hz, other_hz, timeline.window_s)),
+        command_(frequencies_, 1, 1, timeline.window_start_s,
                  timeline.window_start_s + timeline.window_s),
-        actual_(frequencies_, Required(), channels_, timeline.window_start_s,
+        actual_(frequencies_, 1, 1, timeline.window_start_s,
                 timeline.window_start_s + timeline.window_s),
-        sensor_(frequencies_, Required(), channels_, timeline.window_start_s,
+        sensor_(frequencies_, 1, 1, timeline.window_start_s,
                 timeline.window_start_s + timeline.window_s, /*probes=*/true) {}
 
-  // The command is for the start of a cycle (t_command_s), the legs are measured at its end
-  // (t_actual_s): each is fitted on its own time stamps, so the servo's real lag shows.
-  void AddPlatform(double t_command_s, const TiltEstimate& command, double t_actual_s,
-                   const TiltEstimate& actual) {
-    Add(&command_, t_command_s, command.roll_rad, command.pitch_rad);
-    Add(&actual_, t_actual_s, actual.roll_rad, actual.pitch_rad);
-  }
-  void AddSensor(const TiltReading& r) { Add(&sensor_, r.t_s, r.roll_rad, r.pitch_rad); }
+  void AddCommand(double t_s, double rad) { command_.Add(t_s, &rad); }
+  void AddActual(double t_s, double rad) { actual_.Add(t_s, &rad); }
+  void AddSensor(double t_s, double rad) { sensor_.Add(t_s, &rad); }
 
-  StatusOr<PointResult> Finish(double simulated_s, long cycles) const {
-    const StatusOr<MultiSineFit> c = command_.Solve(), a = actual_.Solve(), s = sensor_.Solve();
-    for (const auto* fit : {&c, &a, &s}) {
-      if (!fit->ok()) return fit->status();
+  StatusOr<AxisResult> Solve(const char* axis, double pose_u_rad, double time_skew_u_s) const {
+    const StatusOr<MultiSineFit> command = command_.Solve(), actual = actual_.Solve(),
+                                 sensor = sensor_.Solve();
+    for (const auto* fit : {&command, &actual, &sensor}) {
+      if (!fit->ok()) return fit->status().WithPrefix(std::string(axis) + " axis");
     }
-    PointResult out;
-    int channel = 0;
-    if (plan_.roll_hz) {
-      StatusOr<AxisResult> r =
-          Axis("roll", *plan_.roll_hz, channel++, reference_.roll_u_rad, *c, *a, *s);
-      if (!r.ok()) return r.status();
-      out.roll = *r;
-    }
-    if (plan_.pitch_hz) {
-      StatusOr<AxisResult> p =
-          Axis("pitch", *plan_.pitch_hz, channel, reference_.pitch_u_rad, *c, *a, *s);
-      if (!p.ok()) return p.status();
-      out.pitch = *p;
-    }
-    out.simulated_s = simulated_s;
-    out.cycles = cycles;
-    return out;
-  }
-
- private:
-  static std::vector<double> Frequencies(const AxisPlan& plan, double window_s) {
-    std::vector<double> axes;
-    if (plan.roll_hz) axes.push_back(*plan.roll_hz);
-    if (plan.pitch_hz) axes.push_back(*plan.pitch_hz);
-    return MotionComponents(axes, window_s);
-  }
-  // The axis frequencies (the first one or two of the set) must be fitted.
-  int Required() const {
-    int n = 1;
-    if (plan_.roll_hz && plan_.pitch_hz && frequencies_.size() > 1 &&
-        IndexOf(frequencies_, *plan_.pitch_hz) == 1) {
-      n = 2;
-    }
-    return n;
-  }
-  void Add(MultiSineFitter* fitter, double t_s, double roll_rad, double pitch_rad) const {
-    double y[2];
-    int n = 0;
-    if (plan_.roll_hz) y[n++] = roll_rad;
-    if (plan_.pitch_hz) y[n++] = pitch_rad;
-    fitter->Add(t_s, y);
-  }
-
-  StatusOr<AxisResult> Axis(const char* axis, double f_hz, int channel, double pose_u_rad,
-                            const MultiSineFit& command, const MultiSineFit& actual,
-                            const MultiSineFit& sensor) const {
-    const size_t k = static_cast<size_t>(IndexOf(frequencies_, f_hz));
-    const size_t ch = static_cast<size_t>(channel);
-    const SineEstimate& c = command.channels[ch].sines[k];
-    const SineEstimate& a = actual.channels[ch].sines[k];
-    const SineEstimate& s = sensor.channels[ch].sines[k];
-    const ChannelEstimate& ap = actual.channels[ch];
-    const ChannelEstimate& sp = sensor.channels[ch];
+    const SineEstimate& c = command->channels[0].sines[0];
+    const SineEstimate& a = actual->channels[0].sines[0];
+    const SineEstimate& s = sensor->channels[0].sines[0];
+    const ChannelEstimate& ap = actual->channels[0];
+    const ChannelEstimate& sp = sensor->channels[0];
     if (!(a.amplitude > 0.0) || !(s.amplitude > 0.0)) {
       return FailedPrecondition(std::string(axis) +
                                 " axis: zero amplitude, sensitivity undefined");
     }
     AxisResult r;
-    r.frequency_hz = f_hz;
+    r.frequency_hz = f_;
     r.command_amplitude_rad = c.amplitude;
     r.platform_amplitude_rad = a.amplitude;
     r.sensor_amplitude_rad = s.amplitude;
@@ -159,18 +95,72 @@ class PointAnalysis {
     r.sensitivity_u_db.pose = kDbPerNeper * pose_u_rad / a.amplitude;
     r.phase_u_rad.fit = s.phase_u_rad;
     r.phase_u_rad.pose = pose_u_rad / a.amplitude;
-    r.phase_u_rad.time_skew = kTwoPi * f_hz * reference_.time_skew_u_s;
+    r.phase_u_rad.time_skew = kTwoPi * f_ * time_skew_u_s;
     r.relative_drift_u_pct_s.fit = 100.0 * sp.drift_u_per_s / a.amplitude;
     r.tilt_offset_u_rad.fit = sp.offset_u;
     r.tilt_offset_u_rad.pose = pose_u_rad;
     return r;
   }
 
-  AxisPlan plan_;
-  ReferenceErrors reference_;
+ private:
+  static std::vector<double> Components(double f_hz, std::optional<double> other_hz,
+                                        double window_s) {
+    std::vector<double> axes = {f_hz};
+    if (other_hz) axes.push_back(*other_hz);
+    return MotionComponents(axes, window_s);
+  }
+
+  double f_;
   std::vector<double> frequencies_;
-  int channels_;
   MultiSineFitter command_, actual_, sensor_;
+};
+
+class PointAnalysis {
+ public:
+  PointAnalysis(const MotionSpec& motion, const Timeline& timeline, const ReferenceErrors& reference)
+      : reference_(reference) {
+    const AxisPlan plan = AxesOf(motion);
+    if (plan.roll_hz) roll_.emplace(*plan.roll_hz, plan.pitch_hz, timeline);
+    if (plan.pitch_hz) pitch_.emplace(*plan.pitch_hz, plan.roll_hz, timeline);
+  }
+  // The command is for the start of a cycle (t_command_s), the legs are measured at its end
+  // (t_actual_s): each is fitted on its own time stamps, so the servo's real lag shows.
+  void AddPlatform(double t_command_s, const TiltEstimate& command, double t_actual_s,
+                   const TiltEstimate& actual) {
+    if (roll_) {
+      roll_->AddCommand(t_command_s, command.roll_rad);
+      roll_->AddActual(t_actual_s, actual.roll_rad);
+    }
+    if (pitch_) {
+      pitch_->AddCommand(t_command_s, command.pitch_rad);
+      pitch_->AddActual(t_actual_s, actual.pitch_rad);
+    }
+  }
+  void AddSensor(const TiltReading& r) {
+    if (roll_) roll_->AddSensor(r.t_s, r.roll_rad);
+    if (pitch_) pitch_->AddSensor(r.t_s, r.pitch_rad);
+  }
+  StatusOr<PointResult> Finish(double simulated_s, long cycles) const {
+    PointResult out;
+    if (roll_) {
+      StatusOr<AxisResult> r = roll_->Solve("roll", reference_.roll_u_rad, reference_.time_skew_u_s);
+      if (!r.ok()) return r.status();
+      out.roll = *r;
+    }
+    if (pitch_) {
+      StatusOr<AxisResult> p =
+          pitch_->Solve("pitch", reference_.pitch_u_rad, reference_.time_skew_u_s);
+      if (!p.ok()) return p.status();
+      out.pitch = *p;
+    }
+    out.simulated_s = simulated_s;
+    out.cycles = cycles;
+    return out;
+  }
+
+ private:
+  ReferenceErrors reference_;
+  std::optional<AxisFits> roll_, pitch_;
 };
 
 // A rectangular distribution one count wide: its standard uncertainty.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <string>
 
 #include <Eigen/Cholesky>
@@ -21,6 +22,10 @@ constexpr int SinIndex(int k) { return 2 + 2 * k; }
 
 // Fewer samples per block than this and blocks are merged (the block means would be noise).
 constexpr int kMinSamplesPerBlock = 8;
+// An optional component stays in the model while no watched parameter's variance (the drift, the
+// required sinusoids) is more than this times what it is without the optional components: a
+// component the window cannot tell from them costs more than the leak it prevents.
+constexpr double kMaxInflation = 4.0;
 // A noise term enters the model only when it lowers the Allan fit's chi-square by this much.
 constexpr double kModelChoiceChi2 = 4.0;
 
@@ -159,13 +164,39 @@ MultiSineFitter::MultiSineFitter(const std::vector<double>& frequencies_hz, int 
   block_y_.setZero(channels, kBlocks);
 }
 
-void MultiSineFitter::Basis(double t_s, Vector* basis) const {
+void MultiSineFitter::Basis(double t_s, Vector* basis) {
   basis->resize(params());
   (*basis)[kOffset] = 1.0;
   (*basis)[kDrift] = (t_s - t_mid_) / half_width_;
-  for (size_t k = 0; k < omega_.size(); ++k) {
-    (*basis)[SinIndex(static_cast<int>(k))] = std::sin(omega_[k] * t_s);
-    (*basis)[SinIndex(static_cast<int>(k)) + 1] = std::cos(omega_[k] * t_s);
+  // Samples on a regular grid (a servo cycle, a device's output rate) advance every phasor by
+  // the same rotation: a complex product instead of a sine and a cosine per frequency. Exact
+  // values every kReseed samples and whenever the step changes keep the error below 1e-14.
+  const size_t k = omega_.size();
+  const double step = t_s - last_t_s_;
+  const bool regular = phasor_.size() == k && since_exact_ < kReseed &&
+                       std::fabs(step - step_s_) <= 1e-12 * std::max(1.0, std::fabs(t_s));
+  if (regular) {
+    for (size_t j = 0; j < k; ++j) phasor_[j] *= rotation_[j];
+    ++since_exact_;
+  } else {
+    phasor_.resize(k);
+    for (size_t j = 0; j < k; ++j) {
+      phasor_[j] = std::complex<double>(std::cos(omega_[j] * t_s), std::sin(omega_[j] * t_s));
+    }
+    since_exact_ = 0;
+    if (std::fabs(step - step_s_) > 1e-12 * std::max(1.0, std::fabs(t_s))) {
+      // A new step: the rotation it makes, used from the next sample on if it repeats.
+      step_s_ = step;
+      rotation_.resize(k);
+      for (size_t j = 0; j < k; ++j) {
+        rotation_[j] = std::complex<double>(std::cos(omega_[j] * step), std::sin(omega_[j] * step));
+      }
+    }
+  }
+  last_t_s_ = t_s;
+  for (size_t j = 0; j < k; ++j) {
+    (*basis)[SinIndex(static_cast<int>(j))] = phasor_[j].imag();
+    (*basis)[SinIndex(static_cast<int>(j)) + 1] = phasor_[j].real();
   }
 }
 
@@ -186,8 +217,8 @@ void MultiSineFitter::Add(double t_s, const double* y) {
   ++count_;
 }
 
-bool MultiSineFitter::ProbeNoise(int j, int fitted, const Eigen::VectorXd& x, double* amplitude_var,
-                                 double* phase_var) const {
+bool MultiSineFitter::ProbeNoise(int j, const std::vector<bool>& active, const Eigen::VectorXd& x,
+                                 double* amplitude_var, double* phase_var) const {
   if (static_cast<size_t>(j) >= probe_of_.size()) return false;
   // The carrier's phasor (y = Im[Z e^{iwt}], Z = a + ib) and each pair's sidebands rotated into
   // it: amplitude noise makes sidebands u = conj(l), phase noise u = -conj(l).
@@ -199,7 +230,9 @@ bool MultiSineFitter::ProbeNoise(int j, int fitted, const Eigen::VectorXd& x, do
   double am = 0.0, pm = 0.0;
   int n = 0;
   for (size_t p = 0; p + 1 < pairs.size(); p += 2) {
-    if (pairs[p + 1] >= fitted) continue;
+    if (!active[static_cast<size_t>(pairs[p])] || !active[static_cast<size_t>(pairs[p + 1])]) {
+      continue;
+    }
     const int lo = SinIndex(pairs[p]), hi = SinIndex(pairs[p + 1]);
     const Complex l = Complex(x[lo], x[lo + 1]) * rotate, u = Complex(x[hi], x[hi + 1]) * rotate;
     am += std::norm(u + std::conj(l)) / 4.0;
@@ -212,27 +245,78 @@ bool MultiSineFitter::ProbeNoise(int j, int fitted, const Eigen::VectorXd& x, do
   return true;
 }
 
+bool MultiSineFitter::InverseOf(const Eigen::MatrixXd& full, const std::vector<bool>& active,
+                                Eigen::MatrixXd* inverse) const {
+  std::vector<int> index = {kOffset, kDrift};
+  for (size_t j = 0; j < active.size(); ++j) {
+    if (!active[j]) continue;
+    index.push_back(SinIndex(static_cast<int>(j)));
+    index.push_back(SinIndex(static_cast<int>(j)) + 1);
+  }
+  const Eigen::MatrixXd sub = full(index, index);
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(sub);
+  if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-12)) return false;
+  const Eigen::MatrixXd sub_inverse =
+      ldlt.solve(Eigen::MatrixXd::Identity(sub.rows(), sub.cols()));
+  inverse->setZero(params(), params());
+  (*inverse)(index, index) = sub_inverse;
+  return true;
+}
+
+bool MultiSineFitter::SelectComponents(const Eigen::MatrixXd& full, std::vector<bool>* active,
+                                       Eigen::MatrixXd* inverse) const {
+  const size_t k = omega_.size();
+  // The parameters the optional components must not spoil: the drift and the required sinusoids.
+  std::vector<int> watched = {kDrift};
+  for (int j = 0; j < required_; ++j) watched.push_back(SinIndex(j)), watched.push_back(SinIndex(j) + 1);
+  std::vector<bool> minimal(k, false);
+  std::fill(minimal.begin(), minimal.begin() + required_, true);
+  Eigen::MatrixXd base;
+  if (!InverseOf(full, minimal, &base)) return false;
+  // The worst variance inflation of a watched parameter with `set` (infinite when singular).
+  auto inflation = [&](const std::vector<bool>& set, Eigen::MatrixXd* inv) {
+    if (!InverseOf(full, set, inv)) return std::numeric_limits<double>::infinity();
+    double worst = 1.0;
+    for (const int i : watched) worst = std::max(worst, (*inv)(i, i) / base(i, i));
+    return worst;
+  };
+  *active = std::vector<bool>(k, true);
+  double current = inflation(*active, inverse);
+  // Greedy: drop the optional component whose absence helps most, until the watched parameters'
+  // variances are within kMaxInflation of the minimal model's.
+  while (current > kMaxInflation) {
+    double best = std::numeric_limits<double>::infinity();
+    size_t drop = k;
+    Eigen::MatrixXd trial;
+    for (size_t j = static_cast<size_t>(required_); j < k; ++j) {
+      if (!(*active)[j]) continue;
+      (*active)[j] = false;
+      const double value = inflation(*active, &trial);
+      (*active)[j] = true;
+      if (value < best || drop == k) best = value, drop = j;  // singular all: the last one
+    }
+    if (drop == k) break;
+    (*active)[drop] = false;
+    current = inflation(*active, inverse);
+  }
+  return std::isfinite(current);
+}
+
 StatusOr<MultiSineFit> MultiSineFitter::Solve() const {
   if (count_ < 8) {
     return FailedPrecondition("sine fit needs at least 8 samples in its window, got " +
                               std::to_string(count_));
   }
-  // The largest model that is not singular, dropping optional components from the last.
-  const Matrix full = normal_.selfadjointView<Eigen::Lower>();
-  int k = static_cast<int>(omega_.size());
-  Eigen::LDLT<Eigen::MatrixXd> ldlt;
-  for (;; --k) {
-    const int p = 2 + 2 * k;
-    ldlt.compute(full.topLeftCorner(p, p));
-    if (ldlt.info() == Eigen::Success && ldlt.rcond() > 1e-12) break;
-    if (k == required_) {
-      return FailedPrecondition("sine fit is singular: the window is too short for the frequencies");
-    }
+  // The model: every component the window can tell from the drift and from the required
+  // sinusoids (SelectComponents), solved in the full parameter space (dropped ones are zero).
+  const Eigen::MatrixXd full = Matrix(normal_.selfadjointView<Eigen::Lower>());
+  std::vector<bool> active;
+  Eigen::MatrixXd a_inv;
+  if (!SelectComponents(full, &active, &a_inv)) {
+    return FailedPrecondition("sine fit is singular: the window is too short for the frequencies");
   }
-  const int p = 2 + 2 * k;
-  const Eigen::MatrixXd x = ldlt.solve(rhs_.topRows(p));
-  const Eigen::MatrixXd a_inv = ldlt.solve(Eigen::MatrixXd::Identity(p, p));
-
+  const int p = params();
+  const Eigen::MatrixXd x = a_inv * rhs_;
   // Blocks merged until each holds enough samples on average.
   int group = 1;
   while (group < kBlocks && count_ / (kBlocks / group) < kMinSamplesPerBlock) group *= 2;
@@ -242,7 +326,7 @@ StatusOr<MultiSineFit> MultiSineFitter::Solve() const {
   Eigen::MatrixXd s = Eigen::MatrixXd::Zero(p, blocks), y = Eigen::MatrixXd::Zero(channels_, blocks);
   for (int b = 0; b < kBlocks; ++b) {
     n[b / group] += block_count_[b];
-    s.col(b / group) += block_basis_.col(b).head(p);
+    s.col(b / group) += block_basis_.col(b);
     y.col(b / group) += block_y_.col(b);
   }
   // The random walk's covariance K_ij = min(t_i, t_j) (from the window's start) seen through the
@@ -262,7 +346,8 @@ StatusOr<MultiSineFit> MultiSineFitter::Solve() const {
 
   MultiSineFit fit;
   fit.samples = count_;
-  fit.frequencies_fitted = std::min(k, components_);
+  fit.frequencies_fitted = static_cast<int>(
+      std::count(active.begin(), active.begin() + components_, true));
   for (int c = 0; c < channels_; ++c) {
     const Eigen::VectorXd xc = x.col(c);
     ChannelEstimate ch;
@@ -281,14 +366,14 @@ StatusOr<MultiSineFit> MultiSineFitter::Solve() const {
     ch.offset_u = std::sqrt(std::max(0.0, cov(kOffset, kOffset)));
     ch.drift_per_s = xc[kDrift] / half_width_;
     ch.drift_u_per_s = std::sqrt(std::max(0.0, cov(kDrift, kDrift))) / half_width_;
-    for (int j = 0; j < std::min(k, components_); ++j) {
+    for (int j = 0; j < components_; ++j) {
       const int i = SinIndex(j);
       const double a = xc[i], bb = xc[i + 1];
       SineEstimate sine;
       sine.amplitude = std::hypot(a, bb);
       sine.phase_rad = std::atan2(bb, a);
       double amplitude_var = 0.0, phase_var = 0.0;
-      if (ProbeNoise(j, k, xc, &amplitude_var, &phase_var)) {
+      if (ProbeNoise(j, active, xc, &amplitude_var, &phase_var)) {
         sine.amplitude_u = std::sqrt(amplitude_var);
         sine.phase_u_rad = std::sqrt(phase_var) / sine.amplitude;
       } else if (sine.amplitude > 0.0) {
@@ -302,7 +387,7 @@ StatusOr<MultiSineFit> MultiSineFitter::Solve() const {
       ch.sines.push_back(sine);
     }
     // Residual from the normal equations: |y - Bx|^2 = y'y - x'B'y.
-    const double sse = std::max(0.0, sum_y2_[c] - xc.dot(rhs_.col(c).head(p)));
+    const double sse = std::max(0.0, sum_y2_[c] - xc.dot(rhs_.col(c)));
     ch.residual_rms = std::sqrt(sse / count_);
     fit.channels.push_back(std::move(ch));
   }

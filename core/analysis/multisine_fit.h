@@ -30,6 +30,7 @@
 // caller's; frequencies in hertz. Not thread-safe.
 #pragma once
 
+#include <complex>
 #include <vector>
 
 #include <Eigen/Core>
@@ -71,9 +72,12 @@ struct ChannelEstimate {
 struct MultiSineFit {
   std::vector<ChannelEstimate> channels;
   int samples = 0;
-  // How many of the frequencies given were fitted: when the full model is singular (e.g. a
-  // component above the samples' Nyquist frequency aliases onto another), the last components are
-  // dropped until it is not. Never fewer than `required`.
+  // How many of the frequencies given were fitted. An optional component is dropped when the
+  // window cannot tell it from the drift or the required sinusoids — when with it their variance
+  // would be more than 4 times what it is without the optional ones (a few low-frequency
+  // intermodulation products over a short window mimic a line), or the model would be singular
+  // (a component above the samples' Nyquist frequency aliasing onto another). Never fewer than
+  // `required`.
   int frequencies_fitted = 0;
 };
 
@@ -107,12 +111,20 @@ class MultiSineFitter {
       Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxParams, kMaxChannels>;
 
   int params() const { return 2 * static_cast<int>(omega_.size()) + 2; }
-  void Basis(double t_s, Vector* basis) const;
-  // The noise at required frequency j from its probe pairs among the first `fitted` frequencies of
-  // the solution x: the variance of its amplitude and of amplitude x phase (the sidebands split
-  // into amplitude and phase noise). False without two pairs.
-  bool ProbeNoise(int j, int fitted, const Eigen::VectorXd& x, double* amplitude_var,
-                  double* phase_var) const;
+  void Basis(double t_s, Vector* basis);
+  // The noise at required frequency j from its probe pairs among the `active` frequencies of the
+  // solution x: the variance of its amplitude and of amplitude x phase (the sidebands split into
+  // amplitude and phase noise). False without two pairs.
+  bool ProbeNoise(int j, const std::vector<bool>& active, const Eigen::VectorXd& x,
+                  double* amplitude_var, double* phase_var) const;
+  // The inverse of the normal matrix restricted to offset, drift and the `active` frequencies, in
+  // the full parameter space (zero elsewhere); false when singular.
+  bool InverseOf(const Eigen::MatrixXd& full, const std::vector<bool>& active,
+                 Eigen::MatrixXd* inverse) const;
+  // The components to fit (see the .cc) and the normal matrix's inverse with them; false when
+  // even the required ones are singular.
+  bool SelectComponents(const Eigen::MatrixXd& full, std::vector<bool>* active,
+                        Eigen::MatrixXd* inverse) const;
 
   std::vector<double> frequencies_hz_, omega_;
   int required_;
@@ -124,6 +136,11 @@ class MultiSineFitter {
   Matrix normal_;
   ChannelMatrix rhs_;
   Eigen::Vector2d sum_y2_ = Eigen::Vector2d::Zero();
+  // The basis's phasors e^{i w t} at the last sample and the rotation of the last step.
+  static constexpr int kReseed = 1024;
+  std::vector<std::complex<double>> phasor_, rotation_;
+  double last_t_s_ = -1e300, step_s_ = 0.0;
+  int since_exact_ = 0;
   int count_ = 0;
   // Per block of the window: sample count, the basis summed, each channel summed.
   Eigen::VectorXi block_count_;

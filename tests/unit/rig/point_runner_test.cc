@@ -132,6 +132,16 @@ TEST(RunSimulatedPoint, DualFrequencyFitsEachAxisAtItsOwnFrequency) {
   EXPECT_EQ(r->pitch->frequency_hz, 0.5);
   EXPECT_NEAR(r->roll->sensitivity_db, -10 * std::log10(5.0), 0.02);
   EXPECT_NEAR(r->pitch->sensitivity_db, -10 * std::log10(1.25), 0.02);
+  // Frequencies the window cannot tell apart (1.2 and 1 Hz over 3 s: 0.2 Hz < 1/T) are each
+  // fitted at their own axis, not at one shared frequency.
+  SimulatedPoint close = Point(DualFrequencyCone{DegToRad(3.0), 1.2, 1.0}, "lowpass:fc=1");
+  close.point.periods = 3;
+  const StatusOr<PointResult> c = RunSimulatedPoint(close);
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->pitch->frequency_hz, 1.0);
+  EXPECT_NEAR(c->roll->sensitivity_db, -10 * std::log10(1 + 1.44), 0.05);
+  EXPECT_NEAR(c->pitch->sensitivity_db, -10 * std::log10(2.0), 0.05);
+  EXPECT_LT(std::fabs(c->pitch->relative_drift_pct_s), 0.05);
 }
 
 TEST(RunSimulatedPoint, RefusesAConeBeyondTheEnvelopeNamingTheLimit) {

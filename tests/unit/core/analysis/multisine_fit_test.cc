@@ -62,8 +62,9 @@ TEST(MultiSineFitter, ExactDataGiveExactParametersOnTwoChannels) {
   EXPECT_NEAR(b.sines[1].amplitude, 0.2, 1e-11);
   EXPECT_NEAR(b.sines[1].phase_rad, -1.1, 1e-10);
   EXPECT_NEAR(b.drift_per_s, -0.005, 1e-11);
-  // No residual: no noise, and every uncertainty is (numerically) zero.
-  EXPECT_LT(a.residual_rms, 1e-9);
+  // No residual: no noise, and every uncertainty is (numerically) zero. (The residual comes from
+  // the normal equations, y'y - x'B'y: its floor is the sums' rounding, ~1e-7 of the signal.)
+  EXPECT_LT(a.residual_rms, 1e-7 * 0.3);
   EXPECT_LT(a.drift_u_per_s, 1e-9);
 }
 
@@ -210,6 +211,34 @@ TEST(MultiSineFitter, ProbesTellAmplitudeNoiseFromPhaseNoise) {
       EXPECT_LT(std::sqrt(amplitude_u2), 0.2 * std::sqrt(phase_u2) * A);
     }
   }
+}
+
+}  // namespace
+}  // namespace conelab
+
+namespace conelab {
+namespace {
+
+TEST(MultiSineFitter, LeavesOutAComponentTheWindowCannotTellFromTheDrift) {
+  // GIVEN a 2 Hz motion with noise over 3 s, and optional components at 0.2 Hz (0.6 cycles in the
+  // window: nearly a line over it; with it the drift's variance is 31 times what it is without)
+  // and 4 Hz (well resolved)
+  auto fit = [](const std::vector<double>& f) {
+    MultiSineFitter fitter(f, 1, 1, 0.0, 3.0);
+    Rng rng(9);
+    for (int i = 0; i <= 300; ++i) {
+      const double t = i * 0.01, y = 0.05 * std::sin(kTwoPi * 2 * t) + 1e-4 * rng.Normal();
+      fitter.Add(t, &y);
+    }
+    return *fitter.Solve();
+  };
+  const MultiSineFit minimal = fit({2.0});
+  const MultiSineFit offered = fit({2.0, 4.0, 0.2});
+  // THEN the 0.2 Hz component is left out and the 4 Hz one kept: the drift is as certain as
+  // without them
+  EXPECT_EQ(offered.frequencies_fitted, 2);
+  EXPECT_LT(offered.channels[0].drift_u_per_s, 2.0 * minimal.channels[0].drift_u_per_s);
+  EXPECT_NEAR(offered.channels[0].sines[1].amplitude, 0.0, 1e-4);
 }
 
 }  // namespace
