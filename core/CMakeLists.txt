@@ -17,6 +17,7 @@ target_sources(conelab_core PRIVATE
   servo/servo_axis.cc
   analysis/sine_fit.cc
   analysis/multisine_fit.cc
+  analysis/frequency_response.cc
   sensor/imu_model.cc
   sensor/inclinometer_model.cc
   fusion/tilt_filter.cc

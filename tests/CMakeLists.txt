@@ -30,7 +30,8 @@ conelab_unit_test(core_servo_test unit/core/servo/servo_axis_test.cc)
 target_link_libraries(core_servo_test PRIVATE conelab::core)
 
 conelab_unit_test(core_analysis_test unit/core/analysis/sine_fit_test.cc
-                  unit/core/analysis/multisine_fit_test.cc)
+                  unit/core/analysis/multisine_fit_test.cc
+                  unit/core/analysis/frequency_response_test.cc)
 target_link_libraries(core_analysis_test PRIVATE conelab::core)
 
 conelab_unit_test(core_sensor_test unit/core/sensor/imu_model_test.cc unit/core/sensor/filters_test.cc

@@ -13,6 +13,7 @@ add_library(conelab_cli_lib STATIC
   cli/kinematics_commands.cc
   cli/simulate_commands.cc
   cli/sweep_commands.cc
+  cli/identify_command.cc
 )
 target_link_libraries(conelab_cli_lib PUBLIC nlohmann_json::nlohmann_json conelab::core conelab::rig conelab::plan conelab::convert conelab::client conelab::dds
   conelab::auth

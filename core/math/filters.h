@@ -3,8 +3,9 @@
 //   FirstOrderLowPass: tau dy/dt = u - y, discretized exactly for an input that is linear between
 //     samples (first-order hold), so a sampled sine comes out with the continuous filter's gain
 //     1 / sqrt(1 + (f/fc)^2) and phase -atan(f/fc) to O((w dt)^2).
-//   Biquad: a second-order section; ButterworthLowPass2 designs one by the bilinear transform with
-//     the corner pre-warped (the discrete corner is exactly fc).
+//   Biquad: a second-order section; SecondOrderLowPass designs one by the bilinear transform with
+//     the natural frequency pre-warped (ButterworthLowPass2: damping 1/sqrt 2, the discrete
+//     corner exactly fc).
 //
 // Vector-valued through Eigen arrays (one filter per channel). Not thread-safe.
 #pragma once
@@ -50,10 +51,10 @@ struct BiquadCoefficients {
   double b0 = 1, b1 = 0, b2 = 0, a1 = 0, a2 = 0;  // a0 normalised to 1
 };
 
-// Second-order Butterworth low-pass (Q = 1/sqrt 2) with corner fc at sample rate fs; fc < fs/2.
-inline BiquadCoefficients ButterworthLowPass2(double corner_hz, double sample_rate_hz) {
-  const double k = std::tan(3.141592653589793 * corner_hz / sample_rate_hz);
-  const double q = 0.7071067811865476;
+// Second-order low-pass w_n^2 / (s^2 + w_n s / Q + w_n^2) by the bilinear transform with the
+// natural frequency pre-warped, at sample rate fs; natural_hz < fs/2, Q > 0.
+inline BiquadCoefficients LowPass2WithQ(double natural_hz, double q, double sample_rate_hz) {
+  const double k = std::tan(3.141592653589793 * natural_hz / sample_rate_hz);
   const double norm = 1.0 / (1.0 + k / q + k * k);
   BiquadCoefficients c;
   c.b0 = k * k * norm;
@@ -62,6 +63,17 @@ inline BiquadCoefficients ButterworthLowPass2(double corner_hz, double sample_ra
   c.a1 = 2.0 * (k * k - 1.0) * norm;
   c.a2 = (1.0 - k / q + k * k) * norm;
   return c;
+}
+
+// The same with the damping zeta = 1 / (2 Q).
+inline BiquadCoefficients SecondOrderLowPass(double natural_hz, double damping,
+                                             double sample_rate_hz) {
+  return LowPass2WithQ(natural_hz, 0.5 / damping, sample_rate_hz);
+}
+
+// Second-order Butterworth low-pass (Q = 1/sqrt 2: the corner fc is the -3 dB point).
+inline BiquadCoefficients ButterworthLowPass2(double corner_hz, double sample_rate_hz) {
+  return LowPass2WithQ(corner_hz, 0.7071067811865476, sample_rate_hz);
 }
 
 template <int N>

@@ -179,10 +179,31 @@ Status UnknownProfile(std::string_view name) {
                          ")");
 }
 
+// "lowpass2:fn=HZ,zeta=Z": fn in [0.01, 40] Hz (below the slowest physics rate's Nyquist
+// frequency), zeta in [0.05, 5].
+Status ParseLowPass2(std::string_view name, DeviceProfile* p) {
+  const std::string_view arg = name.substr(9);
+  const size_t comma = arg.find(',');
+  const std::string_view first = arg.substr(0, comma);
+  const std::string_view second = comma == std::string_view::npos ? "" : arg.substr(comma + 1);
+  std::optional<double> fn, zeta;
+  if (first.substr(0, 3) == "fn=") fn = ParsePositive(first.substr(3));
+  if (second.substr(0, 5) == "zeta=") zeta = ParsePositive(second.substr(5));
+  if (!fn || *fn < 0.01 || *fn > 40.0 || !zeta || *zeta < 0.05 || *zeta > 5.0) {
+    return InvalidArgument("device profile " + QuoteForMessage(name) +
+                           ": lowpass2 needs fn=HZ in [0.01, 40] and zeta=Z in [0.05, 5], e.g. "
+                           "lowpass2:fn=2,zeta=0.5");
+  }
+  p->kind = DeviceKind::kLowPass2;
+  p->lowpass2_natural_hz = *fn;
+  p->lowpass2_damping = *zeta;
+  return Status::Ok();
+}
+
 }  // namespace
 
 std::vector<std::string> DeviceProfileNames() {
-  return {"ideal", "ideal:cross=C", "lowpass:fc=HZ", "bw-vg500",
+  return {"ideal", "ideal:cross=C", "lowpass:fc=HZ", "lowpass2:fn=HZ,zeta=Z", "bw-vg500",
           "bw-vg500:filter=kalman|complementary|mahony,accel_bw_hz=HZ,gyro_bw_hz=HZ,"
           "bias_noise=X,up_noise=X,dyn_accel=M_S2,rate_gain=X,output_hz=HZ,latency_ms=MS,"
           "xy_tilt_mrad=X,yaw_lead_ms=MS"};
@@ -213,6 +234,8 @@ StatusOr<DeviceProfile> ParseDeviceProfile(std::string_view name) {
     }
     p.kind = DeviceKind::kLowPass;
     p.lowpass_corner_hz = *fc;
+  } else if (name.substr(0, 9) == "lowpass2:") {
+    CONELAB_RETURN_IF_ERROR(ParseLowPass2(name, &p));
   } else if (name == "bw-vg500" || name.substr(0, 9) == "bw-vg500:") {
     p = Bwvg500();
     if (name.size() > 8) CONELAB_RETURN_IF_ERROR(ApplyOptions(name, name.substr(9), &p));
@@ -239,6 +262,10 @@ InclinometerModel::InclinometerModel(const DeviceProfile& profile, double physic
       break;
     case DeviceKind::kLowPass:
       lowpass_ = FirstOrderLowPass<2>(profile_.lowpass_corner_hz, physics_period_s_);
+      break;
+    case DeviceKind::kLowPass2:
+      lowpass2_ = Biquad<2>(SecondOrderLowPass(profile_.lowpass2_natural_hz,
+                                               profile_.lowpass2_damping, physics_rate_hz));
       break;
     case DeviceKind::kMems: {
       imu_ = std::make_unique<ImuModel>(profile_.imu, physics_rate_hz, seed);
@@ -281,6 +308,14 @@ void InclinometerModel::Step(const SensorTruth& truth) {
     case DeviceKind::kLowPass: {
       const TiltEstimate t = TiltOf(truth.q_WS);
       const auto& y = lowpass_.Step(Eigen::Array2d(t.roll_rad, t.pitch_rad));
+      if (++output_counter_ < output_decimation_) return;
+      output_counter_ = 0;
+      Emit(truth.t_s, y[0], y[1]);
+      return;
+    }
+    case DeviceKind::kLowPass2: {
+      const TiltEstimate t = TiltOf(truth.q_WS);
+      const Eigen::Array2d y = lowpass2_.Step(Eigen::Array2d(t.roll_rad, t.pitch_rad));
       if (++output_counter_ < output_decimation_) return;
       output_counter_ = 0;
       Emit(truth.t_s, y[0], y[1]);

@@ -4,6 +4,9 @@
 //   ideal:cross=C    the same with a cross-axis sensitivity C (|C| <= 0.1): each axis reads
 //                    C times the other's tilt too (a reference device with a known defect)
 //   lowpass:fc=HZ    the true roll/pitch through an exact first-order low-pass at fc
+//   lowpass2:fn=HZ,zeta=Z
+//                    the true roll/pitch through a second-order low-pass (natural frequency fn,
+//                    damping zeta; bilinear, fn pre-warped): a reference device of known order 2
 //   bw-vg500         a realistic dynamic inclinometer of the Bewis BW-VG family: MEMS accelerometer
 //                    and gyroscope with their error models (core/sensor/imu_model.h) and the
 //                    device's internal 6-state Kalman filter (core/fusion/tilt_filter.h), output
@@ -33,13 +36,15 @@
 
 namespace conelab {
 
-enum class DeviceKind { kIdeal, kLowPass, kMems };
+enum class DeviceKind { kIdeal, kLowPass, kLowPass2, kMems };
 enum class FusionKind { kKalman, kComplementary, kMahony };
 
 struct DeviceProfile {
   std::string name;                  // as selected, e.g. "lowpass:fc=2"
   DeviceKind kind = DeviceKind::kIdeal;
   double lowpass_corner_hz = 0.0;    // kLowPass
+  double lowpass2_natural_hz = 0.0;  // kLowPass2
+  double lowpass2_damping = 0.0;
   double cross_coupling = 0.0;       // kIdeal: roll += C pitch, pitch += C roll
   ImuParams imu;                     // kMems
   FusionKind fusion = FusionKind::kKalman;
@@ -50,7 +55,7 @@ struct DeviceProfile {
   double latency_s = 0.0;
 };
 
-// "ideal[:cross=C]", "lowpass:fc=HZ", "bw-vg500[:filter=kalman|complementary|mahony]". INVALID_ARGUMENT
+// "ideal[:cross=C]", "lowpass:fc=HZ", "lowpass2:fn=HZ,zeta=Z", "bw-vg500[:filter=kalman|complementary|mahony]". INVALID_ARGUMENT
 // naming the profile and what is allowed otherwise.
 StatusOr<DeviceProfile> ParseDeviceProfile(std::string_view name);
 // The names a user can pass (with placeholders for parameters).
@@ -93,6 +98,7 @@ class InclinometerModel {
   std::unique_ptr<ImuModel> imu_;
   std::unique_ptr<TiltFilter> filter_;
   FirstOrderLowPass<2> lowpass_;
+  Biquad<2> lowpass2_;
   double last_imu_t_s_ = 0.0;
   bool have_imu_sample_ = false;
   int output_decimation_ = 1;

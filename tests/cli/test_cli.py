@@ -393,6 +393,63 @@ class SweepTest(unittest.TestCase):
             self.assertLess(abs(p["pitch_deviation_db"]), 0.26)
 
 
+class IdentifyTest(UsageErrorCase):
+    """`conelab identify` on campaigns of reference devices whose response is known exactly."""
+
+    FREQS = "0.2,0.5,1,1.5,2,2.5,3,3.5,4"
+    DT = 1e-3  # the twin's physics step: the discretised filters' bias is O((2 pi f dt)^2)
+
+    def identify(self, device):
+        sweep = run_json("sweep", "--preset", "paper-classical", "--freqs", self.FREQS,
+                         "--replicates", "1", "--device", device)
+        path = write_json(sweep)
+        try:
+            return run_json("identify", "--input", path)["axes"]
+        finally:
+            os.unlink(path)
+
+    def tolerance(self, value, u, f_hz):
+        return max(3 * u, (2 * math.pi * f_hz * self.DT) ** 2 * abs(value))
+
+    def test_first_order_profile(self):
+        for axis in self.identify("lowpass:fc=1.5").values():
+            self.assertEqual(axis["order"], 1)
+            self.assertIsNone(axis["damping"])
+            self.assertAlmostEqual(axis["bandwidth_hz"], 1.5,
+                                   delta=self.tolerance(1.5, axis["bandwidth_u_hz"], 1.5))
+            self.assertLess(abs(axis["delay_s"]), 3 * axis["delay_u_s"])
+
+    def test_second_order_profile(self):
+        fn, zeta = 2.0, 0.5
+        bandwidth = fn * math.sqrt(1 - 2 * zeta ** 2 + math.sqrt((1 - 2 * zeta ** 2) ** 2 + 1))
+        for axis in self.identify(f"lowpass2:fn={fn},zeta={zeta}").values():
+            self.assertEqual(axis["order"], 2)
+            self.assertAlmostEqual(axis["bandwidth_hz"], bandwidth,
+                                   delta=self.tolerance(bandwidth, axis["bandwidth_u_hz"], fn))
+            self.assertAlmostEqual(axis["damping"], zeta,
+                                   delta=self.tolerance(zeta, axis["damping_u"], fn))
+            self.assertLess(abs(axis["delay_s"]), 3 * axis["delay_u_s"])
+            self.assertEqual(set(axis) >= {"order", "bandwidth_hz", "bandwidth_u_hz", "damping",
+                                           "delay_s", "delay_u_s"}, True)
+
+    def test_bad_input(self):
+        self.assert_usage_error(["identify"], "--input is required")
+        self.assert_usage_error(["identify", "--input", "/no/such/file.json"], "/no/such/file.json")
+        path = write_json({"points": 3})
+        try:
+            self.assert_usage_error(["identify", "--input", path], "no \"points\" array")
+        finally:
+            os.unlink(path)
+        path = write_json({"points": [{"axes": {"roll": {"freq_hz": 1, "sensitivity_db": 0,
+                                                          "phase_deg": 0}}}]})
+        try:
+            self.assert_usage_error(["identify", "--input", path, "--order", "2"], "roll",
+                                    "needs at least")
+            self.assert_usage_error(["identify", "--input", path, "--order", "3"], "--order")
+        finally:
+            os.unlink(path)
+
+
 class SimulationBadInputTest(UsageErrorCase):
     def test_unknown_device(self):
         self.assert_usage_error(["simulate", "--motion", "classical", "--cone-angle", "3",

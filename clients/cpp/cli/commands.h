@@ -17,6 +17,7 @@ std::vector<CommandSpec> KinematicsCommands();
 std::vector<CommandSpec> SimulateCommands();
 std::vector<CommandSpec> SweepCommands();
 std::vector<CommandSpec> ServerCommands();
+std::vector<CommandSpec> IdentifyCommands();
 
 // Campaign building shared by `sweep` and `campaign submit`: --preset NAME | --spec FILE with
 // --replicates, --freqs, --device, --seed applied; the file's text and path are kept so errors

@@ -16,7 +16,7 @@ namespace {
 
 std::vector<CommandSpec> AllCommands() {
   std::vector<CommandSpec> all;
-  for (auto group : {MotionCommands(), KinematicsCommands(), SimulateCommands(), SweepCommands(), ServerCommands()}) {
+  for (auto group : {MotionCommands(), KinematicsCommands(), SimulateCommands(), SweepCommands(), IdentifyCommands(), ServerCommands()}) {
     for (auto& command : group) all.push_back(std::move(command));
   }
   return all;

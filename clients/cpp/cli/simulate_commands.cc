@@ -186,8 +186,8 @@ JsonValue Simulate(const ParsedArgs& args) {
 
 OptionSpec DeviceOption() {
   return {"device", "PROFILE",
-          "device under test: ideal | lowpass:fc=HZ | bw-vg500 | bw-vg500:filter=complementary | "
-          "bw-vg500:filter=mahony (default bw-vg500)"};
+          "device under test: ideal | ideal:cross=C | lowpass:fc=HZ | lowpass2:fn=HZ,zeta=Z | "
+          "bw-vg500 | bw-vg500:filter=complementary | bw-vg500:filter=mahony (default bw-vg500)"};
 }
 OptionSpec SeedOption() {
   return {"seed", "S", "random seed of the simulation, a whole number (default 1)"};

@@ -46,11 +46,26 @@ TEST(DeviceProfile, BadOptionsNameTheOptionAndItsRange) {
            std::pair{"bw-vg500:dyn_accel=0", "dyn_accel must be a number > 0"},
            std::pair{"bw-vg500:spin=1", "unknown option 'spin'"},
            std::pair{"bw-vg501", "unknown device profile 'bw-vg501'"},
+           std::pair{"ideal:cross=0.2", "cross must be a number in [-0.1, 0.1]"},
+           std::pair{"ideal:cross=x", "cross must be a number in [-0.1, 0.1]"},
+           std::pair{"lowpass2:fn=2", "lowpass2 needs fn=HZ in [0.01, 40] and zeta=Z in [0.05, 5]"},
+           std::pair{"lowpass2:fn=50,zeta=0.5", "lowpass2 needs fn=HZ in [0.01, 40]"},
+           std::pair{"lowpass2:fn=2,zeta=0", "zeta=Z in [0.05, 5]"},
        }) {
     const StatusOr<DeviceProfile> p = ParseDeviceProfile(name);
     ASSERT_FALSE(p.ok()) << name;
     EXPECT_NE(p.status().message().find(message), std::string::npos) << p.status().message();
   }
+}
+
+TEST(DeviceProfile, ReferenceDevicesOfKnownDefects) {
+  const DeviceProfile crossed = *ParseDeviceProfile("ideal:cross=-0.01");
+  EXPECT_EQ(crossed.kind, DeviceKind::kIdeal);
+  EXPECT_EQ(crossed.cross_coupling, -0.01);
+  const DeviceProfile second = *ParseDeviceProfile("lowpass2:fn=2,zeta=0.5");
+  EXPECT_EQ(second.kind, DeviceKind::kLowPass2);
+  EXPECT_EQ(second.lowpass2_natural_hz, 2.0);
+  EXPECT_EQ(second.lowpass2_damping, 0.5);
 }
 
 }  // namespace

@@ -1,0 +1,200 @@
+#include "core/analysis/frequency_response.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "core/common/format.h"
+#include "core/math/units.h"
+
+namespace conelab {
+namespace {
+
+constexpr double kGainFloor_db = 1e-6;
+constexpr double kPhaseFloor_rad = 1e-7;
+constexpr double kSecondOrderF = 10.0;
+constexpr double kMaxDamping = 5.0;
+
+// Parameters: order 1 (ln f_c, τ); order 2 (ln f_n, ζ, τ).
+using Params = Eigen::VectorXd;
+
+void Model(int order, const Params& p, double f_hz, double* gain_db, double* phase_rad) {
+  const double tau = p[order == 1 ? 1 : 2];
+  if (order == 1) {
+    const double x = f_hz / std::exp(p[0]);
+    *gain_db = -10.0 * std::log10(1.0 + x * x);
+    *phase_rad = -std::atan(x) - kTwoPi * f_hz * tau;
+  } else {
+    const double x = f_hz / std::exp(p[0]), zeta = p[1];
+    const double re = 1.0 - x * x, im = 2.0 * zeta * x;
+    *gain_db = -10.0 * std::log10(re * re + im * im);
+    *phase_rad = -std::atan2(im, re) - kTwoPi * f_hz * tau;
+  }
+}
+
+Eigen::VectorXd Residuals(int order, const Params& p, const std::vector<ResponsePoint>& points) {
+  Eigen::VectorXd r(2 * static_cast<Eigen::Index>(points.size()));
+  for (size_t i = 0; i < points.size(); ++i) {
+    double g = 0.0, ph = 0.0;
+    Model(order, p, points[i].frequency_hz, &g, &ph);
+    const Eigen::Index k = 2 * static_cast<Eigen::Index>(i);
+    r[k] = (g - points[i].gain_db) / std::max(points[i].gain_u_db, kGainFloor_db);
+    r[k + 1] = (ph - points[i].phase_rad) / std::max(points[i].phase_u_rad, kPhaseFloor_rad);
+  }
+  return r;
+}
+
+Eigen::MatrixXd Jacobian(int order, const Params& p, const std::vector<ResponsePoint>& points) {
+  Eigen::MatrixXd j(2 * static_cast<Eigen::Index>(points.size()), p.size());
+  for (Eigen::Index c = 0; c < p.size(); ++c) {
+    const double h = 1e-6 * std::max(1.0, std::fabs(p[c]));
+    Params up = p, down = p;
+    up[c] += h;
+    down[c] -= h;
+    j.col(c) = (Residuals(order, up, points) - Residuals(order, down, points)) / (2.0 * h);
+  }
+  return j;
+}
+
+double Bandwidth(int order, const Params& p) {
+  const double f = std::exp(p[0]);
+  if (order == 1) return f;
+  const double a = 1.0 - 2.0 * p[1] * p[1];
+  return f * std::sqrt(a + std::sqrt(a * a + 1.0));
+}
+
+// Levenberg–Marquardt from p; false when it does not converge.
+bool Fit(int order, const std::vector<ResponsePoint>& points, Params* p, double* chi2) {
+  double lambda = 1e-3;
+  Eigen::VectorXd r = Residuals(order, *p, points);
+  *chi2 = r.squaredNorm();
+  for (int iteration = 0; iteration < 200; ++iteration) {
+    const Eigen::MatrixXd j = Jacobian(order, *p, points);
+    const Eigen::MatrixXd jtj = j.transpose() * j;
+    const Eigen::VectorXd g = j.transpose() * r;
+    Eigen::MatrixXd damped = jtj;
+    damped.diagonal() += lambda * jtj.diagonal().cwiseMax(1e-12);
+    const Eigen::VectorXd step = damped.ldlt().solve(-g);
+    Params trial = *p + step;
+    if (order == 2) trial[1] = std::max(trial[1], 1e-4);
+    const Eigen::VectorXd rt = Residuals(order, trial, points);
+    const double chi2_trial = rt.squaredNorm();
+    if (std::isfinite(chi2_trial) && chi2_trial <= *chi2) {
+      const double gain = *chi2 - chi2_trial;
+      *p = trial;
+      r = rt;
+      *chi2 = chi2_trial;
+      lambda = std::max(lambda / 10.0, 1e-12);
+      if (gain <= 1e-12 * std::max(1.0, *chi2) && step.norm() < 1e-10) return true;
+    } else {
+      lambda *= 10.0;
+      if (lambda > 1e12) return true;  // no step lowers chi-square: a minimum
+    }
+  }
+  return false;
+}
+
+StatusOr<ResponseModel> FitOrder(int order, const std::vector<ResponsePoint>& points) {
+  const int k = order == 1 ? 2 : 3;
+  const int dof = 2 * static_cast<int>(points.size()) - k;
+  if (dof < 1) {
+    return InvalidArgument("a model of order " + std::to_string(order) + " needs at least " +
+                           std::to_string(k / 2 + 1) + " frequencies, got " +
+                           std::to_string(points.size()));
+  }
+  // The start: the corner where the gain crosses -3 dB (else twice the highest frequency).
+  double corner = 2.0 * points.back().frequency_hz;
+  for (size_t i = 1; i < points.size(); ++i) {
+    const ResponsePoint &a = points[i - 1], &b = points[i];
+    if (a.gain_db > -3.0 && b.gain_db <= -3.0) {
+      corner = a.frequency_hz +
+               (b.frequency_hz - a.frequency_hz) * (-3.0 - a.gain_db) / (b.gain_db - a.gain_db);
+      break;
+    }
+  }
+  Params p(k);
+  if (order == 1) {
+    p << std::log(corner), 0.0;
+  } else {
+    p << std::log(corner), 0.7, 0.0;
+  }
+  double chi2 = 0.0;
+  if (!Fit(order, points, &p, &chi2) || !p.allFinite()) {
+    return FailedPrecondition("the order-" + std::to_string(order) + " fit did not converge");
+  }
+  const Eigen::MatrixXd j = Jacobian(order, p, points);
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(j.transpose() * j);
+  if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-15)) {
+    return FailedPrecondition("the order-" + std::to_string(order) +
+                              " model is not determined by these frequencies");
+  }
+  ResponseModel m;
+  m.order = order;
+  m.chi2 = chi2;
+  m.dof = dof;
+  m.birge_ratio = std::sqrt(chi2 / dof);
+  const Eigen::MatrixXd cov = ldlt.solve(Eigen::MatrixXd::Identity(k, k)) *
+                              std::max(1.0, chi2 / dof);
+  // The bandwidth's gradient by central differences.
+  Eigen::VectorXd grad = Eigen::VectorXd::Zero(k);
+  for (int c = 0; c < (order == 1 ? 1 : 2); ++c) {
+    const double h = 1e-6 * std::max(1.0, std::fabs(p[c]));
+    Params up = p, down = p;
+    up[c] += h;
+    down[c] -= h;
+    grad[c] = (Bandwidth(order, up) - Bandwidth(order, down)) / (2.0 * h);
+  }
+  m.bandwidth_hz = Bandwidth(order, p);
+  m.bandwidth_u_hz = std::sqrt(std::max(0.0, grad.dot(cov * grad)));
+  m.natural_hz = std::exp(p[0]);
+  m.natural_u_hz = m.natural_hz * std::sqrt(std::max(0.0, cov(0, 0)));
+  if (order == 2) {
+    m.damping = p[1];
+    m.damping_u = std::sqrt(std::max(0.0, cov(1, 1)));
+  }
+  m.delay_s = p[k - 1];
+  m.delay_u_s = std::sqrt(std::max(0.0, cov(k - 1, k - 1)));
+  return m;
+}
+
+}  // namespace
+
+StatusOr<ResponseModel> IdentifyResponse(const std::vector<ResponsePoint>& input, int order) {
+  if (order < 0 || order > 2) {
+    return InvalidArgument("order must be 1, 2 or 0 (automatic), got " + std::to_string(order));
+  }
+  std::vector<ResponsePoint> points = input;
+  for (const ResponsePoint& p : points) {
+    if (!(std::isfinite(p.frequency_hz) && p.frequency_hz > 0.0)) {
+      return InvalidArgument("a frequency must be positive and finite, got " +
+                             FormatNumber(p.frequency_hz));
+    }
+    if (!std::isfinite(p.gain_db) || !std::isfinite(p.phase_rad) || !std::isfinite(p.gain_u_db) ||
+        !std::isfinite(p.phase_u_rad)) {
+      return InvalidArgument("the point at " + FormatNumber(p.frequency_hz) +
+                             " Hz has a value that is not finite");
+    }
+  }
+  std::stable_sort(points.begin(), points.end(), [](const ResponsePoint& a, const ResponsePoint& b) {
+    return a.frequency_hz < b.frequency_hz;
+  });
+  // Unwrapped along frequency: each phase within half a turn of the one below it.
+  for (size_t i = 1; i < points.size(); ++i) {
+    while (points[i].phase_rad - points[i - 1].phase_rad > kPi) points[i].phase_rad -= kTwoPi;
+    while (points[i].phase_rad - points[i - 1].phase_rad < -kPi) points[i].phase_rad += kTwoPi;
+  }
+  if (order != 0) return FitOrder(order, points);
+  StatusOr<ResponseModel> first = FitOrder(1, points);
+  StatusOr<ResponseModel> second = FitOrder(2, points);
+  if (!second.ok() || second->dof < 1) return first;
+  if (!first.ok()) return second;
+  const double variance = std::max(second->chi2 / second->dof, 1e-300);
+  const bool better = (first->chi2 - second->chi2) / variance > kSecondOrderF;
+  if (better && second->damping > 0.0 && second->damping < kMaxDamping) return second;
+  return first;
+}
+
+}  // namespace conelab
