@@ -204,7 +204,13 @@ void MultiSineFitter::Add(double t_s, const double* y) {
   if (!(t_s >= start_ && t_s <= end_)) return;
   Vector basis;
   Basis(t_s, &basis);
-  normal_.selfadjointView<Eigen::Lower>().rankUpdate(basis);
+  // The lower triangle of the normal matrix (a plain loop: for these few parameters it is several
+  // times faster than Eigen's general rank update).
+  const int p = params();
+  for (int j = 0; j < p; ++j) {
+    const double bj = basis[j];
+    for (int i = j; i < p; ++i) normal_(i, j) += basis[i] * bj;
+  }
   const int block = std::min(kBlocks - 1, static_cast<int>((t_s - start_) / (end_ - start_) *
                                                            kBlocks));
   ++block_count_[block];
