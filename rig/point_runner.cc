@@ -38,38 +38,58 @@ AxisPlan AxesOf(const MotionSpec& m) {
 
 constexpr double kDbPerNeper = 20.0 / 2.302585092994046;  // 20 / ln 10
 
-// One axis's fits over the window: the commanded, the actual (platform) and the sensor's tilt,
-// each with every component the motion contains (core/analysis/multisine_fit.h): the axis's own
-// frequency first, then the other axis's (a dual cone's cross-coupling) and the harmonics and
-// intermodulation products the window can resolve. Each axis has its own set: two frequencies
-// too close for the window to tell apart are each fitted at their own axis.
+// The components of one axis (core/analysis/multisine_fit.h): its own frequency first, then the
+// other axis's (a dual cone's cross-coupling) and the harmonics and intermodulation products the
+// window can resolve. Each axis has its own set: two frequencies too close for the window to tell
+// apart are each fitted at their own axis.
+std::vector<double> AxisComponents(double f_hz, std::optional<double> other_hz, double window_s) {
+  std::vector<double> axes = {f_hz};
+  if (other_hz) axes.push_back(*other_hz);
+  return MotionComponents(axes, window_s);
+}
+
+// The fits over the window of one or two axes that share a component set (a classical cone's roll
+// and pitch do: then they share the normal equations, one channel each): the commanded, the actual
+// (platform) and the sensor's tilt.
 class AxisFits {
  public:
-  AxisFits(double f_hz, std::optional<double> other_hz, const Timeline& timeline)
-      : f_(f_hz),
-        frequencies_(Components(f_hz, other_hz, timeline.window_s)),
-        command_(frequencies_, 1, 1, timeline.window_start_s,
+  AxisFits(const std::vector<double>& frequencies, int channels, const Timeline& timeline)
+      : f_(frequencies.front()),
+        command_(frequencies, 1, channels, timeline.window_start_s,
                  timeline.window_start_s + timeline.window_s),
-        actual_(frequencies_, 1, 1, timeline.window_start_s,
+        actual_(frequencies, 1, channels, timeline.window_start_s,
                 timeline.window_start_s + timeline.window_s),
-        sensor_(frequencies_, 1, 1, timeline.window_start_s,
+        sensor_(frequencies, 1, channels, timeline.window_start_s,
                 timeline.window_start_s + timeline.window_s, /*probes=*/true) {}
 
-  void AddCommand(double t_s, double rad) { command_.Add(t_s, &rad); }
-  void AddActual(double t_s, double rad) { actual_.Add(t_s, &rad); }
-  void AddSensor(double t_s, double rad) { sensor_.Add(t_s, &rad); }
+  void AddCommand(double t_s, const double* rad) { command_.Add(t_s, rad); }
+  void AddActual(double t_s, const double* rad) { actual_.Add(t_s, rad); }
+  void AddSensor(double t_s, const double* rad) { sensor_.Add(t_s, rad); }
 
-  StatusOr<AxisResult> Solve(const char* axis, double pose_u_rad, double time_skew_u_s) const {
+  // The figures of each channel, named `axes[channel]`.
+  Status Solve(const std::vector<const char*>& axes, const std::vector<double>& pose_u_rad,
+               double time_skew_u_s, std::vector<AxisResult>* out) const {
     const StatusOr<MultiSineFit> command = command_.Solve(), actual = actual_.Solve(),
                                  sensor = sensor_.Solve();
     for (const auto* fit : {&command, &actual, &sensor}) {
-      if (!fit->ok()) return fit->status().WithPrefix(std::string(axis) + " axis");
+      if (!fit->ok()) return fit->status().WithPrefix(std::string(axes.front()) + " axis");
     }
-    const SineEstimate& c = command->channels[0].sines[0];
-    const SineEstimate& a = actual->channels[0].sines[0];
-    const SineEstimate& s = sensor->channels[0].sines[0];
-    const ChannelEstimate& ap = actual->channels[0];
-    const ChannelEstimate& sp = sensor->channels[0];
+    for (size_t c = 0; c < axes.size(); ++c) {
+      StatusOr<AxisResult> r = Figures(axes[c], command->channels[c], actual->channels[c],
+                                       sensor->channels[c], pose_u_rad[c], time_skew_u_s);
+      if (!r.ok()) return r.status();
+      out->push_back(*r);
+    }
+    return Status::Ok();
+  }
+
+ private:
+  StatusOr<AxisResult> Figures(const char* axis, const ChannelEstimate& cp,
+                               const ChannelEstimate& ap, const ChannelEstimate& sp,
+                               double pose_u_rad, double time_skew_u_s) const {
+    const SineEstimate& c = cp.sines[0];
+    const SineEstimate& a = ap.sines[0];
+    const SineEstimate& s = sp.sines[0];
     if (!(a.amplitude > 0.0) || !(s.amplitude > 0.0)) {
       return FailedPrecondition(std::string(axis) +
                                 " axis: zero amplitude, sensitivity undefined");
@@ -102,16 +122,7 @@ class AxisFits {
     return r;
   }
 
- private:
-  static std::vector<double> Components(double f_hz, std::optional<double> other_hz,
-                                        double window_s) {
-    std::vector<double> axes = {f_hz};
-    if (other_hz) axes.push_back(*other_hz);
-    return MotionComponents(axes, window_s);
-  }
-
   double f_;
-  std::vector<double> frequencies_;
   MultiSineFitter command_, actual_, sensor_;
 };
 
@@ -120,39 +131,59 @@ class PointAnalysis {
   PointAnalysis(const MotionSpec& motion, const Timeline& timeline, const ReferenceErrors& reference)
       : reference_(reference) {
     const AxisPlan plan = AxesOf(motion);
-    if (plan.roll_hz) roll_.emplace(*plan.roll_hz, plan.pitch_hz, timeline);
-    if (plan.pitch_hz) pitch_.emplace(*plan.pitch_hz, plan.roll_hz, timeline);
+    std::vector<double> roll, pitch;
+    if (plan.roll_hz) roll = AxisComponents(*plan.roll_hz, plan.pitch_hz, timeline.window_s);
+    if (plan.pitch_hz) pitch = AxisComponents(*plan.pitch_hz, plan.roll_hz, timeline.window_s);
+    if (plan.roll_hz && plan.pitch_hz && roll == pitch) {
+      both_.emplace(roll, 2, timeline);
+      return;
+    }
+    if (plan.roll_hz) roll_.emplace(roll, 1, timeline);
+    if (plan.pitch_hz) pitch_.emplace(pitch, 1, timeline);
   }
   // The command is for the start of a cycle (t_command_s), the legs are measured at its end
   // (t_actual_s): each is fitted on its own time stamps, so the servo's real lag shows.
   void AddPlatform(double t_command_s, const TiltEstimate& command, double t_actual_s,
                    const TiltEstimate& actual) {
+    const double c[2] = {command.roll_rad, command.pitch_rad};
+    const double a[2] = {actual.roll_rad, actual.pitch_rad};
+    if (both_) {
+      both_->AddCommand(t_command_s, c);
+      both_->AddActual(t_actual_s, a);
+    }
     if (roll_) {
-      roll_->AddCommand(t_command_s, command.roll_rad);
-      roll_->AddActual(t_actual_s, actual.roll_rad);
+      roll_->AddCommand(t_command_s, &c[0]);
+      roll_->AddActual(t_actual_s, &a[0]);
     }
     if (pitch_) {
-      pitch_->AddCommand(t_command_s, command.pitch_rad);
-      pitch_->AddActual(t_actual_s, actual.pitch_rad);
+      pitch_->AddCommand(t_command_s, &c[1]);
+      pitch_->AddActual(t_actual_s, &a[1]);
     }
   }
   void AddSensor(const TiltReading& r) {
-    if (roll_) roll_->AddSensor(r.t_s, r.roll_rad);
-    if (pitch_) pitch_->AddSensor(r.t_s, r.pitch_rad);
+    const double y[2] = {r.roll_rad, r.pitch_rad};
+    if (both_) both_->AddSensor(r.t_s, y);
+    if (roll_) roll_->AddSensor(r.t_s, &y[0]);
+    if (pitch_) pitch_->AddSensor(r.t_s, &y[1]);
   }
   StatusOr<PointResult> Finish(double simulated_s, long cycles) const {
-    PointResult out;
-    if (roll_) {
-      StatusOr<AxisResult> r = roll_->Solve("roll", reference_.roll_u_rad, reference_.time_skew_u_s);
-      if (!r.ok()) return r.status();
-      out.roll = *r;
+    std::vector<AxisResult> roll, pitch;
+    const double skew = reference_.time_skew_u_s;
+    if (both_) {
+      std::vector<AxisResult> axes;
+      CONELAB_RETURN_IF_ERROR(both_->Solve({"roll", "pitch"},
+                                           {reference_.roll_u_rad, reference_.pitch_u_rad}, skew,
+                                           &axes));
+      roll = {axes[0]};
+      pitch = {axes[1]};
     }
+    if (roll_) CONELAB_RETURN_IF_ERROR(roll_->Solve({"roll"}, {reference_.roll_u_rad}, skew, &roll));
     if (pitch_) {
-      StatusOr<AxisResult> p =
-          pitch_->Solve("pitch", reference_.pitch_u_rad, reference_.time_skew_u_s);
-      if (!p.ok()) return p.status();
-      out.pitch = *p;
+      CONELAB_RETURN_IF_ERROR(pitch_->Solve({"pitch"}, {reference_.pitch_u_rad}, skew, &pitch));
     }
+    PointResult out;
+    if (!roll.empty()) out.roll = roll.front();
+    if (!pitch.empty()) out.pitch = pitch.front();
     out.simulated_s = simulated_s;
     out.cycles = cycles;
     return out;
@@ -160,7 +191,7 @@ class PointAnalysis {
 
  private:
   ReferenceErrors reference_;
-  std::optional<AxisFits> roll_, pitch_;
+  std::optional<AxisFits> both_, roll_, pitch_;  // both_: roll and pitch share one component set
 };
 
 // A rectangular distribution one count wide: its standard uncertainty.
