@@ -1,6 +1,7 @@
 #include "rig/point_runner.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 
@@ -185,6 +186,63 @@ TEST(RunCampaign, ParallelRunIsBitIdenticalToSerialAndReplicatesDiffer) {
   EXPECT_GT(s.std.sensitivity_db, 0.0);
   EXPECT_NEAR(s.mean.sensitivity_db,
               (reps[0].sensitivity_db + reps[1].sensitivity_db + reps[2].sensitivity_db) / 3, 1e-15);
+}
+
+}  // namespace
+}  // namespace conelab::rig
+
+namespace conelab::rig {
+namespace {
+
+TEST(RunSimulatedPoint, ALinearDeviceReadsTheSameOnTheConeAndTheTurntable) {
+  // GIVEN a linear device (a first-order low-pass) on a classical cone and on turntable swings of
+  // the same amplitude and frequency: its response does not depend on how the tilt is made
+  const double fc = 1.5;
+  for (const double f : {0.5, 2.0}) {
+    const StatusOr<PointResult> cone = RunSimulatedPoint(
+        Point(ClassicalCone{DegToRad(4.0), f}, "lowpass:fc=1.5"));
+    const StatusOr<PointResult> roll = RunSimulatedPoint(
+        Point(TurntableSwing{SwingAxis::kRoll, DegToRad(4.0), f}, "lowpass:fc=1.5"));
+    const StatusOr<PointResult> pitch = RunSimulatedPoint(
+        Point(TurntableSwing{SwingAxis::kPitch, DegToRad(4.0), f}, "lowpass:fc=1.5"));
+    ASSERT_TRUE(cone.ok() && roll.ok() && pitch.ok());
+    // THEN S and phase agree (a cone's ZYX roll and pitch of a 4 degree tilt differ from a pure
+    // swing's only at 1e-4 of the amplitude) and both are the analytic response
+    const double s_true = -10 * std::log10(1 + (f / fc) * (f / fc));
+    EXPECT_NEAR(cone->roll->sensitivity_db, roll->roll->sensitivity_db, 1e-3) << f;
+    EXPECT_NEAR(cone->pitch->sensitivity_db, pitch->pitch->sensitivity_db, 1e-3) << f;
+    EXPECT_NEAR(RadToDeg(cone->roll->phase_rad), RadToDeg(roll->roll->phase_rad), 0.05) << f;
+    EXPECT_NEAR(roll->roll->sensitivity_db, s_true, 2e-3) << f;
+  }
+}
+
+TEST(RunSimulatedPoint, ResultsConvergeWithTheServoRate) {
+  // GIVEN the same cone read by a first-order low-pass, at servo rates of 500 Hz to 4 kHz
+  const double f = 2.0, fc = 1.5;
+  const double s_true = -10 * std::log10(1 + (f / fc) * (f / fc));
+  const double phase_true = -std::atan(f / fc);
+  std::vector<double> s_error, phase_error, gain;
+  for (const double rate : {500.0, 1000.0, 2000.0, 4000.0}) {
+    SimulatedPoint p = Point(ClassicalCone{DegToRad(3.0), f}, "lowpass:fc=1.5");
+    p.servo_rate_hz = rate;
+    const StatusOr<PointResult> r = RunSimulatedPoint(p);
+    ASSERT_TRUE(r.ok()) << rate << ": " << r.status().ToString();
+    s_error.push_back(std::fabs(r->roll->sensitivity_db - s_true));
+    phase_error.push_back(std::fabs(r->roll->phase_rad - phase_true));
+    gain.push_back(r->roll->tracking_gain);
+    std::printf("%g Hz: S error %.3g dB, phase error %.3g deg, tracking gain %.6f\n", rate,
+                s_error.back(), RadToDeg(phase_error.back()), r->roll->tracking_gain);
+  }
+  // THEN S converges to the analytic response at second order in the step (the device's
+  // first-order-hold discretisation: 4.6e-4 dB at 500 Hz, 1.2e-4 dB at the twin's 1 kHz), the
+  // phase is exact at every rate, and the servo's tracking gain converges (at first order)
+  for (size_t i = 1; i < s_error.size(); ++i) {
+    EXPECT_LT(s_error[i], s_error[i - 1] / 3.0) << i;
+    EXPECT_LT(RadToDeg(phase_error[i]), 1e-4) << i;
+  }
+  for (size_t i = 2; i < gain.size(); ++i) {
+    EXPECT_LT(std::fabs(gain[i] - gain[i - 1]), 0.7 * std::fabs(gain[i - 1] - gain[i - 2])) << i;
+  }
 }
 
 }  // namespace
