@@ -42,12 +42,12 @@ TEST(RunSimulatedPoint, IdealDeviceReadsZeroDecibelsWhileTheServoAttenuates) {
 }
 
 TEST(RunSimulatedPoint, TheIdealDeviceReadsNoErrorOnEveryMotion) {
-  // GIVEN the ideal device (its tilt is the actual pose's, exactly) on every kind of motion. (An
-  // attitude cone with a deflection reads 3e-4 dB and 3e-4 %/s: the deflected mount's tilt is not
-  // the platform's, the reference the analysis uses — for the metrology issue to settle.)
+  // GIVEN the ideal device (its tilt is its frame's, exactly) on every kind of motion, the
+  // attitude cone with the paper's deflection about X (1 degree)
   const MotionSpec motions[] = {
       ClassicalCone{DegToRad(3.0), 2.0},
       AttitudeCone{ClassicalCone{DegToRad(3.0), 2.0}, EulerZyx{0.0, 0.0, 0.0}},
+      AttitudeCone{ClassicalCone{DegToRad(3.0), 2.0}, EulerZyx{DegToRad(1.0), 0.0, 0.0}},
       DualFrequencyCone{DegToRad(3.0), 2.0, 1.0},
       TurntableSwing{SwingAxis::kRoll, DegToRad(3.0), 2.0},
       TurntableSwing{SwingAxis::kPitch, DegToRad(3.0), 2.0},
@@ -65,6 +65,24 @@ TEST(RunSimulatedPoint, TheIdealDeviceReadsNoErrorOnEveryMotion) {
       EXPECT_LT(std::fabs(a->relative_drift_pct_s), 1e-4) << "motion " << k;
     }
   }
+}
+
+TEST(RunSimulatedPoint, AMountTiltedAboutYReadsRollHighByTheGeometry) {
+  // GIVEN the ideal device on an attitude cone whose mount is tilted by theta about Y: the
+  // reference is the platform's tilt, and the device's frame sees the roll of the cone through
+  // the tilted mount, 1 / cos(theta) larger (docs: PAPER.md's reading notes)
+  const double theta = DegToRad(1.0);
+  SimulatedPoint p =
+      Point(AttitudeCone{ClassicalCone{DegToRad(3.0), 2.0}, EulerZyx{0.0, theta, 0.0}}, "ideal");
+  p.point.periods = 10;
+  const StatusOr<PointResult> r = RunSimulatedPoint(p);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  // THEN S(roll) = 20 lg(1 / cos theta) = 1.32e-3 dB, pitch 0, and the tilt offset is theta (to
+  // second order in the cone angle: alpha^2 theta / 4 = 7e-4 deg)
+  EXPECT_NEAR(r->roll->sensitivity_db, 20 * std::log10(1 / std::cos(theta)), 1e-5);
+  EXPECT_LT(std::fabs(r->pitch->sensitivity_db), 1e-5);
+  EXPECT_NEAR(r->pitch->tilt_offset_rad, theta, DegToRad(1e-3));
+  EXPECT_LT(std::fabs(r->roll->relative_drift_pct_s), 1e-4);
 }
 
 TEST(RunSimulatedPoint, LowPassDeviceMatchesTheFirstOrderResponse) {
