@@ -17,20 +17,26 @@ constexpr double kGainFloor_db = 1e-6;
 constexpr double kPhaseFloor_rad = 1e-7;
 constexpr double kSecondOrderF = 10.0;
 constexpr double kMaxDamping = 5.0;
+constexpr double kDivergedDamping = 100.0;
+// The corner must lie below this many times the highest frequency measured: beyond, the data do
+// not determine it (the response has hardly begun to fall).
+constexpr double kMaxCornerOverRange = 2.0;
 
-// Parameters: order 1 (ln f_c, τ); order 2 (ln f_n, ζ, τ).
+// Parameters: order 1 (ln f_c, τ, G); order 2 (ln f_n, ζ, τ, G); G the DC gain [dB].
 using Params = Eigen::VectorXd;
+int DelayIndex(int order) { return order == 1 ? 1 : 2; }
+int GainIndex(int order) { return order == 1 ? 2 : 3; }
 
 void Model(int order, const Params& p, double f_hz, double* gain_db, double* phase_rad) {
-  const double tau = p[order == 1 ? 1 : 2];
+  const double tau = p[DelayIndex(order)], dc_db = p[GainIndex(order)];
   if (order == 1) {
     const double x = f_hz / std::exp(p[0]);
-    *gain_db = -10.0 * std::log10(1.0 + x * x);
+    *gain_db = dc_db - 10.0 * std::log10(1.0 + x * x);
     *phase_rad = -std::atan(x) - kTwoPi * f_hz * tau;
   } else {
     const double x = f_hz / std::exp(p[0]), zeta = p[1];
     const double re = 1.0 - x * x, im = 2.0 * zeta * x;
-    *gain_db = -10.0 * std::log10(re * re + im * im);
+    *gain_db = dc_db - 10.0 * std::log10(re * re + im * im);
     *phase_rad = -std::atan2(im, re) - kTwoPi * f_hz * tau;
   }
 }
@@ -79,7 +85,11 @@ bool Fit(int order, const std::vector<ResponsePoint>& points, Params* p, double*
     damped.diagonal() += lambda * jtj.diagonal().cwiseMax(1e-12);
     const Eigen::VectorXd step = damped.ldlt().solve(-g);
     Params trial = *p + step;
-    if (order == 2) trial[1] = std::max(trial[1], 1e-4);
+    if (order == 2) {
+      trial[1] = std::max(trial[1], 1e-4);
+      // An ever larger damping is a first-order response the second order cannot settle on.
+      if (trial[1] > kDivergedDamping) return false;
+    }
     const Eigen::VectorXd rt = Residuals(order, trial, points);
     const double chi2_trial = rt.squaredNorm();
     if (std::isfinite(chi2_trial) && chi2_trial <= *chi2) {
@@ -97,13 +107,22 @@ bool Fit(int order, const std::vector<ResponsePoint>& points, Params* p, double*
   return false;
 }
 
+int DistinctFrequencies(const std::vector<ResponsePoint>& points) {
+  int n = points.empty() ? 0 : 1;
+  for (size_t i = 1; i < points.size(); ++i) {
+    n += points[i].frequency_hz > points[i - 1].frequency_hz * (1.0 + 1e-9);
+  }
+  return n;
+}
+
 StatusOr<ResponseModel> FitOrder(int order, const std::vector<ResponsePoint>& points) {
-  const int k = order == 1 ? 2 : 3;
+  const int k = order == 1 ? 3 : 4;
   const int dof = 2 * static_cast<int>(points.size()) - k;
-  if (dof < 1) {
+  const int distinct = DistinctFrequencies(points);
+  if (2 * distinct - k < 1) {
     return InvalidArgument("a model of order " + std::to_string(order) + " needs at least " +
-                           std::to_string(k / 2 + 1) + " frequencies, got " +
-                           std::to_string(points.size()));
+                           std::to_string(k / 2 + 1) + " distinct frequencies, got " +
+                           std::to_string(distinct));
   }
   // The start: the corner where the gain crosses -3 dB (else twice the highest frequency).
   double corner = 2.0 * points.back().frequency_hz;
@@ -117,13 +136,24 @@ StatusOr<ResponseModel> FitOrder(int order, const std::vector<ResponsePoint>& po
   }
   Params p(k);
   if (order == 1) {
-    p << std::log(corner), 0.0;
+    p << std::log(corner), 0.0, points.front().gain_db;
   } else {
-    p << std::log(corner), 0.7, 0.0;
+    p << std::log(corner), 0.7, 0.0, points.front().gain_db;
   }
   double chi2 = 0.0;
   if (!Fit(order, points, &p, &chi2) || !p.allFinite()) {
-    return FailedPrecondition("the order-" + std::to_string(order) + " fit did not converge");
+    if (order == 2) {
+      return FailedPrecondition("the second-order fit does not settle (its damping grows "
+                                "without bound: the response is first order); try --order 1");
+    }
+    return FailedPrecondition("the first-order fit does not converge on these points");
+  }
+  const double highest = points.back().frequency_hz;
+  if (!(std::exp(p[0]) < kMaxCornerOverRange * highest)) {
+    return FailedPrecondition(
+        "the bandwidth is not determined: the response has not fallen enough by the highest "
+        "frequency measured (" + FormatNumber(highest) + " Hz); measure up to and beyond the "
+        "corner");
   }
   const Eigen::MatrixXd j = Jacobian(order, p, points);
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(j.transpose() * j);
@@ -155,8 +185,16 @@ StatusOr<ResponseModel> FitOrder(int order, const std::vector<ResponsePoint>& po
     m.damping = p[1];
     m.damping_u = std::sqrt(std::max(0.0, cov(1, 1)));
   }
-  m.delay_s = p[k - 1];
-  m.delay_u_s = std::sqrt(std::max(0.0, cov(k - 1, k - 1)));
+  const int d = DelayIndex(order), g = GainIndex(order);
+  m.delay_s = p[d];
+  m.delay_u_s = std::sqrt(std::max(0.0, cov(d, d)));
+  m.dc_gain_db = p[g];
+  m.dc_gain_u_db = std::sqrt(std::max(0.0, cov(g, g)));
+  if (!std::isfinite(m.bandwidth_hz) || !std::isfinite(m.bandwidth_u_hz) ||
+      !std::isfinite(m.delay_u_s)) {
+    return FailedPrecondition("the order-" + std::to_string(order) +
+                              " model is not determined by these frequencies");
+  }
   return m;
 }
 
@@ -176,6 +214,10 @@ StatusOr<ResponseModel> IdentifyResponse(const std::vector<ResponsePoint>& input
         !std::isfinite(p.phase_u_rad)) {
       return InvalidArgument("the point at " + FormatNumber(p.frequency_hz) +
                              " Hz has a value that is not finite");
+    }
+    if (p.gain_u_db < 0.0 || p.phase_u_rad < 0.0) {
+      return InvalidArgument("the point at " + FormatNumber(p.frequency_hz) +
+                             " Hz has a negative uncertainty");
     }
   }
   std::stable_sort(points.begin(), points.end(), [](const ResponsePoint& a, const ResponsePoint& b) {

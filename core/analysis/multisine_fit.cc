@@ -26,8 +26,11 @@ constexpr int kMinSamplesPerBlock = 8;
 // required sinusoids) is more than this times what it is without the optional components: a
 // component the window cannot tell from them costs more than the leak it prevents.
 constexpr double kMaxInflation = 4.0;
-// A noise term enters the model only when it lowers the Allan fit's chi-square by this much.
-constexpr double kModelChoiceChi2 = 4.0;
+// A noise term enters the model only when it lowers the Allan fit's chi-square by this much: with
+// 4 the random walk was left out of many short windows of a device whose error is one, and
+// single runs understated their drift by half (0.52 of the scatter over seeds at 2 Hz, 2.5 s);
+// with 2, 0.69, at the price of stating white noise's drift 1.5 times its scatter.
+constexpr double kModelChoiceChi2 = 2.0;
 
 // The residuals' noise model from the Allan variance of their block means e (block length
 // delta_s): AVAR(tau) = q / tau + D tau / 3 (white noise of density^2 q, a random walk of

@@ -411,7 +411,23 @@ class IdentifyTest(UsageErrorCase):
     def tolerance(self, value, u, f_hz):
         return max(3 * u, (2 * math.pi * f_hz * self.DT) ** 2 * abs(value))
 
-    def test_first_order_profile(self):
+    def test_first_order_profile_and_a_scale_factor(self):
+        sweep = run_json("sweep", "--preset", "paper-classical", "--freqs", self.FREQS,
+                         "--replicates", "1", "--device", "lowpass:fc=1.5")
+        # A device reading 0.05 dB high everywhere (a scale-factor error) has the same bandwidth:
+        # the model's DC gain takes the offset.
+        for p in sweep["points"]:
+            for axis in p["axes"].values():
+                axis["sensitivity_db"] += 0.05
+        path = write_json(sweep)
+        try:
+            shifted = run_json("identify", "--input", path)["axes"]
+        finally:
+            os.unlink(path)
+        for axis in shifted.values():
+            self.assertAlmostEqual(axis["dc_gain_db"], 0.05, delta=3 * axis["dc_gain_u_db"])
+            self.assertAlmostEqual(axis["bandwidth_hz"], 1.5,
+                                   delta=self.tolerance(1.5, axis["bandwidth_u_hz"], 1.5))
         for axis in self.identify("lowpass:fc=1.5").values():
             self.assertEqual(axis["order"], 1)
             self.assertIsNone(axis["damping"])
@@ -440,11 +456,27 @@ class IdentifyTest(UsageErrorCase):
             self.assert_usage_error(["identify", "--input", path], "no \"points\" array")
         finally:
             os.unlink(path)
+        # The ideal device does not fall: no bandwidth to identify.
+        ideal = run_json("sweep", "--preset", "paper-classical", "--freqs", "0.5,1,2,4",
+                         "--replicates", "1", "--device", "ideal")
+        path = write_json(ideal)
+        try:
+            self.assert_usage_error(["identify", "--input", path], "bandwidth is not determined",
+                                    "4 Hz")
+        finally:
+            os.unlink(path)
+        ideal["points"][0]["axes"]["roll"]["sensitivity_u_db"] = -1
+        path = write_json(ideal)
+        try:
+            self.assert_usage_error(["identify", "--input", path],
+                                    "points[0].axes.roll.sensitivity_u_db must be a number >= 0")
+        finally:
+            os.unlink(path)
         path = write_json({"points": [{"axes": {"roll": {"freq_hz": 1, "sensitivity_db": 0,
                                                           "phase_deg": 0}}}]})
         try:
             self.assert_usage_error(["identify", "--input", path, "--order", "2"], "roll",
-                                    "needs at least")
+                                    "needs at least 3 distinct frequencies")
             self.assert_usage_error(["identify", "--input", path, "--order", "3"], "--order")
         finally:
             os.unlink(path)

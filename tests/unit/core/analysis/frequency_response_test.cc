@@ -1,6 +1,7 @@
 #include "core/analysis/frequency_response.h"
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -88,6 +89,30 @@ TEST(IdentifyResponse, ChoosesTheOrderTheDataShow) {
   EXPECT_EQ(IdentifyResponse(Points(2, 3.0, 0.7, 0.0, 1e-3, 1e-4, 3))->order, 2);
 }
 
+TEST(IdentifyResponse, AScaleFactorIsTheDcGainNotTheBandwidth) {
+  std::vector<ResponsePoint> points = Points(2, 3.05, 0.707, 0.0195, 1e-9, 1e-9, 1);
+  for (ResponsePoint& p : points) p.gain_db += 0.05;
+  const ResponseModel m = *IdentifyResponse(points, 2);
+  EXPECT_NEAR(m.dc_gain_db, 0.05, 1e-8);
+  EXPECT_NEAR(m.natural_hz, 3.05, 1e-6);
+  EXPECT_NEAR(m.damping, 0.707, 1e-7);
+}
+
+TEST(IdentifyResponse, SaysWhatTheDataCannotDetermine) {
+  // A second order on a first-order response: its damping runs away.
+  const StatusOr<ResponseModel> second = IdentifyResponse(Points(1, 1.5, 0, 0, 1e-6, 1e-7, 1), 2);
+  EXPECT_EQ(second.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(second.status().message().find("first order"), std::string::npos);
+  // A corner far above every frequency measured.
+  std::vector<ResponsePoint> low;
+  for (const ResponsePoint& p : Points(1, 50.0, 0, 0, 1e-3, 1e-4, 1)) {
+    if (p.frequency_hz <= 1.0) low.push_back(p);
+  }
+  const StatusOr<ResponseModel> corner = IdentifyResponse(low, 1);
+  EXPECT_EQ(corner.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(corner.status().message().find("not determined"), std::string::npos);
+}
+
 TEST(IdentifyResponse, RefusesWhatCannotBeFitted) {
   std::vector<ResponsePoint> one = {ResponsePoint{1.0, -1.0, 0.1, -0.5, 0.01}};
   EXPECT_EQ(IdentifyResponse(one, 2).status().code(), StatusCode::kInvalidArgument);
@@ -99,6 +124,12 @@ TEST(IdentifyResponse, RefusesWhatCannotBeFitted) {
   EXPECT_EQ(IdentifyResponse(bad).status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(IdentifyResponse(Points(1, 1.5, 0, 0, 1e-3, 1e-4, 1), 3).status().code(),
             StatusCode::kInvalidArgument);
+  std::vector<ResponsePoint> negative = Points(1, 1.5, 0, 0, 1e-3, 1e-4, 1);
+  negative[0].gain_u_db = -1.0;
+  EXPECT_EQ(IdentifyResponse(negative).status().code(), StatusCode::kInvalidArgument);
+  // The same frequency many times is one frequency.
+  std::vector<ResponsePoint> same(5, Points(1, 1.5, 0, 0, 1e-3, 1e-4, 1)[4]);
+  EXPECT_EQ(IdentifyResponse(same, 1).status().code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace
