@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <exception>
 #include <mutex>
 #include <thread>
@@ -162,17 +163,20 @@ AxisStatistics Summarize(const std::vector<AxisResult>& replicates) {
   // sqrt(n); the systematic terms as they are.
   const double n = static_cast<double>(std::max<size_t>(1, replicates.size()));
   auto budget = [&](double AxisResult::*value, Uncertainty AxisResult::*u) {
-    double fit2 = 0.0, pose = 0.0, skew = 0.0;
+    double fit2 = 0.0, pose = 0.0, skew = 0.0, fit_dof = 0.0;
     for (const AxisResult& r : replicates) {
       fit2 += (r.*u).fit * (r.*u).fit;
       pose += (r.*u).pose;
       skew += (r.*u).time_skew;
+      fit_dof += (r.*u).fit_dof;  // pooled over the runs
     }
     Uncertainty& out = s.mean.*u;
     out.fit = std::sqrt(fit2 / n) / std::sqrt(n);
+    out.fit_dof = replicates.empty() ? std::numeric_limits<double>::infinity() : fit_dof;
     out.pose = pose / n;
     out.time_skew = skew / n;
     out.type_a = (s.std.*value) / std::sqrt(n);
+    out.type_a_dof = n - 1.0;
   };
   budget(&AxisResult::sensitivity_db, &AxisResult::sensitivity_u_db);
   budget(&AxisResult::phase_rad, &AxisResult::phase_u_rad);

@@ -8,6 +8,7 @@
 
 #include "core/analysis/multisine_fit.h"
 #include "core/analysis/sine_fit.h"
+#include "core/analysis/statistics.h"
 #include "core/common/format.h"
 #include "core/kinematics/pose_predictor.h"
 #include "core/kinematics/stewart_kinematics.h"
@@ -112,8 +113,10 @@ class AxisFits {
     // the sensor rides too: it is common to both amplitudes and cancels in S, phase and V_p. The
     // fit term is the sensor's; the platform's measurement error is the pose term.
     r.sensitivity_u_db.fit = kDbPerNeper * s.amplitude_u / s.amplitude;
+    r.sensitivity_u_db.fit_dof = s.noise_dof;
     r.sensitivity_u_db.pose = kDbPerNeper * pose_u_rad / a.amplitude;
     r.phase_u_rad.fit = s.phase_u_rad;
+    r.phase_u_rad.fit_dof = s.noise_dof;
     r.phase_u_rad.pose = pose_u_rad / a.amplitude;
     r.phase_u_rad.time_skew = kTwoPi * f_ * time_skew_u_s;
     r.relative_drift_u_pct_s.fit = 100.0 * sp.drift_u_per_s / a.amplitude;
@@ -468,6 +471,16 @@ double Uncertainty::Combined() const {
   const double random = std::max(type_a, fit);
   return std::sqrt(random * random + pose * pose + time_skew * time_skew);
 }
+
+double Uncertainty::EffectiveDof() const {
+  const bool a = type_a >= fit;
+  const double random = a ? type_a : fit, dof = a ? type_a_dof : fit_dof;
+  if (!(random > 0.0) || !std::isfinite(dof)) return std::numeric_limits<double>::infinity();
+  const double combined = Combined();
+  return combined * combined * combined * combined / (random * random * random * random / dof);
+}
+
+double Uncertainty::CoverageFactor() const { return CoverageFactor95(EffectiveDof()); }
 
 Timeline TimelineOf(const TestPointSpec& spec) {
   const double period = 1.0 / SlowestFrequency(spec.motion);

@@ -21,6 +21,7 @@
 
 #include <atomic>
 #include <functional>
+#include <limits>
 #include <optional>
 
 #include <Eigen/Core>
@@ -58,14 +59,23 @@ Timeline TimelineOf(const TestPointSpec& spec);
 // A standard uncertainty (k = 1) and its budget (GUM). Every term is a standard uncertainty of
 // the quantity it belongs to, in its unit.
 struct Uncertainty {
-  double fit = 0.0;        // the sensor's and the platform's fits (their covariance: core/analysis)
+  double fit = 0.0;        // the sensor's fit (its covariance or probes: core/analysis)
   double pose = 0.0;       // the reference pose: encoder resolution through the kinematics
   double time_skew = 0.0;  // the stamps of pose and sensor samples (phase only)
   double type_a = 0.0;     // repeatability: s / sqrt(n) over replicates (statistics only)
+  // Degrees of freedom of the fit and Type A terms (infinity: not counted); pose and skew are
+  // Type B terms of infinite degrees of freedom.
+  double fit_dof = std::numeric_limits<double>::infinity();
+  double type_a_dof = std::numeric_limits<double>::infinity();
   // sqrt(max(type_a, fit)^2 + pose^2 + time_skew^2): the replicates' scatter and the fits' own
-  // covariance are two estimates of the same random effects, the larger counts; pose and skew
+  // uncertainty are two estimates of the same random effects, the larger counts; pose and skew
   // are systematic (not reduced by replicates).
   double Combined() const;
+  // Welch-Satterthwaite: combined^4 / (random^4 / its dof), infinity without a random term.
+  double EffectiveDof() const;
+  // Student's t at 95.45 % for EffectiveDof() (2 for infinite): expanded = CoverageFactor() *
+  // Combined().
+  double CoverageFactor() const;
 };
 
 struct AxisResult {

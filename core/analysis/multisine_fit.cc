@@ -227,7 +227,7 @@ void MultiSineFitter::Add(double t_s, const double* y) {
 }
 
 bool MultiSineFitter::ProbeNoise(int j, const std::vector<bool>& active, const Eigen::VectorXd& x,
-                                 double* amplitude_var, double* phase_var) const {
+                                 double* amplitude_var, double* phase_var, int* pairs_used) const {
   if (static_cast<size_t>(j) >= probe_of_.size()) return false;
   // The carrier's phasor (y = Im[Z e^{iwt}], Z = a + ib) and each pair's sidebands rotated into
   // it: amplitude noise makes sidebands u = conj(l), phase noise u = -conj(l).
@@ -251,6 +251,7 @@ bool MultiSineFitter::ProbeNoise(int j, const std::vector<bool>& active, const E
   if (n < 2) return false;
   *amplitude_var = am / n;
   *phase_var = pm / n;
+  *pairs_used = n;
   return true;
 }
 
@@ -382,9 +383,11 @@ StatusOr<MultiSineFit> MultiSineFitter::Solve() const {
       sine.amplitude = std::hypot(a, bb);
       sine.phase_rad = std::atan2(bb, a);
       double amplitude_var = 0.0, phase_var = 0.0;
-      if (ProbeNoise(j, active, xc, &amplitude_var, &phase_var)) {
+      int pairs = 0;
+      if (ProbeNoise(j, active, xc, &amplitude_var, &phase_var, &pairs)) {
         sine.amplitude_u = std::sqrt(amplitude_var);
         sine.phase_u_rad = std::sqrt(phase_var) / sine.amplitude;
+        sine.noise_dof = 2.0 * pairs;
       } else if (sine.amplitude > 0.0) {
         const Eigen::Matrix2d c2 = cov.block<2, 2>(i, i);
         const Eigen::Vector2d ga(a / sine.amplitude, bb / sine.amplitude);

@@ -31,6 +31,7 @@
 #pragma once
 
 #include <complex>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -53,6 +54,9 @@ struct SineEstimate {
   double phase_rad = 0.0;  // y = amplitude sin(w t + phase) + ..., in (-pi, pi]
   double amplitude_u = 0.0;
   double phase_u_rad = 0.0;
+  // The degrees of freedom of those uncertainties: two per probe pair (each pair's amplitude and
+  // phase noise is a 2-vector); infinity when they come from the noise model's covariance.
+  double noise_dof = std::numeric_limits<double>::infinity();
 };
 
 // One channel's fit.
@@ -116,7 +120,7 @@ class MultiSineFitter {
   // solution x: the variance of its amplitude and of amplitude x phase (the sidebands split into
   // amplitude and phase noise). False without two pairs.
   bool ProbeNoise(int j, const std::vector<bool>& active, const Eigen::VectorXd& x,
-                  double* amplitude_var, double* phase_var) const;
+                  double* amplitude_var, double* phase_var, int* pairs_used) const;
   // The inverse of the normal matrix restricted to offset, drift and the `active` frequencies, in
   // the full parameter space (zero elsewhere); false when singular.
   bool InverseOf(const Eigen::MatrixXd& full, const std::vector<bool>& active,

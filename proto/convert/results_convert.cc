@@ -1,18 +1,27 @@
 #include "proto/convert/results_convert.h"
 
+#include <cmath>
+#include <limits>
+
 #include "core/math/units.h"
 #include "proto/convert/campaign_convert.h"
 
 namespace conelab {
 namespace {
 
-constexpr double kCoverageFactor = 2.0;
+// Infinite degrees of freedom (and more than a million: the same coverage factor) travel as 0
+// (JSON has no infinity).
+double DofToWire(double dof) { return std::isfinite(dof) && dof <= 1e6 ? dof : 0.0; }
+double DofFromWire(double dof) { return dof > 0.0 ? dof : std::numeric_limits<double>::infinity(); }
 
 // One budget in the wire's unit: `scale` converts the rig's (1 or degrees per radian).
 v1::Uncertainty UncertaintyMessage(const rig::Uncertainty& u, double scale) {
   v1::Uncertainty m;
   m.set_combined(scale * u.Combined());
-  m.set_expanded(kCoverageFactor * scale * u.Combined());
+  m.set_expanded(u.CoverageFactor() * scale * u.Combined());
+  m.set_dof(DofToWire(u.EffectiveDof()));
+  m.set_coverage_factor(u.CoverageFactor());
+  m.set_fit_dof(DofToWire(u.fit_dof));
   m.set_fit(scale * u.fit);
   m.set_pose(scale * u.pose);
   m.set_time_skew(scale * u.time_skew);
@@ -26,6 +35,7 @@ rig::Uncertainty UncertaintyFromMessage(const v1::Uncertainty& m, double scale) 
   u.pose = m.pose() / scale;
   u.time_skew = m.time_skew() / scale;
   u.type_a = m.type_a() / scale;
+  u.fit_dof = DofFromWire(m.fit_dof());
   return u;
 }
 

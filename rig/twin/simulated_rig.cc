@@ -71,10 +71,11 @@ Status ValidateCommon(double servo_rate_hz, const ActuatorParams& a, const Casca
 class SimInclinometer final : public Inclinometer {
  public:
   SimInclinometer(const DeviceProfile& profile, double physics_rate_hz, uint64_t seed)
-      : model_(profile, physics_rate_hz, seed), stamp_u_s_(1.0 / physics_rate_hz / std::sqrt(12.0)) {}
+      : model_(profile, physics_rate_hz, seed), stamp_u_s_(1.0 / physics_rate_hz / std::sqrt(6.0)) {}
   std::string_view device() const override { return model_.profile().name; }
-  // The twin's one clock ticks once per servo cycle: a reading's stamp and a leg measurement's
-  // agree to a tick (rectangular, one cycle wide).
+  // The rig's clock ticks once per servo cycle and stamps a reading and a leg measurement each
+  // to a tick, independently: their difference is triangular, u = tick / sqrt(6). (The twin's own
+  // stamps are exact; this is the budget of the acquisition it stands for.)
   double stamp_u_s() const override { return stamp_u_s_; }
   Status Read(std::vector<TiltReading>* out) override {
     CONELAB_RETURN_IF_ERROR(RequireActive("inclinometer read"));

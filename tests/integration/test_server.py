@@ -56,13 +56,18 @@ class ServerTest(unittest.TestCase):
         self.assertEqual([(p["settle_s"], p["window_s"]) for p in results["points"]],
                          [(2, 10), (1, 10)])
         # Every figure with its standard uncertainty (k = 1) and budget; the drift's interval is
-        # the value -+ U (k = 2).
+        # the value -+ U, U = k u with k Student's t for the effective degrees of freedom (two
+        # replicates: 1 when Type A dominates, k = 13.97; else 2 and more).
         for p in results["points"]:
             for axis in p["axes"].values():
                 for key in ("sensitivity_u_db", "phase_u_deg", "relative_drift_u_pct_s"):
                     self.assertGreater(axis[key], 0, key)
                 drift = axis["uncertainty"]["relative_drift_pct_s"]
-                self.assertAlmostEqual(drift["expanded"], 2 * drift["combined"], places=15)
+                self.assertAlmostEqual(drift["expanded"],
+                                       drift["coverage_factor"] * drift["combined"], places=12)
+                self.assertGreaterEqual(drift["coverage_factor"], 2)
+                if drift["type_a"] > drift["fit"]:
+                    self.assertEqual((drift["dof"], drift["coverage_factor"]), (1, 13.97))
                 self.assertAlmostEqual(axis["relative_drift_interval_pct_s"][1] -
                                        axis["relative_drift_pct_s"], drift["expanded"], places=12)
         shown = s.cli_json("campaign", "show", cid)

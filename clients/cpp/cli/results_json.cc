@@ -42,6 +42,8 @@ JsonValue UncertaintyJson(const v1::Uncertainty& u) {
   out["pose"] = u.pose();
   out["time_skew"] = u.time_skew();
   out["type_a"] = u.type_a();
+  out["dof"] = u.dof();
+  out["coverage_factor"] = u.coverage_factor();
   return out;
 }
 

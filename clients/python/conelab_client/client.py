@@ -41,7 +41,8 @@ _STAT_KEYS = ["freq_hz", "platform_amplitude_deg", "sensor_amplitude_deg", "sens
               "relative_drift_pct_s_std", "tracking_gain", "replicates",
               "sensitivity_u_db", "phase_u_deg", "relative_drift_u_pct_s", "tilt_offset_deg",
               "tilt_offset_u_deg"]
-_BUDGET_KEYS = ["combined", "expanded", "fit", "pose", "time_skew", "type_a"]
+_BUDGET_KEYS = ["combined", "expanded", "fit", "pose", "time_skew", "type_a", "dof",
+                "coverage_factor"]
 
 
 def _uncertainty(u):

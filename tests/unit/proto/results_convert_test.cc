@@ -86,6 +86,11 @@ TEST(ResultsConvert, PointStatisticsAreTheMeanAndBesselStdOfEachAxis) {
   EXPECT_NEAR(u.fit(), 3e-4 / std::sqrt(3.0), 1e-15);
   EXPECT_NEAR(u.pose(), 4e-5, 1e-15);
   EXPECT_NEAR(roll.sensitivity_u_db(), std::hypot(std::sqrt(0.07 / 3), 4e-5), 1e-15);
+  // Type A dominates: Welch-Satterthwaite gives (u_c / u_A)^4 (n - 1) = 2.0000003 degrees of
+  // freedom, Student's t at 95.45 % for 2 is 4.53 (JCGM 100, table G.2).
+  EXPECT_NEAR(u.dof(), 2.0, 1e-5);
+  EXPECT_EQ(u.coverage_factor(), 4.53);
+  EXPECT_DOUBLE_EQ(u.expanded(), 4.53 * roll.sensitivity_u_db());
 }
 
 }  // namespace
