@@ -217,6 +217,10 @@ StatusOr<DeviceProfile> ParseDeviceProfile(std::string_view name) {
     double c = 0.0;
     const std::string_view arg = name.substr(12);
     const auto r = std::from_chars(arg.data(), arg.data() + arg.size(), c);
+    if (arg.find(',') != std::string_view::npos) {
+      return InvalidArgument("device profile " + QuoteForMessage(name) +
+                             ": ideal takes one option, cross=C");
+    }
     if (r.ec != std::errc() || r.ptr != arg.data() + arg.size() || !(std::fabs(c) <= 0.1)) {
       return InvalidArgument("device profile " + QuoteForMessage(name) +
                              ": cross must be a number in [-0.1, 0.1]");

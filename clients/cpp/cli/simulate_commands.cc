@@ -5,6 +5,7 @@
 
 #include "clients/cpp/cli/results_json.h"
 #include "clients/cpp/cli/commands.h"
+#include "core/common/format.h"
 #include "core/math/rotation.h"
 #include "core/math/units.h"
 #include "proto/convert/results_convert.h"
@@ -137,7 +138,11 @@ JsonValue Simulate(const ParsedArgs& args) {
     // Whole periods of the slowest component covering the window (the fit needs whole periods).
     const double window_s = args.Number("window", Range{0, 36000, true, false, "s"}, "analysis window");
     const double periods = std::ceil(window_s * SlowestFrequency(s.point.motion) - 1e-9);
-    if (!(periods <= 10000)) throw UsageError("--window: more than 10000 periods of the motion");
+    if (!(periods <= 10000)) {
+      throw UsageError("--window " + FormatNumber(window_s) +
+                       " s is more than 10000 periods of the motion's slowest component (at most " +
+                       FormatNumber(10000.0 / SlowestFrequency(s.point.motion)) + " s here)");
+    }
     s.point.periods = std::max(1, static_cast<int>(periods));
   }
   if (args.Has("pivot")) {
@@ -196,7 +201,7 @@ OptionSpec SeedOption() {
 std::vector<CommandSpec> SimulateCommands() {
   std::vector<OptionSpec> options = MotionOptions(true);
   options.push_back(DeviceOption());
-  options.push_back({"periods", "N", "whole periods in the analysis window, >= 1 (default 5)"});
+  options.push_back({"periods", "N", "whole periods in the analysis window, in [1, 10000] (default 5)"});
   options.push_back({"window", "S", "analysis window [s], in (0, 36000], rounded up to whole "
                                     "periods of the slowest component (instead of --periods)"});
   options.push_back({"settle", "S", "settling time after the ramp-in [s], in [0, 3600] (default "
