@@ -75,27 +75,35 @@ JsonArray PointsJson(const std::vector<v1::PointResult>& points) {
 }
 
 std::string PointsTable(const JsonValue& result) {
+  // Per axis: S with its standard uncertainty u (k = 1) and the replicates' std, the phase with
+  // its u, the drift with its expanded U (about 95 %: the interval is drift -+ U).
   std::string out;
-  char line[256];
-  std::snprintf(line, sizeof line, "%-10s %6s %6s %7s | %9s %7s %8s %9s | %9s %7s %8s %9s\n",
-                "motion", "fx Hz", "fy Hz", "cone°", "roll S dB", "std", "phase°", "drift%/s",
-                "pitch S", "std", "phase°", "drift%/s");
+  char line[320];
+  std::snprintf(line, sizeof line,
+                "%-10s %6s %6s %7s | %9s %7s %7s %8s %5s %8s %7s | %9s %7s %7s %8s %5s %8s %7s\n",
+                "motion", "fx Hz", "fy Hz", "cone°", "roll S dB", "u", "std", "phase°", "u",
+                "drift%/s", "U", "pitch S", "u", "std", "phase°", "u", "drift%/s", "U");
   out += line;
   for (const JsonValue& p : result.at("points")) {
     const JsonValue& axes = p.at("axes");
-    const JsonValue* roll = Member(axes, "roll");
-    const JsonValue* pitch = Member(axes, "pitch");
-    std::snprintf(line, sizeof line, "%-10s %6.2f %6.2f %7.3f | %9s %7s %8s %9s | %9s %7s %8s %9s\n",
+    std::string cells[2];
+    const char* names[2] = {"roll", "pitch"};
+    for (int i = 0; i < 2; ++i) {
+      const JsonValue* a = Member(axes, names[i]);
+      const JsonValue* budget = a == nullptr ? nullptr : Member(*a, "uncertainty");
+      const JsonValue* drift = budget == nullptr ? nullptr : Member(*budget, "relative_drift_pct_s");
+      char cell[160];
+      std::snprintf(cell, sizeof cell, "%9s %7s %7s %8s %5s %8s %7s",
+                    Cell(a, "sensitivity_db", "%.4f").c_str(), Cell(a, "sensitivity_u_db", "%.4f").c_str(),
+                    Cell(a, "sensitivity_db_std", "%.4f").c_str(), Cell(a, "phase_deg", "%.2f").c_str(),
+                    Cell(a, "phase_u_deg", "%.2f").c_str(), Cell(a, "relative_drift_pct_s", "%.4f").c_str(),
+                    Cell(drift, "expanded", "%.4f").c_str());
+      cells[i] = cell;
+    }
+    std::snprintf(line, sizeof line, "%-10s %6.2f %6.2f %7.3f | %s | %s\n",
                   p.at("motion").get_ref<const std::string&>().c_str(), p.at("freq_x_hz").get<double>(),
                   p.at("freq_y_hz").get<double>(), p.at("cone_angle_deg").get<double>(),
-                  Cell(roll, "sensitivity_db", "%.4f").c_str(),
-                  Cell(roll, "sensitivity_db_std", "%.4f").c_str(),
-                  Cell(roll, "phase_deg", "%.2f").c_str(),
-                  Cell(roll, "relative_drift_pct_s", "%.4f").c_str(),
-                  Cell(pitch, "sensitivity_db", "%.4f").c_str(),
-                  Cell(pitch, "sensitivity_db_std", "%.4f").c_str(),
-                  Cell(pitch, "phase_deg", "%.2f").c_str(),
-                  Cell(pitch, "relative_drift_pct_s", "%.4f").c_str());
+                  cells[0].c_str(), cells[1].c_str());
     out += line;
   }
   return out;

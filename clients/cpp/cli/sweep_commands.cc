@@ -192,11 +192,14 @@ JsonValue Compare(const ParsedArgs& args) {
 }
 
 std::string CompareTable(const JsonValue& result) {
-  std::string out = "  f Hz   roll dev dB  pitch dev dB   (S cone - S turntable)\n";
-  char line[128];
+  std::string out =
+      "  f Hz   roll dev dB       u  pitch dev dB       u   (S cone - S turntable; u: k = 1)\n";
+  char line[160];
   for (const JsonValue& p : result.at("points")) {
-    std::snprintf(line, sizeof line, "%6.2f  %11.4f  %12.4f\n", p.at("freq_hz").get<double>(),
-                  p.at("roll_deviation_db").get<double>(), p.at("pitch_deviation_db").get<double>());
+    std::snprintf(line, sizeof line, "%6.2f  %11.4f  %6.4f  %12.4f  %6.4f\n",
+                  p.at("freq_hz").get<double>(), p.at("roll_deviation_db").get<double>(),
+                  p.at("roll_deviation_u_db").get<double>(), p.at("pitch_deviation_db").get<double>(),
+                  p.at("pitch_deviation_u_db").get<double>());
     out += line;
   }
   return out;
