@@ -204,6 +204,12 @@ void MultiSineFitter::Basis(double t_s, Vector* basis) {
 }
 
 void MultiSineFitter::Add(double t_s, const double* y) {
+  bool finite = std::isfinite(t_s);
+  for (int c = 0; c < channels_; ++c) finite = finite && std::isfinite(y[c]);
+  if (!finite) {
+    ++non_finite_;  // a device's garbage must not become a figure: Solve refuses
+    return;
+  }
   if (!(t_s >= start_ && t_s <= end_)) return;
   Vector basis;
   Basis(t_s, &basis);
@@ -313,6 +319,10 @@ bool MultiSineFitter::SelectComponents(const Eigen::MatrixXd& full, std::vector<
 }
 
 StatusOr<MultiSineFit> MultiSineFitter::Solve() const {
+  if (non_finite_ > 0) {
+    return FailedPrecondition(std::to_string(non_finite_) +
+                              " samples were not finite numbers (time or value)");
+  }
   if (count_ < 8) {
     return FailedPrecondition("sine fit needs at least 8 samples in its window, got " +
                               std::to_string(count_));

@@ -99,11 +99,11 @@ class MultiSineFitter {
                   double window_start_s, double window_end_s, bool probes = false);
 
   // Adds one sample of every channel (y has `channels` values); samples outside the window are
-  // ignored.
+  // ignored. A sample with a non-finite time or value anywhere makes Solve fail.
   void Add(double t_s, const double* y);
 
-  // FAILED_PRECONDITION with fewer than 8 samples or when even the required model is singular
-  // (the window too short for the frequencies).
+  // FAILED_PRECONDITION with a non-finite sample, fewer than 8 samples, or when even the required
+  // model is singular (the window too short for the frequencies).
   StatusOr<MultiSineFit> Solve() const;
 
  private:
@@ -146,6 +146,7 @@ class MultiSineFitter {
   double last_t_s_ = -1e300, step_s_ = 0.0;
   int since_exact_ = 0;
   int count_ = 0;
+  int non_finite_ = 0;
   // Per block of the window: sample count, the basis summed, each channel summed.
   Eigen::VectorXi block_count_;
   Eigen::MatrixXd block_basis_;  // params x kBlocks

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -155,6 +156,17 @@ TEST(MultiSineFitter, DropsOptionalComponentsThatMakeTheModelSingular) {
   const MultiSineFit fit = *fitter.Solve();
   EXPECT_EQ(fit.frequencies_fitted, 1);
   EXPECT_NEAR(fit.channels[0].sines[0].amplitude, 1.0, 1e-9);
+}
+
+TEST(MultiSineFitter, RefusesANonFiniteSampleInsteadOfPrintingNan) {
+  MultiSineFitter fitter({1.0}, 1, 1, 0.0, 10.0);
+  for (int i = 0; i <= 1000; ++i) {
+    const double t = i * 0.01, y = i == 500 ? std::nan("") : std::sin(kTwoPi * t);
+    fitter.Add(t, &y);
+  }
+  const StatusOr<MultiSineFit> fit = fitter.Solve();
+  EXPECT_EQ(fit.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(fit.status().message().find("1 samples were not finite"), std::string::npos);
 }
 
 TEST(MultiSineFitter, RefusesTooFewSamples) {
