@@ -4,6 +4,7 @@
 
 #include "core/common/format.h"
 #include "storage/campaign_rows.h"
+#include "core/math/units.h"
 #include "storage/campaign_store.h"
 #include "storage/trace_codec.h"
 
@@ -172,13 +173,23 @@ StatusOr<v1::CampaignResults> CampaignStore::Results(const std::string& id) {
     p->set_cone_angle_deg(points->ColumnDouble(5));
     p->set_settle_s(points->ColumnDouble(6));
     p->set_window_s(points->ColumnDouble(7));
-    // A swing's axis is in the campaign's spec (the points table predates it), as a local
-    // sweep reports it.
+    // A swing's axis, an attitude cone's deflection and a reversed cone are in the campaign's
+    // spec (the points table predates them), as a local sweep reports them (the deflection
+    // through the same degrees -> radians -> degrees as the planned point's header).
     const int index = p->point_index();
-    if (p->motion() == "turntable" && index >= 0 && index < campaign->spec().points_size()) {
-      const v1::SwingAxis axis = campaign->spec().points(index).axis();
-      if (axis == v1::SWING_AXIS_ROLL) p->set_swing_axis("roll");
-      if (axis == v1::SWING_AXIS_PITCH) p->set_swing_axis("pitch");
+    if (index >= 0 && index < campaign->spec().points_size()) {
+      const v1::TestPoint& spec = campaign->spec().points(index);
+      if (p->motion() == "turntable") {
+        if (spec.axis() == v1::SWING_AXIS_ROLL) p->set_swing_axis("roll");
+        if (spec.axis() == v1::SWING_AXIS_PITCH) p->set_swing_axis("pitch");
+      }
+      if (p->motion() == "attitude") {
+        v1::Deflection* d = p->mutable_deflection();
+        d->set_phi_deg(RadToDeg(DegToRad(spec.deflection().phi_deg())));
+        d->set_theta_deg(RadToDeg(DegToRad(spec.deflection().theta_deg())));
+        d->set_psi_deg(RadToDeg(DegToRad(spec.deflection().psi_deg())));
+      }
+      p->set_reversed(spec.reversed());
     }
     slot[p->point_index()] = out.points_size() - 1;
   }

@@ -29,18 +29,19 @@ Overloaded(Ts...) -> Overloaded<Ts...>;  // clang 14 lacks C++20 aggregate deduc
 // ---- The motions as functions of (time jet, amplitude jet). ----
 
 // Paper eq. 5: q = [cos(a/2), sin(a/2) cos wt, sin(a/2) sin wt, 0].
-JetQuaternion ClassicalQ(Jet2 t, Jet2 amplitude, double frequency_hz) {
+JetQuaternion ClassicalQ(Jet2 t, Jet2 amplitude, double frequency_hz, bool reversed) {
   const Jet2 half = 0.5 * amplitude;
   const Jet2 phase = AngularFrequency(frequency_hz) * t;
   const Jet2 s = sin(half);
-  return {cos(half), s * cos(phase), s * sin(phase), Jet2{}};
+  return {cos(half), s * cos(phase), (reversed ? -1.0 : 1.0) * (s * sin(phase)), Jet2{}};
 }
 
 // Paper eq. 9: q = [sqrt(1 - s^2 (cos^2 w1 t + sin^2 w2 t)), s cos w1 t, s sin w2 t, 0].
-JetQuaternion DualQ(Jet2 t, Jet2 amplitude, double frequency_x_hz, double frequency_y_hz) {
+JetQuaternion DualQ(Jet2 t, Jet2 amplitude, double frequency_x_hz, double frequency_y_hz,
+                    bool reversed) {
   const Jet2 s = sin(0.5 * amplitude);
   const Jet2 x = s * cos(AngularFrequency(frequency_x_hz) * t);
-  const Jet2 y = s * sin(AngularFrequency(frequency_y_hz) * t);
+  const Jet2 y = (reversed ? -1.0 : 1.0) * (s * sin(AngularFrequency(frequency_y_hz) * t));
   // 1 - x^2 - y^2 >= 1 - 2 sin^2(a/2) = cos a > 0 for a < 90 deg.
   return {sqrt(1.0 - (x * x + y * y)), x, y, Jet2{}};
 }
@@ -77,18 +78,19 @@ RotationSample Evaluate(const MotionSpec& spec, Jet2 t, double amplitude_scale_v
   return std::visit(
       Overloaded{
           [&](const ClassicalCone& m) {
-            const JetQuaternion q = ClassicalQ(t, amplitude, m.frequency_hz);
+            const JetQuaternion q = ClassicalQ(t, amplitude, m.frequency_hz, m.reversed);
             return ToRotationSample(Value(q), FirstDerivative(q), SecondDerivative(q));
           },
           [&](const AttitudeCone& m) {
             // Paper eq. 7: the deflection is a constant right factor, R_WS = R_WP R_PS.
-            const JetQuaternion q = ClassicalQ(t, amplitude, m.cone.frequency_hz);
+            const JetQuaternion q = ClassicalQ(t, amplitude, m.cone.frequency_hz, m.cone.reversed);
             const Eigen::Quaterniond q_PS = QuaternionFromEulerZyx(m.deflection);
             return ToRotationSample(Value(q) * q_PS, FirstDerivative(q) * q_PS,
                                     SecondDerivative(q) * q_PS);
           },
           [&](const DualFrequencyCone& m) {
-            const JetQuaternion q = DualQ(t, amplitude, m.frequency_x_hz, m.frequency_y_hz);
+            const JetQuaternion q =
+                DualQ(t, amplitude, m.frequency_x_hz, m.frequency_y_hz, m.reversed);
             return ToRotationSample(Value(q), FirstDerivative(q), SecondDerivative(q));
           },
           [&](const TurntableSwing& m) {
@@ -176,6 +178,14 @@ MotionSpec WithAmplitude(const MotionSpec& spec, double amplitude_rad) {
 MotionSpec PlatformMotion(const MotionSpec& spec) {
   if (const auto* attitude = std::get_if<AttitudeCone>(&spec)) return attitude->cone;
   return spec;
+}
+
+bool MotionReversed(const MotionSpec& spec) {
+  return std::visit(Overloaded{[](const ClassicalCone& m) { return m.reversed; },
+                               [](const AttitudeCone& m) { return m.cone.reversed; },
+                               [](const DualFrequencyCone& m) { return m.reversed; },
+                               [](const TurntableSwing&) { return false; }},
+                    spec);
 }
 
 Eigen::Quaterniond MountRotation(const MotionSpec& spec) {

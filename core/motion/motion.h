@@ -6,6 +6,7 @@
 //   dual-frequency cone (eqs. 8-9):    q(t) = [sqrt(1 - s^2 (cos^2 w1 t + sin^2 w2 t)),
 //                                              s cos w1 t, s sin w2 t, 0],  s = sin(a/2)
 //   turntable swing:                   angle(t) = A sin(2 pi f t) about x (roll) or y (pitch)
+//   a reversed cone turns the other way: w (w2) -> -w in the sine (the y component).
 //
 // a is the half-cone angle (the tilt of the body z axis), w = 2 pi f. Quaternions are Hamilton,
 // [w, x, y, z], active body -> world (core/math/frames.h). Every motion gives orientation,
@@ -39,6 +40,9 @@ inline constexpr double kMaxDeflectionAngle_rad = 0.17453292519943295;  // 10 de
 struct ClassicalCone {
   double cone_angle_rad = 0.0;  // half-cone angle a, [0, kMaxConeAngle_rad]
   double frequency_hz = 0.0;    // (0, kMaxMotionFrequency_hz]
+  // The tilt direction turns the other way (clockwise seen from above: w -> -w, the y
+  // component's sign flips): the coning rate w (1 - cos a) reverses, a mechanism probe.
+  bool reversed = false;
 };
 
 // The classical cone seen by a sensor mounted with a small deflection (installation error)
@@ -52,6 +56,7 @@ struct DualFrequencyCone {
   double cone_angle_rad = 0.0;
   double frequency_x_hz = 0.0;  // of the X (roll-producing) component
   double frequency_y_hz = 0.0;  // of the Y component
+  bool reversed = false;        // the Y component's sign flipped (as ClassicalCone::reversed)
 };
 
 enum class SwingAxis { kRoll, kPitch };  // rotation about x or y
@@ -85,6 +90,9 @@ MotionSpec WithAmplitude(const MotionSpec& spec, double amplitude_rad);
 // The rotation the platform itself must perform: the attitude cone's platform draws the
 // classical cone (the deflection lives in the mount); every other motion is unchanged.
 MotionSpec PlatformMotion(const MotionSpec& spec);
+
+// True for a cone that turns the other way (ClassicalCone::reversed).
+bool MotionReversed(const MotionSpec& spec);
 
 // The mount orientation R_PS the motion implies (the attitude deflection; identity otherwise).
 Eigen::Quaterniond MountRotation(const MotionSpec& spec);

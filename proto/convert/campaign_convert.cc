@@ -18,6 +18,9 @@ Status FieldError::Range(const char* field, double value, double lo, bool lo_ope
 }
 
 StatusOr<MotionSpec> MotionOf(const v1::TestPoint& p, const FieldError& e) {
+  if (p.reversed() && p.motion() == v1::MOTION_TURNTABLE) {
+    return e.Message("reversed applies to cones only (MOTION_CLASSICAL, MOTION_ATTITUDE, MOTION_DUAL)");
+  }
   switch (p.motion()) {
     case v1::MOTION_CLASSICAL:
     case v1::MOTION_ATTITUDE: {
@@ -26,7 +29,7 @@ StatusOr<MotionSpec> MotionOf(const v1::TestPoint& p, const FieldError& e) {
         return e.Message("freq_x_hz / freq_y_hz apply to MOTION_DUAL only");
       }
       if (p.axis() != v1::SWING_AXIS_UNSPECIFIED) return e.Message("axis applies to MOTION_TURNTABLE only");
-      const ClassicalCone cone{0.0, p.freq_hz()};
+      const ClassicalCone cone{0.0, p.freq_hz(), p.reversed()};
       if (p.motion() == v1::MOTION_CLASSICAL) {
         if (p.has_deflection()) return e.Message("deflection applies to MOTION_ATTITUDE only");
         return MotionSpec(cone);
@@ -44,7 +47,7 @@ StatusOr<MotionSpec> MotionOf(const v1::TestPoint& p, const FieldError& e) {
       CONELAB_RETURN_IF_ERROR(e.Range("freq_y_hz", p.freq_y_hz(), 0, true, kMaxMotionFrequency_hz, false, "Hz"));
       if (p.freq_hz() != 0) return e.Message("freq_hz does not apply to MOTION_DUAL (use freq_x_hz, freq_y_hz)");
       if (p.has_deflection()) return e.Message("deflection applies to MOTION_ATTITUDE only");
-      return MotionSpec(DualFrequencyCone{0.0, p.freq_x_hz(), p.freq_y_hz()});
+      return MotionSpec(DualFrequencyCone{0.0, p.freq_x_hz(), p.freq_y_hz(), p.reversed()});
     case v1::MOTION_TURNTABLE: {
       CONELAB_RETURN_IF_ERROR(e.Range("freq_hz", p.freq_hz(), 0, true, kMaxMotionFrequency_hz, false, "Hz"));
       if (p.axis() == v1::SWING_AXIS_UNSPECIFIED) {

@@ -102,6 +102,7 @@ v1::PointResult PointHeaderMessage(int index, const rig::TestPointSpec& point) {
   if (const auto* t = std::get_if<TurntableSwing>(&motion)) {
     p.set_swing_axis(t->axis == SwingAxis::kRoll ? "roll" : "pitch");
   }
+  p.set_reversed(MotionReversed(motion));
   return p;
 }
 

@@ -85,6 +85,20 @@ class ServerTest(unittest.TestCase):
                                check=True)
         self.assertEqual([p["axis"] for p in stored], ["roll", "pitch"])
         self.assertEqual(stored, json.loads(local.stdout)["points"])
+        # An attitude cone's deflection and a reversed cone come back as they ran.
+        spec = os.path.join(self.dir.name, "probe.json")
+        with open(spec, "w") as f:
+            json.dump({"name": "probe", "device": "ideal", "points": [
+                {"motion": "MOTION_ATTITUDE", "freq_hz": 2, "cone_angle_deg": 2, "periods": 2,
+                 "deflection": {"phi_deg": 0.7, "theta_deg": -0.3}, "reversed": True}]}, f)
+        pid = s.cli_json("campaign", "submit", "--spec", spec)["campaign_id"]
+        s.cli("campaign", "watch", pid)
+        stored = s.cli_json("campaign", "results", pid)["points"]
+        local = subprocess.run([BIN, "sweep", "--spec", spec, "--json"], capture_output=True,
+                               text=True, check=True)
+        self.assertEqual(stored[0]["deflection_deg"], [0.7, -0.3, 0])
+        self.assertTrue(stored[0]["reversed"])
+        self.assertEqual(stored, json.loads(local.stdout)["points"])
 
     def test_python_client_and_idempotent_submission(self):
         rig = self.server.client

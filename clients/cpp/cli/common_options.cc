@@ -41,6 +41,8 @@ std::vector<OptionSpec> MotionOptions(bool with_amplitude) {
   options.push_back({"freq-x", "HZ", "frequency of the X component [Hz], in (0, 100]; dual only"});
   options.push_back({"freq-y", "HZ", "frequency of the Y component [Hz], in (0, 100]; dual only"});
   options.push_back({"axis", "AXIS", "roll | pitch: the swing axis (x or y); turntable only"});
+  options.push_back({"reversed", "", "the cone turns the other way (clockwise seen from above; a "
+                                     "dual cone's Y component flips sign); cones only"});
   if (with_amplitude) {
     options.push_back(
         {"amplitude", "DEG", "swing amplitude A in A sin(2 pi f t) [deg], in [0, 45]; turntable "
@@ -62,6 +64,8 @@ MotionSpec ParseMotion(const ParsedArgs& args, bool with_amplitude) {
     args.Forbid("freq-x", "applies to --motion dual only");
     args.Forbid("freq-y", "applies to --motion dual only");
   }
+  if (kind == "turntable") args.Forbid("reversed", "applies to cones only");
+  const bool reversed = args.Flag("reversed");
   if (kind != "turntable") {
     args.Forbid("axis", "applies to --motion turntable only");
     args.Forbid("amplitude", "applies to --motion turntable only (cones take --cone-angle)");
@@ -71,6 +75,7 @@ MotionSpec ParseMotion(const ParsedArgs& args, bool with_amplitude) {
     ClassicalCone cone;
     cone.cone_angle_rad = cone_angle();
     cone.frequency_hz = args.Number("freq", FrequencyRange(), "cone frequency");
+    cone.reversed = reversed;
     if (kind == "classical") return cone;
     AttitudeCone attitude;
     attitude.cone = cone;
@@ -85,6 +90,7 @@ MotionSpec ParseMotion(const ParsedArgs& args, bool with_amplitude) {
     dual.cone_angle_rad = cone_angle();
     dual.frequency_x_hz = args.Number("freq-x", FrequencyRange(), "X frequency");
     dual.frequency_y_hz = args.Number("freq-y", FrequencyRange(), "Y frequency");
+    dual.reversed = reversed;
     return dual;
   }
   args.Forbid("cone-angle", "does not apply to --motion turntable (use --amplitude)");

@@ -63,6 +63,7 @@ JsonArray PointsJson(const std::vector<v1::PointResult>& points) {
       j["deflection_deg"] = NumberArray(d, 3);
     }
     if (!p.swing_axis().empty()) j["axis"] = p.swing_axis();
+    if (p.reversed()) j["reversed"] = true;
     // The drift protocol the point ran (0: stored before it was recorded).
     j["settle_s"] = p.settle_s();
     j["window_s"] = p.window_s();

@@ -73,6 +73,8 @@ def _point(p):
                                  p.deflection.psi_deg]
     if p.swing_axis:
         out["axis"] = p.swing_axis
+    if p.reversed:
+        out["reversed"] = True
     return out
 
 

@@ -49,6 +49,8 @@ TEST(RunSimulatedPoint, TheIdealDeviceReadsNoErrorOnEveryMotion) {
       AttitudeCone{ClassicalCone{DegToRad(3.0), 2.0}, EulerZyx{0.0, 0.0, 0.0}},
       AttitudeCone{ClassicalCone{DegToRad(3.0), 2.0}, EulerZyx{DegToRad(1.0), 0.0, 0.0}},
       DualFrequencyCone{DegToRad(3.0), 2.0, 1.0},
+      ClassicalCone{DegToRad(3.0), 2.0, /*reversed=*/true},
+      DualFrequencyCone{DegToRad(3.0), 2.0, 1.0, /*reversed=*/true},
       TurntableSwing{SwingAxis::kRoll, DegToRad(3.0), 2.0},
       TurntableSwing{SwingAxis::kPitch, DegToRad(3.0), 2.0},
   };

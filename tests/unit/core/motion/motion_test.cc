@@ -56,6 +56,29 @@ TEST(ClassicalCone, AngularVelocityMatchesClosedForm) {
   }
 }
 
+TEST(ClassicalCone, AReversedConeTurnsTheOtherWayAndItsConingRateReverses) {
+  // The reversed cone is the cone at -w: q = [cos(a/2), sin(a/2) cos wt, -sin(a/2) sin wt, 0],
+  // and its rate 2 qdot q* = w (-sin a sin wt, -sin a cos wt, -(1 - cos a)): the coning rate
+  // about the vertical changes sign, the tilt does not.
+  const double a = DegToRad(10.0), f = 1.5, w = kTwoPi * f;
+  for (double t = 0.0; t < 2.0; t += 0.037) {
+    const RotationSample s = EvaluateMotion(ClassicalCone{a, f, true}, t);
+    const Eigen::Quaterniond expected(std::cos(a / 2), std::sin(a / 2) * std::cos(w * t),
+                                      -std::sin(a / 2) * std::sin(w * t), 0.0);
+    EXPECT_LT(QuaternionDistance(s.q_WB, expected), 1e-15);
+    const Eigen::Vector3d rate(-std::sin(a) * std::sin(w * t), -std::sin(a) * std::cos(w * t),
+                               -(1.0 - std::cos(a)));
+    EXPECT_TRUE(s.w_WB_W.isApprox(w * rate, 1e-13));
+    EXPECT_NEAR(TiltAngle(s.q_WB), a, 1e-12);
+  }
+  // A reversed dual cone flips its Y component.
+  const RotationSample d = EvaluateMotion(DualFrequencyCone{DegToRad(8.0), 1.3, 0.5, true}, 0.3);
+  const RotationSample e = EvaluateMotion(DualFrequencyCone{DegToRad(8.0), 1.3, 0.5}, 0.3);
+  EXPECT_DOUBLE_EQ(d.q_WB.y(), -e.q_WB.y());
+  EXPECT_DOUBLE_EQ(d.q_WB.x(), e.q_WB.x());
+  EXPECT_TRUE(MotionReversed(AttitudeCone{ClassicalCone{a, f, true}, EulerZyx{}}));
+}
+
 TEST(ClassicalCone, RollAndPitchOscillateWithTheConeAngleNinetyDegreesApart) {
   const double a = DegToRad(2.0), f = 1.0;
   double max_roll = 0, max_pitch = 0, roll_at_zero_pitch = 0;
