@@ -36,7 +36,8 @@ target_link_libraries(core_analysis_test PRIVATE conelab::core)
 
 conelab_unit_test(core_sensor_test unit/core/sensor/imu_model_test.cc unit/core/sensor/filters_test.cc
   unit/core/sensor/inclinometer_model_test.cc
-  unit/core/fusion/tilt_filter_test.cc)
+  unit/core/fusion/tilt_filter_test.cc
+  unit/core/sensor/characterisation_test.cc)
 target_link_libraries(core_sensor_test PRIVATE conelab::core)
 
 conelab_unit_test(rig_test unit/rig/simulated_rig_test.cc unit/rig/point_runner_test.cc

@@ -16,6 +16,9 @@ Status CheckTriad(const char* name, const TriadErrorModel& m, double input_rate_
   if (!m.bias.allFinite() || !m.scale_factor_error.allFinite() || !m.misalignment.allFinite()) {
     return InvalidArgument(prefix + ": bias, scale factor and misalignment must be finite");
   }
+  if (!m.scale_factor_asymmetry.allFinite() || m.scale_factor_asymmetry.cwiseAbs().maxCoeff() > 0.1) {
+    return InvalidArgument(prefix + ".scale_factor_asymmetry must be in [-0.1, 0.1] per axis");
+  }
   for (const auto& [field, value] :
        {std::pair{"bias_instability", m.bias_instability},
         std::pair{"noise_density", m.noise_density}, std::pair{"quantization", m.quantization},
@@ -45,6 +48,10 @@ Status CheckTriad(const char* name, const TriadErrorModel& m, double input_rate_
 }  // namespace
 
 Status ValidateImu(const ImuParams& p, double input_rate_hz) {
+  if (!p.gyro_g_sensitivity.allFinite() || p.gyro_g_sensitivity.cwiseAbs().maxCoeff() > 1e-2) {
+    return InvalidArgument("gyro_g_sensitivity must be finite, each entry in [-0.01, 0.01] rad/s "
+                           "per m/s^2");
+  }
   CONELAB_RETURN_IF_ERROR(CheckTriad("accel", p.accel, input_rate_hz));
   CONELAB_RETURN_IF_ERROR(CheckTriad("gyro", p.gyro, input_rate_hz));
   const double ratio = input_rate_hz / p.sample_rate_hz;
@@ -60,8 +67,9 @@ void ImuModel::Triad::Init(const TriadErrorModel& m, double input_rate_hz, doubl
   model = m;
   Eigen::Matrix3d M = m.misalignment;
   M.diagonal().setZero();
-  gain = (Eigen::Matrix3d::Identity() + M) *
-         (Eigen::Matrix3d::Identity() + Eigen::Matrix3d(m.scale_factor_error.asDiagonal()));
+  misalign = Eigen::Matrix3d::Identity() + M;
+  scale_positive = Eigen::Vector3d::Ones() + m.scale_factor_error + 0.5 * m.scale_factor_asymmetry;
+  scale_negative = Eigen::Vector3d::Ones() + m.scale_factor_error - 0.5 * m.scale_factor_asymmetry;
   // The bias instability evolves over hundreds of seconds: it is stepped at the sample rate
   // (see Walk), the white noise at the physics rate, before the sensor's low-pass.
   const double dt = 1.0 / sample_rate_hz;
@@ -82,7 +90,9 @@ void ImuModel::Triad::Init(const TriadErrorModel& m, double input_rate_hz, doubl
 void ImuModel::Triad::Step(const Eigen::Vector3d& x, Rng* rng) {
   Eigen::Vector3d noise;
   for (int k = 0; k < 3; ++k) noise[k] = noise_sigma * rng->Normal();
-  const Eigen::Vector3d raw = gain * x + model.bias + bias_walk + noise;
+  Eigen::Vector3d scaled;
+  for (int k = 0; k < 3; ++k) scaled[k] = x[k] * (x[k] >= 0.0 ? scale_positive[k] : scale_negative[k]);
+  const Eigen::Vector3d raw = misalign * scaled + model.bias + bias_walk + noise;
   current = filtered ? Eigen::Vector3d(lowpass.Step(raw.array()).matrix()) : raw;
   if (history.empty()) return;
   // The first value fills the line: the sensor has been at rest at it.
@@ -129,7 +139,7 @@ ImuModel::ImuModel(const ImuParams& params, double input_rate_hz, uint64_t seed)
 bool ImuModel::Step(double t_s, const Eigen::Vector3d& specific_force_S,
                     const Eigen::Vector3d& rate_S, ImuSample* out) {
   accel_.Step(specific_force_S, &rng_);
-  gyro_.Step(rate_S, &rng_);
+  gyro_.Step(rate_S + params_.gyro_g_sensitivity * specific_force_S, &rng_);
   if (++counter_ < decimation_) return false;
   counter_ = 0;
   accel_.Walk(&rng_);

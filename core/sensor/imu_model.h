@@ -1,10 +1,14 @@
 // The inertial sensors of a MEMS inclinometer: a tri-axis accelerometer and a tri-axis gyroscope,
 // each with the error model of a MEMS triad (IEEE Std 1293 / 952 vocabulary):
 //
-//   y = Q( sat( LPF( (I + M) (I + diag(s)) x + b0 + b(t) + n ) ) )   sampled at sample_rate_hz
-//
+//   y = Q( sat( LPF( (I + M) (I + diag(s +- d/2)) x + G f + b0 + b(t) + n ) ) )   sampled at
+//                                                                               sample_rate_hz
 //   x     the true input in the sensor frame S: specific force [m/s^2] or angular rate [rad/s]
 //   s     scale-factor errors (fractional), M misalignment / cross-coupling (off-diagonal, rad)
+//   d     scale-factor asymmetry (IEEE Std 952): the positive inputs' scale factor minus the
+//         negative inputs', fractional (+ d/2 for x > 0, - d/2 for x < 0)
+//   G f   the gyro's g-sensitivity: a rate error of G [rad/s per m/s^2] times the specific force
+//         (gyro only)
 //   b0    turn-on bias; b(t) bias instability as a first-order Gauss-Markov process
 //   n     white noise of density N [unit/sqrt(Hz)] (velocity / angle random walk)
 //   LPF   the sensor's bandwidth: a 2nd-order Butterworth low-pass at bandwidth_hz (0: none)
@@ -33,6 +37,7 @@ struct TriadErrorModel {
   double bias_correlation_s = 100.0;  // its correlation time
   double noise_density = 0.0;         // [unit / sqrt(Hz)]
   Eigen::Vector3d scale_factor_error = Eigen::Vector3d::Zero();
+  Eigen::Vector3d scale_factor_asymmetry = Eigen::Vector3d::Zero();  // fractional, per axis
   Eigen::Matrix3d misalignment = Eigen::Matrix3d::Zero();  // off-diagonal cross-coupling
   double quantization = 0.0;          // one LSB [unit]; 0 = none
   double range = 1e300;               // saturation [unit]
@@ -46,6 +51,8 @@ struct TriadErrorModel {
 struct ImuParams {
   TriadErrorModel accel;  // m/s^2
   TriadErrorModel gyro;   // rad/s
+  // The gyro's g-sensitivity [rad/s per m/s^2]: its rate error per unit of specific force.
+  Eigen::Matrix3d gyro_g_sensitivity = Eigen::Matrix3d::Zero();
   double sample_rate_hz = 200.0;
 };
 
@@ -66,7 +73,8 @@ class ImuModel {
  private:
   struct Triad {
     TriadErrorModel model;
-    Eigen::Matrix3d gain;  // (I + M)(I + diag(s))
+    Eigen::Matrix3d misalign;  // I + M
+    Eigen::Vector3d scale_positive, scale_negative;  // 1 + s +- d/2
     Eigen::Vector3d bias_walk = Eigen::Vector3d::Zero();
     double walk_decay = 1.0, walk_sigma = 0.0, noise_sigma = 0.0;
     Biquad<3> lowpass;

@@ -1,0 +1,177 @@
+// Virtual characterisation of the device's sensors, each error term measured the way a lab
+// measures it (IEEE Std 952 / 1293 procedures) and compared with the value the profile sets:
+//   a rate table (constant rates +-W about each axis): scale factor, its asymmetry, cross-axis
+//     coupling;
+//   a static tumble (each axis up and down in gravity): accelerometer bias, scale factor and
+//     misalignment, and the gyro's g-sensitivity;
+//   a swept sine on a rate axis: bandwidth and delay of each gyro channel, identified by
+//     `conelab identify`'s fit (core/analysis/frequency_response.h).
+// The profile is bw-vg500's sensors; the terms it does not set yet (asymmetry, g-sensitivity)
+// are set here to datasheet-class values. Tolerances are three standard deviations of the
+// average of the noise over the run (ARW N / sqrt(T)), plus the bias instability's wander.
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/analysis/frequency_response.h"
+#include "core/analysis/sine_fit.h"
+#include "core/analysis/multisine_fit.h"
+#include "core/math/units.h"
+#include "core/sensor/imu_model.h"
+#include "core/sensor/inclinometer_model.h"
+
+namespace conelab {
+namespace {
+
+constexpr double kPhysicsHz = 1000.0;
+constexpr double kG = kStandardGravity_m_s2;
+
+ImuParams Sensors() {
+  ImuParams p = ParseDeviceProfile("bw-vg500")->imu;
+  p.gyro.scale_factor_asymmetry = Eigen::Vector3d(300e-6, -200e-6, 150e-6);
+  p.gyro_g_sensitivity << 0.0, 2e-5, 0.0, -3e-5, 0.0, 1e-5, 0.0, 0.0, 4e-5;  // rad/s per m/s^2
+  return p;
+}
+
+struct Means {
+  Eigen::Vector3d accel = Eigen::Vector3d::Zero(), gyro = Eigen::Vector3d::Zero();
+};
+
+// The sensors held at constant specific force and rate for `seconds` (the first second, while
+// the low-pass settles, left out); the means of their samples.
+Means Hold(const ImuParams& p, const Eigen::Vector3d& f, const Eigen::Vector3d& w, double seconds,
+           int seed) {
+  ImuModel imu(p, kPhysicsHz, static_cast<uint64_t>(seed));
+  Means m;
+  int n = 0;
+  ImuSample s;
+  for (long k = 0; k < std::lround(seconds * kPhysicsHz); ++k) {
+    const double t = static_cast<double>(k) / kPhysicsHz;
+    if (!imu.Step(t, f, w, &s) || t < 1.0) continue;
+    m.accel += s.specific_force_m_s2;
+    m.gyro += s.angular_rate_rad_s;
+    ++n;
+  }
+  m.accel /= n;
+  m.gyro /= n;
+  return m;
+}
+
+TEST(Characterisation, ARateTableMeasuresScaleFactorItsAsymmetryAndCrossAxisCoupling) {
+  const ImuParams p = Sensors();
+  const double rate = DegToRad(200.0), seconds = 60.0;
+  const Eigen::Vector3d up(0.0, 0.0, kG);  // the table level, the device's z up
+  // The mean of 59 s of white rate noise (ARW 0.3 deg/sqrt h), relative to the rate; the bias
+  // instability (8 deg/h) wanders a little between the runs. 200 deg/s (the range is 300).
+  const double noise = p.gyro.noise_density / std::sqrt(seconds - 1.0) / rate;
+  const double tolerance = 3.0 * std::sqrt(2.0) * noise + p.gyro.bias_instability / rate;
+  const Means rest = Hold(p, up, Eigen::Vector3d::Zero(), seconds, 1);
+  for (int axis = 0; axis < 3; ++axis) {
+    Eigen::Vector3d w = Eigen::Vector3d::Zero();
+    w[axis] = rate;
+    const Means plus = Hold(p, up, w, seconds, 10 + axis), minus = Hold(p, up, -w, seconds, 20 + axis);
+    // Scale factors from each direction against rest: their mean and their difference.
+    const double sf_plus = (plus.gyro[axis] - rest.gyro[axis]) / rate;
+    const double sf_minus = (rest.gyro[axis] - minus.gyro[axis]) / rate;
+    std::printf("gyro %d: scale factor %.1f ppm (set %.1f), asymmetry %.1f ppm (set %.1f), "
+                "tolerance %.1f ppm\n", axis, 1e6 * (0.5 * (sf_plus + sf_minus) - 1.0),
+                1e6 * p.gyro.scale_factor_error[axis], 1e6 * (sf_plus - sf_minus),
+                1e6 * p.gyro.scale_factor_asymmetry[axis], 1e6 * tolerance);
+    EXPECT_NEAR(0.5 * (sf_plus + sf_minus) - 1.0, p.gyro.scale_factor_error[axis], tolerance)
+        << "axis " << axis;
+    EXPECT_NEAR(sf_plus - sf_minus, p.gyro.scale_factor_asymmetry[axis], 2.0 * tolerance)
+        << "axis " << axis;
+    // Cross-axis: the other channels' response to this axis's rate, (+W - -W) / 2W.
+    for (int other = 0; other < 3; ++other) {
+      if (other == axis) continue;
+      const double coupling = (plus.gyro[other] - minus.gyro[other]) / (2.0 * rate);
+      EXPECT_NEAR(coupling, p.gyro.misalignment(other, axis), tolerance)
+          << "rate on " << axis << " seen by " << other;
+    }
+  }
+}
+
+TEST(Characterisation, AStaticTumbleMeasuresTheAccelerometerAndTheGyrosGSensitivity) {
+  const ImuParams p = Sensors();
+  const double seconds = 60.0;
+  const double accel_noise = p.accel.noise_density / std::sqrt(seconds - 1.0);
+  const double gyro_noise = p.gyro.noise_density / std::sqrt(seconds - 1.0);
+  for (int axis = 0; axis < 3; ++axis) {
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    f[axis] = kG;  // this axis up (specific force +g along it), then down
+    const Means up = Hold(p, f, Eigen::Vector3d::Zero(), seconds, 30 + axis);
+    const Means down = Hold(p, -f, Eigen::Vector3d::Zero(), seconds, 40 + axis);
+    const double tolerance = 3.0 * accel_noise + p.accel.bias_instability;
+    std::printf("accel %d: bias %.4f mg (set %.4f), scale factor %.1f ppm (set %.1f); gyro "
+                "g-sensitivity (%d, %d) %.2e (set %.2e)\n", axis,
+                1e3 / kG * 0.5 * (up.accel[axis] + down.accel[axis]), 1e3 / kG * p.accel.bias[axis],
+                1e6 * ((up.accel[axis] - down.accel[axis]) / (2.0 * kG) - 1.0),
+                1e6 * p.accel.scale_factor_error[axis], (axis + 1) % 3, axis,
+                (up.gyro[(axis + 1) % 3] - down.gyro[(axis + 1) % 3]) / (2.0 * kG),
+                p.gyro_g_sensitivity((axis + 1) % 3, axis));
+    // Bias: the mean of up and down; scale factor: their half difference over g.
+    EXPECT_NEAR(0.5 * (up.accel[axis] + down.accel[axis]), p.accel.bias[axis], tolerance);
+    EXPECT_NEAR((up.accel[axis] - down.accel[axis]) / (2.0 * kG) - 1.0,
+                p.accel.scale_factor_error[axis], tolerance / kG);
+    for (int other = 0; other < 3; ++other) {
+      if (other == axis) continue;
+      EXPECT_NEAR((up.accel[other] - down.accel[other]) / (2.0 * kG), p.accel.misalignment(other, axis),
+                  tolerance / kG)
+          << "gravity on " << axis << " seen by accelerometer " << other;
+      // The gyros at rest: their change with gravity's direction is the g-sensitivity.
+      EXPECT_NEAR((up.gyro[other] - down.gyro[other]) / (2.0 * kG),
+                  p.gyro_g_sensitivity(other, axis),
+                  (3.0 * std::sqrt(2.0) * gyro_noise + 2.0 * p.gyro.bias_instability) / (2.0 * kG))
+          << "gravity on " << axis << " seen by gyro " << other;
+    }
+  }
+}
+
+TEST(Characterisation, ASweptSineMeasuresEachGyroChannelsBandwidthAndDelay) {
+  // GIVEN a rate sine about each axis at 0.5 to 6 Hz: the channel's gain and phase against the
+  // input, identified as a second-order low-pass with a delay
+  const ImuParams p = Sensors();
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<ResponsePoint> points;
+    for (const double f : {0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0}) {
+      ImuModel imu(p, kPhysicsHz, 50 + static_cast<uint64_t>(axis));
+      const double amplitude = DegToRad(20.0), start = 2.0, end = start + std::ceil(10.0 * f) / f;
+      MultiSineFitter in({f}, 1, 1, start, end), out({f, 2 * f, 3 * f}, 1, 1, start, end, true);
+      ImuSample s;
+      for (long k = 0; k < std::lround((end + 0.1) * kPhysicsHz); ++k) {
+        const double t = static_cast<double>(k) / kPhysicsHz;
+        Eigen::Vector3d w = Eigen::Vector3d::Zero();
+        w[axis] = amplitude * std::sin(kTwoPi * f * t);
+        if (!imu.Step(t, Eigen::Vector3d(0, 0, kG), w, &s)) continue;
+        const double truth = w[axis], reading = s.angular_rate_rad_s[axis];
+        in.Add(t, &truth);
+        out.Add(t, &reading);
+      }
+      const SineEstimate a = in.Solve()->channels[0].sines[0];
+      const SineEstimate b = out.Solve()->channels[0].sines[0];
+      points.push_back({f, 20.0 * std::log10(b.amplitude / a.amplitude),
+                        8.686 * b.amplitude_u / b.amplitude, WrapAngle(b.phase_rad - a.phase_rad),
+                        b.phase_u_rad});
+    }
+    const StatusOr<ResponseModel> m = IdentifyResponse(points, 2);
+    ASSERT_TRUE(m.ok()) << m.status().ToString();
+    std::printf("gyro %d: bandwidth %.4f +- %.4f Hz (set %.2f), damping %.4f, delay %.2f +- %.2f ms "
+                "(set %.1f)\n", axis, m->bandwidth_hz, m->bandwidth_u_hz, p.gyro.bandwidth_hz,
+                m->damping, 1e3 * m->delay_s, 1e3 * m->delay_u_s, 1e3 * p.gyro.axis_delay_s[axis]);
+    // THEN the 2nd-order Butterworth at the profile's bandwidth (its -3 dB point, damping
+    // 1/sqrt 2), the channel's delay, and the scale factor as the DC gain; within the fit's
+    // stated uncertainties (3 of them) and the bilinear discretisation's 1e-4 of the corner
+    const double bandwidth = p.gyro.bandwidth_hz;
+    EXPECT_NEAR(m->bandwidth_hz, bandwidth, 3 * m->bandwidth_u_hz + 1e-4 * bandwidth) << axis;
+    EXPECT_NEAR(m->damping, 1.0 / std::sqrt(2.0), 3 * m->damping_u + 1e-4) << axis;
+    EXPECT_NEAR(m->delay_s, p.gyro.axis_delay_s[axis], 3 * m->delay_u_s + 1e-4) << axis;
+    EXPECT_NEAR(m->dc_gain_db, 20 * std::log10(1 + p.gyro.scale_factor_error[axis]),
+                3 * m->dc_gain_u_db + 1e-4)
+        << axis;
+  }
+}
+
+}  // namespace
+}  // namespace conelab
