@@ -42,7 +42,8 @@ target_link_libraries(core_sensor_test PRIVATE conelab::core)
 
 conelab_unit_test(rig_test unit/rig/simulated_rig_test.cc unit/rig/point_runner_test.cc
   unit/rig/campaign_runner_test.cc
-  unit/rig/watchdog_test.cc unit/rig/stop_safety_test.cc unit/rig/uncertainty_test.cc)
+  unit/rig/watchdog_test.cc unit/rig/stop_safety_test.cc unit/rig/uncertainty_test.cc
+  unit/rig/mechanism_test.cc)
 target_link_libraries(rig_test PRIVATE conelab::rig)
 
 conelab_unit_test(storage_test unit/storage/fault_vfs_test.cc unit/storage/trace_codec_test.cc

@@ -102,7 +102,8 @@ std::optional<double> ParsePositive(std::string_view text) {
 // Options of a MEMS profile, "key=value" separated by commas:
 //   filter=kalman|complementary|mahony, accel_bw_hz=HZ, gyro_bw_hz=HZ, and the Kalman filter's
 //   bias_noise=RAD_S_SQRT_S, up_noise=PER_SQRT_S, dyn_accel=M_S2, rate_gain=PER_RAD_S;
-//   output_hz=HZ, latency_ms=MS; the gyro elements' xy_tilt_mrad=MRAD and yaw_lead_ms=MS.
+//   output_hz=HZ, latency_ms=MS; the gyro elements' xy_tilt_mrad=MRAD and yaw_lead_ms=MS; the
+//   gyros' scale-factor asymmetry gyro_asym_ppm=PPM.
 Status ApplyOptions(std::string_view name, std::string_view options, DeviceProfile* p) {
   auto bad = [&](const std::string& what) {
     return InvalidArgument("device profile " + QuoteForMessage(name) + ": " + what);
@@ -124,6 +125,14 @@ Status ApplyOptions(std::string_view name, std::string_view options, DeviceProfi
       } else {
         return bad("filter must be kalman|complementary|mahony");
       }
+      continue;
+    }
+    if (key == "gyro_asym_ppm") {
+      // IEEE 952 scale-factor asymmetry, the same on each gyro axis; datasheets of this class
+      // state up to a few hundred ppm.
+      const std::optional<double> number = ParseNonNegative(value);
+      if (!number || *number > 10000.0) return bad("gyro_asym_ppm must be a number in [0, 10000]");
+      p->imu.gyro.scale_factor_asymmetry.setConstant(*number * 1e-6);
       continue;
     }
     if (key == "xy_tilt_mrad" || key == "yaw_lead_ms" || key == "rate_gain") {
@@ -206,7 +215,7 @@ std::vector<std::string> DeviceProfileNames() {
   return {"ideal", "ideal:cross=C", "lowpass:fc=HZ", "lowpass2:fn=HZ,zeta=Z", "bw-vg500",
           "bw-vg500:filter=kalman|complementary|mahony,accel_bw_hz=HZ,gyro_bw_hz=HZ,"
           "bias_noise=X,up_noise=X,dyn_accel=M_S2,rate_gain=X,output_hz=HZ,latency_ms=MS,"
-          "xy_tilt_mrad=X,yaw_lead_ms=MS"};
+          "xy_tilt_mrad=X,yaw_lead_ms=MS,gyro_asym_ppm=PPM"};
 }
 
 StatusOr<DeviceProfile> ParseDeviceProfile(std::string_view name) {
