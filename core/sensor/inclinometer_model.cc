@@ -55,7 +55,9 @@ DeviceProfile Bwvg500() {
   imu.gyro.bias = Eigen::Vector3d(0.08, -0.05, 0.10) * deg_s;
   imu.gyro.bias_instability = (8.0 / 3600.0) * deg_s;      // 8 deg/h
   imu.gyro.bias_correlation_s = 200.0;
-  imu.gyro.noise_density = (0.3 / 60.0) * deg_s;           // ARW 0.3 deg/sqrt(h)
+  // 0.005 deg/s/sqrt(Hz), one-sided: an angle random walk N = 0.21 deg/sqrt(h) (IEEE 952,
+  // sigma_A^2 = N^2 / tau; measured by the Allan-variance characterisation test).
+  imu.gyro.noise_density = (0.3 / 60.0) * deg_s;
   imu.gyro.scale_factor_error = Eigen::Vector3d(2.0e-3, -1.5e-3, 1.0e-3);
   imu.gyro.misalignment << 0, 0.8e-3, -0.5e-3, -0.6e-3, 0, 0.7e-3, 0.5e-3, -0.9e-3, 0;
   // The x/y rate element sits tilted against the device frame (the residual of the cross-axis

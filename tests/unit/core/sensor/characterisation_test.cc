@@ -63,9 +63,9 @@ TEST(Characterisation, ARateTableMeasuresScaleFactorItsAsymmetryAndCrossAxisCoup
   const ImuParams p = Sensors();
   const double rate = DegToRad(200.0), seconds = 60.0;
   const Eigen::Vector3d up(0.0, 0.0, kG);  // the table level, the device's z up
-  // The mean of 59 s of white rate noise (ARW 0.3 deg/sqrt h), relative to the rate; the bias
+  // The mean of 59 s of white rate noise (0.005 deg/s/sqrt(Hz) one-sided), relative to the rate; the bias
   // instability (8 deg/h) wanders a little between the runs. 200 deg/s (the range is 300).
-  const double noise = p.gyro.noise_density / std::sqrt(seconds - 1.0) / rate;
+  const double noise = p.gyro.noise_density / std::sqrt(seconds - 1.0) / rate;  // conservative: / sqrt 2 more
   const double tolerance = 3.0 * std::sqrt(2.0) * noise + p.gyro.bias_instability / rate;
   const Means rest = Hold(p, up, Eigen::Vector3d::Zero(), seconds, 1);
   for (int axis = 0; axis < 3; ++axis) {
@@ -171,6 +171,51 @@ TEST(Characterisation, ASweptSineMeasuresEachGyroChannelsBandwidthAndDelay) {
                 3 * m->dc_gain_u_db + 1e-4)
         << axis;
   }
+}
+
+// The overlapping Allan deviation of samples x (period dt) at cluster time m dt.
+double AllanDeviation(const std::vector<double>& x, int m) {
+  std::vector<double> prefix(x.size() + 1, 0.0);
+  for (size_t i = 0; i < x.size(); ++i) prefix[i + 1] = prefix[i] + x[i];
+  const size_t mm = static_cast<size_t>(m);
+  double sum = 0.0;
+  size_t terms = 0;
+  for (size_t i = 0; i + 2 * mm <= x.size(); ++i, ++terms) {
+    const double a = (prefix[i + mm] - prefix[i]) / m, b = (prefix[i + 2 * mm] - prefix[i + mm]) / m;
+    sum += (b - a) * (b - a);
+  }
+  return std::sqrt(sum / (2.0 * static_cast<double>(terms)));
+}
+
+TEST(Characterisation, AnAllanVarianceOfAStaticRecordMeasuresTheWhiteNoise) {
+  // GIVEN the sensors at rest for 2000 s, their 200 Hz samples
+  ImuParams p = Sensors();
+  ImuModel imu(p, kPhysicsHz, 77);
+  std::vector<double> gyro, accel;
+  ImuSample s;
+  for (long k = 0; k < std::lround(2000.0 * kPhysicsHz); ++k) {
+    const double t = static_cast<double>(k) / kPhysicsHz;
+    if (!imu.Step(t, Eigen::Vector3d(0, 0, kG), Eigen::Vector3d::Zero(), &s)) continue;
+    gyro.push_back(s.angular_rate_rad_s[0]);
+    accel.push_back(s.specific_force_m_s2[0]);
+  }
+  // WHEN the Allan deviation is read at tau = 4 s, where white noise dominates (the 3 Hz
+  // low-pass has long forgotten, the bias instability has hardly begun)
+  const int m = static_cast<int>(4.0 * p.sample_rate_hz);
+  const double gyro_adev = AllanDeviation(gyro, m) * std::sqrt(4.0);
+  const double accel_adev = AllanDeviation(accel, m) * std::sqrt(4.0);
+  std::printf("gyro: sigma_A(4 s) sqrt(4 s) = %.3g rad/s^0.5 = %.3f deg/sqrt(h); noise density "
+              "%.3g one-sided; accel %.3g m/s^1.5 (density %.3g)\n",
+              gyro_adev, RadToDeg(gyro_adev) * 60.0, p.gyro.noise_density, accel_adev,
+              p.accel.noise_density);
+  // THEN the angle random walk N (IEEE 952: sigma_A^2 = N^2 / tau) is the one-sided density over
+  // sqrt 2 — bw-vg500's 0.005 deg/s/sqrt(Hz) is an ARW of 0.21 deg/sqrt(h), not 0.3 — and the
+  // velocity random walk likewise; within the Allan deviation's own statistical error
+  // (sqrt(tau / T): 4.5 %, 3 of them) and the bias instability's few per cent
+  EXPECT_NEAR(gyro_adev, p.gyro.noise_density / std::sqrt(2.0),
+              0.17 * p.gyro.noise_density / std::sqrt(2.0));
+  EXPECT_NEAR(accel_adev, p.accel.noise_density / std::sqrt(2.0),
+              0.17 * p.accel.noise_density / std::sqrt(2.0));
 }
 
 }  // namespace
