@@ -173,6 +173,58 @@ TEST(Characterisation, ASweptSineMeasuresEachGyroChannelsBandwidthAndDelay) {
   }
 }
 
+TEST(Characterisation, ATiltTheGyrosDoNotSeeMeasuresTheFiltersTimeConstantAtRest) {
+  // GIVEN the device settled at 1 degree of roll, then its accelerometers shown level at once
+  // while its gyros see no rotation: the fusion filter's estimate decays from 1 degree to 0 with
+  // its own correction time constant (the time a tilt error, e.g. a gyro bias's, takes to heal)
+  const DeviceProfile profile = *ParseDeviceProfile("bw-vg500");
+  InclinometerModel device(profile, kPhysicsHz, 5);
+  const Eigen::Quaterniond tilted(Eigen::AngleAxisd(DegToRad(1.0), Eigen::Vector3d::UnitX()));
+  auto truth = [&](const Eigen::Quaterniond& q, double t) {
+    SensorTruth s;
+    s.t_s = t;
+    s.q_WS = q;
+    s.specific_force_S = q.conjugate() * Eigen::Vector3d(0, 0, kG);
+    return s;
+  };
+  std::vector<TiltReading> readings;
+  const double step_at = 120.0, end = step_at + 300.0;
+  for (long k = 0; k < std::lround(end * kPhysicsHz); ++k) {
+    const double t = static_cast<double>(k) / kPhysicsHz;
+    device.Step(truth(t < step_at ? tilted : Eigen::Quaterniond::Identity(), t));
+  }
+  device.Drain(end + 1.0, &readings);
+  // WHEN the 1/e point of the decay is read (the readings' noise is ~0.003 deg: averaged over
+  // 0.5 s) ...
+  // ... between the settled values before and after
+  double before = 0.0, after = 0.0, tau = 0.0;
+  int n = 0, m = 0;
+  for (const TiltReading& r : readings) {
+    if (r.t_s > step_at - 5.0 && r.t_s < step_at) before += r.roll_rad, ++n;
+    if (r.t_s > end - 30.0) after += r.roll_rad, ++m;
+  }
+  before /= n;
+  after /= m;
+  const double threshold = after + (before - after) / std::exp(1.0);
+  for (size_t i = 0; i + 50 < readings.size() && tau == 0.0; ++i) {
+    if (readings[i].t_s < step_at + 0.5) continue;
+    double mean = 0.0;
+    for (size_t j = i; j < i + 50; ++j) mean += readings[j].roll_rad / 50.0;
+    if (mean < threshold) tau = readings[i + 25].t_s - step_at;
+  }
+  std::printf("the filter's correction time constant at rest: %.1f s (from %.3f to %.3f deg)\n",
+              tau, RadToDeg(before), RadToDeg(after));
+  // THEN it is a property of the filter's noise parameters: seconds to a minute for this class
+  // (the Kalman filter trusts its gyros: gyro noise 2e-3 rad/s against accelerometer noise
+  // 2 m/s^2 with its dynamic term). The figure feeds the drift protocol's settle time.
+  EXPECT_GT(tau, 1.0);
+  EXPECT_LT(tau, 120.0);
+  // The step read is 0.95 deg, not 1: the sensors' offsets at the two attitudes, and what the
+  // filter's bias states keep of the error after 300 s (a second, slower time scale).
+  EXPECT_GT(RadToDeg(before - after), 0.9);
+  EXPECT_LT(RadToDeg(before - after), 1.0);
+}
+
 // The overlapping Allan deviation of samples x (period dt) at cluster time m dt.
 double AllanDeviation(const std::vector<double>& x, int m) {
   std::vector<double> prefix(x.size() + 1, 0.0);
