@@ -473,8 +473,11 @@ double Uncertainty::Combined() const {
 }
 
 double Uncertainty::EffectiveDof() const {
-  const bool a = type_a >= fit;
-  const double random = a ? type_a : fit, dof = a ? type_a_dof : fit_dof;
+  // A mean (Type A counted: n - 1 degrees of freedom) takes Type A's, whichever of the two
+  // random terms is the larger: the replicates' scatter is the direct estimate, and a factor
+  // that jumped between 2 and 13.97 as two close terms swapped would make no sense.
+  const bool mean = std::isfinite(type_a_dof);
+  const double random = std::max(type_a, fit), dof = mean ? type_a_dof : fit_dof;
   if (!(random > 0.0) || !std::isfinite(dof)) return std::numeric_limits<double>::infinity();
   const double combined = Combined();
   return combined * combined * combined * combined / (random * random * random * random / dof);

@@ -71,7 +71,8 @@ struct Uncertainty {
   // uncertainty are two estimates of the same random effects, the larger counts; pose and skew
   // are systematic (not reduced by replicates).
   double Combined() const;
-  // Welch-Satterthwaite: combined^4 / (random^4 / its dof), infinity without a random term.
+  // Welch-Satterthwaite: combined^4 / (random^4 / its dof), infinity without a random term; for
+  // a mean the random term's dof is Type A's (n - 1), whichever of type_a and fit is larger.
   double EffectiveDof() const;
   // Student's t at 95.45 % for EffectiveDof() (2 for infinite): expanded = CoverageFactor() *
   // Combined().

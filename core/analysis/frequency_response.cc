@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -124,29 +126,45 @@ StatusOr<ResponseModel> FitOrder(int order, const std::vector<ResponsePoint>& po
                            std::to_string(k / 2 + 1) + " distinct frequencies, got " +
                            std::to_string(distinct));
   }
-  // The start: the corner where the gain crosses -3 dB (else twice the highest frequency).
-  double corner = 2.0 * points.back().frequency_hz;
+  // Starts: the corner where the gain falls 3 dB below the lowest frequency's (the DC gain's
+  // estimate), the lowest frequency over 2 and the highest; for the second order each with
+  // dampings 0.3, 0.7 and 1.5. The fit with the least chi-square is kept.
+  const double dc = points.front().gain_db;
+  std::vector<double> corners = {0.5 * points.front().frequency_hz, points.back().frequency_hz};
   for (size_t i = 1; i < points.size(); ++i) {
     const ResponsePoint &a = points[i - 1], &b = points[i];
-    if (a.gain_db > -3.0 && b.gain_db <= -3.0) {
-      corner = a.frequency_hz +
-               (b.frequency_hz - a.frequency_hz) * (-3.0 - a.gain_db) / (b.gain_db - a.gain_db);
+    if (a.gain_db > dc - 3.0 && b.gain_db <= dc - 3.0) {
+      corners.push_back(a.frequency_hz + (b.frequency_hz - a.frequency_hz) *
+                                             (dc - 3.0 - a.gain_db) / (b.gain_db - a.gain_db));
       break;
     }
   }
-  Params p(k);
-  if (order == 1) {
-    p << std::log(corner), 0.0, points.front().gain_db;
-  } else {
-    p << std::log(corner), 0.7, 0.0, points.front().gain_db;
+  Params p;
+  double chi2 = std::numeric_limits<double>::infinity();
+  bool diverged = false;
+  for (const double corner : corners) {
+    for (const double zeta : order == 1 ? std::vector<double>{0.0} : std::vector<double>{0.3, 0.7, 1.5}) {
+      Params start(k);
+      if (order == 1) {
+        start << std::log(corner), 0.0, dc;
+      } else {
+        start << std::log(corner), zeta, 0.0, dc;
+      }
+      double value = 0.0;
+      if (!Fit(order, points, &start, &value) || !start.allFinite()) {
+        diverged = true;
+        continue;
+      }
+      if (value < chi2) chi2 = value, p = start;
+    }
   }
-  double chi2 = 0.0;
-  if (!Fit(order, points, &p, &chi2) || !p.allFinite()) {
-    if (order == 2) {
+  if (!std::isfinite(chi2)) {
+    if (order == 2 && diverged) {
       return FailedPrecondition("the second-order fit does not settle (its damping grows "
                                 "without bound: the response is first order); try --order 1");
     }
-    return FailedPrecondition("the first-order fit does not converge on these points");
+    return FailedPrecondition("the order-" + std::to_string(order) +
+                              " fit does not converge on these points");
   }
   const double highest = points.back().frequency_hz;
   if (!(std::exp(p[0]) < kMaxCornerOverRange * highest)) {
@@ -223,20 +241,33 @@ StatusOr<ResponseModel> IdentifyResponse(const std::vector<ResponsePoint>& input
   std::stable_sort(points.begin(), points.end(), [](const ResponsePoint& a, const ResponsePoint& b) {
     return a.frequency_hz < b.frequency_hz;
   });
-  // Unwrapped along frequency: each phase within half a turn of the one below it.
+  // Unwrapped along frequency: each phase within half a turn of the one below it; then the
+  // whole curve shifted by whole turns so that its extrapolation to 0 Hz (a line through the two
+  // lowest frequencies) lies within half a turn of 0: every model's phase starts at 0.
   for (size_t i = 1; i < points.size(); ++i) {
     while (points[i].phase_rad - points[i - 1].phase_rad > kPi) points[i].phase_rad -= kTwoPi;
     while (points[i].phase_rad - points[i - 1].phase_rad < -kPi) points[i].phase_rad += kTwoPi;
   }
+  if (points.size() >= 2 && points[1].frequency_hz > points[0].frequency_hz) {
+    const ResponsePoint &a = points[0], &b = points[1];
+    const double at_zero = a.phase_rad - a.frequency_hz * (b.phase_rad - a.phase_rad) /
+                                             (b.frequency_hz - a.frequency_hz);
+    const double turns = std::round(at_zero / kTwoPi);
+    for (ResponsePoint& p : points) p.phase_rad -= turns * kTwoPi;
+  }
   if (order != 0) return FitOrder(order, points);
   StatusOr<ResponseModel> first = FitOrder(1, points);
   StatusOr<ResponseModel> second = FitOrder(2, points);
-  if (!second.ok() || second->dof < 1) return first;
-  if (!first.ok()) return second;
+  const bool second_plausible =
+      second.ok() && second->dof >= 1 && second->damping > 0.0 && second->damping < kMaxDamping;
+  if (!first.ok()) {
+    if (second_plausible) return second;
+    return first;
+  }
+  if (!second_plausible) return first;
   const double variance = std::max(second->chi2 / second->dof, 1e-300);
   const bool better = (first->chi2 - second->chi2) / variance > kSecondOrderF;
-  if (better && second->damping > 0.0 && second->damping < kMaxDamping) return second;
-  return first;
+  return better ? second : first;
 }
 
 }  // namespace conelab

@@ -27,17 +27,24 @@ inline double SampleStd(const std::vector<double>& x) {
 // degrees of freedom) for `dof` effective degrees of freedom: Student's t (JCGM 100, table G.2).
 // A fractional dof is rounded down (the table's rule); infinite or > 1e6 gives 2.
 inline double CoverageFactor95(double dof) {
+  // Rows 1..20, then 25, 30, 35, 40, 45, 50, 100 (JCGM 100 table G.2, p = 95.45 %).
   static constexpr double kTable[] = {13.97, 4.53, 3.31, 2.87, 2.65, 2.52, 2.43, 2.37, 2.32, 2.28,
                                       2.25,  2.23, 2.21, 2.20, 2.18, 2.17, 2.16, 2.15, 2.14, 2.13};
-  if (!(dof >= 1.0)) return kTable[0];
+  static constexpr double kNu[] = {20, 25, 30, 35, 40, 45, 50, 100};
+  static constexpr double kK[] = {2.13, 2.11, 2.09, 2.07, 2.06, 2.06, 2.05, 2.025};
+  if (!(dof >= 1.0 - 1e-9)) return kTable[0];
   if (!(dof <= 1e6)) return 2.0;
-  const double nu = std::floor(dof);
+  // Rounded down (the table's rule), after a tolerance for rounding: 6.999999999999999 is 7.
+  const double nu = std::floor(dof + 1e-9);
   if (nu <= 20.0) return kTable[static_cast<int>(nu) - 1];
-  // Beyond the table's rows: linear in 1/nu through (20, 2.13), (50, 2.05), (100, 2.025), (inf, 2).
-  const double x = 1.0 / nu;
-  if (nu <= 50.0) return 2.05 + (2.13 - 2.05) * (x - 1.0 / 50) / (1.0 / 20 - 1.0 / 50);
-  if (nu <= 100.0) return 2.025 + (2.05 - 2.025) * (x - 1.0 / 100) / (1.0 / 50 - 1.0 / 100);
-  return 2.0 + 0.025 * x / (1.0 / 100);
+  // Between rows: linear in 1/nu; beyond 100, towards (infinity, 2).
+  for (int i = 1; i < 8; ++i) {
+    if (nu <= kNu[i]) {
+      const double x = 1.0 / nu, x0 = 1.0 / kNu[i - 1], x1 = 1.0 / kNu[i];
+      return kK[i] + (kK[i - 1] - kK[i]) * (x - x1) / (x0 - x1);
+    }
+  }
+  return 2.0 + 0.025 * (100.0 / nu);
 }
 
 }  // namespace conelab

@@ -1,12 +1,13 @@
 // The inertial sensors of a MEMS inclinometer: a tri-axis accelerometer and a tri-axis gyroscope,
 // each with the error model of a MEMS triad (IEEE Std 1293 / 952 vocabulary):
 //
-//   y = Q( sat( LPF( (I + M) (I + diag(s +- d/2)) x + G f + b0 + b(t) + n ) ) )   sampled at
-//                                                                               sample_rate_hz
+//   y = Q( sat( LPF( (I + M) (I + diag(s +- d/2)) x' + b0 + b(t) + n ) ) )   sampled at
+//                                                                           sample_rate_hz
+//   x' = x + G f for the gyro (its input as the sensing element sees it), x for the accelerometer
 //   x     the true input in the sensor frame S: specific force [m/s^2] or angular rate [rad/s]
 //   s     scale-factor errors (fractional), M misalignment / cross-coupling (off-diagonal, rad)
 //   d     scale-factor asymmetry (IEEE Std 952): the positive inputs' scale factor minus the
-//         negative inputs', fractional (+ d/2 for x > 0, - d/2 for x < 0)
+//         negative inputs', fractional (+ d/2 for x' > 0, - d/2 for x' < 0)
 //   G f   the gyro's g-sensitivity: a rate error of G [rad/s per m/s^2] times the specific force
 //         (gyro only)
 //   b0    turn-on bias; b(t) bias instability as a first-order Gauss-Markov process

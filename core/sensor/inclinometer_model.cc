@@ -130,11 +130,15 @@ Status ApplyOptions(std::string_view name, std::string_view options, DeviceProfi
       continue;
     }
     if (key == "gyro_asym_ppm") {
-      // IEEE 952 scale-factor asymmetry, the same on each gyro axis; datasheets of this class
-      // state up to a few hundred ppm.
-      const std::optional<double> number = ParseNonNegative(value);
-      if (!number || *number > 10000.0) return bad("gyro_asym_ppm must be a number in [0, 10000]");
-      p->imu.gyro.scale_factor_asymmetry.setConstant(*number * 1e-6);
+      // IEEE 952 scale-factor asymmetry, the same on each gyro axis, of either sign; datasheets
+      // of this class state up to a few hundred ppm.
+      double number = 0.0;
+      const auto r = std::from_chars(value.data(), value.data() + value.size(), number);
+      if (r.ec != std::errc() || r.ptr != value.data() + value.size() ||
+          !(std::fabs(number) <= 10000.0)) {
+        return bad("gyro_asym_ppm must be a number in [-10000, 10000]");
+      }
+      p->imu.gyro.scale_factor_asymmetry.setConstant(number * 1e-6);
       continue;
     }
     if (key == "xy_tilt_mrad" || key == "yaw_lead_ms" || key == "rate_gain") {

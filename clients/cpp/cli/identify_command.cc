@@ -46,7 +46,13 @@ double UncertaintyField(const JsonValue& object, const char* key, const std::str
 void PhaseUncertainty(const JsonValue& a, const std::string& where, double f_hz, double* u_rad,
                       double* skew_s) {
   const JsonValue* budget = Member(a, "uncertainty");
+  if (budget != nullptr && !budget->is_object()) {
+    throw UsageError("--input: " + where + ".uncertainty must be an object (the budgets)");
+  }
   const JsonValue* phase = budget == nullptr ? nullptr : Member(*budget, "phase_deg");
+  if (phase != nullptr && !phase->is_object()) {
+    throw UsageError("--input: " + where + ".uncertainty.phase_deg must be an object (a budget)");
+  }
   if (phase == nullptr) {
     *u_rad = DegToRad(UncertaintyField(a, "phase_u_deg", where));
     *skew_s = 0.0;

@@ -12,12 +12,14 @@ namespace conelab::cli {
 
 JsonArray PointsJson(const std::vector<v1::PointResult>& points);
 
-// One budget as JSON: {"combined", "expanded", "fit", "pose", "time_skew", "type_a"}.
+// One budget as JSON: {"combined", "expanded", "fit", "pose", "time_skew", "type_a", "dof",
+// "coverage_factor"} (dof 0: infinite).
 JsonValue UncertaintyJson(const v1::Uncertainty& u);
 
 // The uncertainties of an axis object (a run's v1::AxisResult or a mean's v1::AxisStatistics):
 // sensitivity_u_db, phase_u_deg, relative_drift_u_pct_s (k = 1), the drift's interval
-// value -+ U (k = 2), the steady-state tilt offset with its uncertainty, and the budgets.
+// value -+ U (U = coverage_factor x combined, about 95 %), the steady-state tilt offset with its
+// uncertainty, and the budgets.
 template <typename AxisMessage>
 void AddUncertainties(const AxisMessage& a, JsonValue* out) {
   (*out)["sensitivity_u_db"] = a.sensitivity_u_db();

@@ -1,12 +1,14 @@
 #include "core/analysis/frequency_response.h"
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "core/analysis/sine_fit.h"
+#include "core/analysis/statistics.h"
 #include "core/math/random.h"
 #include "core/math/units.h"
 
@@ -96,6 +98,38 @@ TEST(IdentifyResponse, AScaleFactorIsTheDcGainNotTheBandwidth) {
   EXPECT_NEAR(m.dc_gain_db, 0.05, 1e-8);
   EXPECT_NEAR(m.natural_hz, 3.05, 1e-6);
   EXPECT_NEAR(m.damping, 0.707, 1e-7);
+}
+
+TEST(IdentifyResponse, StartsWhereverTheDataLie) {
+  // A DC gain far below 0 dB, and a phase already past -180 degrees at the lowest frequency
+  // (5 to 10 Hz with 100 ms of delay: -212 deg at 5 Hz): found from several starts, the phase shifted by whole
+  // turns so that it extrapolates to 0 at 0 Hz.
+  std::vector<ResponsePoint> low = Points(2, 1.0, 0.7, 0.02, 1e-9, 1e-9, 1);
+  for (ResponsePoint& p : low) p.gain_db -= 10.0;
+  const ResponseModel a = *IdentifyResponse(low, 2);
+  EXPECT_NEAR(a.natural_hz, 1.0, 1e-6);
+  EXPECT_NEAR(a.dc_gain_db, -10.0, 1e-6);
+  std::vector<ResponsePoint> high;
+  for (const double f : {5.0, 6.0, 7.0, 8.0, 9.0, 10.0}) {
+    const double x = f / 8.0;
+    high.push_back({f, -10 * std::log10(1 + x * x), 1e-6,
+                    WrapAngle(-std::atan(x) - kTwoPi * f * 0.1), 1e-6});
+  }
+  const ResponseModel b = *IdentifyResponse(high, 1);
+  EXPECT_NEAR(b.bandwidth_hz, 8.0, 1e-4);
+  EXPECT_NEAR(b.delay_s, 0.1, 1e-6);
+}
+
+TEST(CoverageFactor95, IsStudentsTAtJcgm100TableG2) {
+  EXPECT_EQ(CoverageFactor95(1), 13.97);
+  EXPECT_EQ(CoverageFactor95(4), 2.87);
+  EXPECT_EQ(CoverageFactor95(6.999999999999999), 2.43);  // rounding, not the row below
+  EXPECT_DOUBLE_EQ(CoverageFactor95(25), 2.11);
+  EXPECT_DOUBLE_EQ(CoverageFactor95(45), 2.06);
+  EXPECT_GT(CoverageFactor95(21), 2.11);
+  EXPECT_LT(CoverageFactor95(21), 2.13);
+  EXPECT_DOUBLE_EQ(CoverageFactor95(100), 2.025);
+  EXPECT_EQ(CoverageFactor95(std::numeric_limits<double>::infinity()), 2.0);
 }
 
 TEST(IdentifyResponse, SaysWhatTheDataCannotDetermine) {

@@ -62,15 +62,18 @@ Means Hold(const ImuParams& p, const Eigen::Vector3d& f, const Eigen::Vector3d& 
 TEST(Characterisation, ARateTableMeasuresScaleFactorItsAsymmetryAndCrossAxisCoupling) {
   const ImuParams p = Sensors();
   const double rate = DegToRad(200.0), seconds = 60.0;
-  const Eigen::Vector3d up(0.0, 0.0, kG);  // the table level, the device's z up
   // The mean of 59 s of white rate noise (0.005 deg/s/sqrt(Hz) one-sided), relative to the rate; the bias
   // instability (8 deg/h) wanders a little between the runs. 200 deg/s (the range is 300).
   const double noise = p.gyro.noise_density / std::sqrt(seconds - 1.0) / rate;  // conservative: / sqrt 2 more
   const double tolerance = 3.0 * std::sqrt(2.0) * noise + p.gyro.bias_instability / rate;
-  const Means rest = Hold(p, up, Eigen::Vector3d::Zero(), seconds, 1);
   for (int axis = 0; axis < 3; ++axis) {
-    Eigen::Vector3d w = Eigen::Vector3d::Zero();
+    // The table's axis vertical, the device's tested axis on it: gravity along that axis.
+    // (Each run is a fresh power-on of the model: its turn-on bias is fixed, its bias walk starts
+    // at zero.)
+    Eigen::Vector3d up = Eigen::Vector3d::Zero(), w = Eigen::Vector3d::Zero();
+    up[axis] = kG;
     w[axis] = rate;
+    const Means rest = Hold(p, up, Eigen::Vector3d::Zero(), seconds, 1 + axis);
     const Means plus = Hold(p, up, w, seconds, 10 + axis), minus = Hold(p, up, -w, seconds, 20 + axis);
     // Scale factors from each direction against rest: their mean and their difference.
     const double sf_plus = (plus.gyro[axis] - rest.gyro[axis]) / rate;
@@ -108,23 +111,24 @@ TEST(Characterisation, AStaticTumbleMeasuresTheAccelerometerAndTheGyrosGSensitiv
                 "g-sensitivity (%d, %d) %.2e (set %.2e)\n", axis,
                 1e3 / kG * 0.5 * (up.accel[axis] + down.accel[axis]), 1e3 / kG * p.accel.bias[axis],
                 1e6 * ((up.accel[axis] - down.accel[axis]) / (2.0 * kG) - 1.0),
-                1e6 * p.accel.scale_factor_error[axis], (axis + 1) % 3, axis,
-                (up.gyro[(axis + 1) % 3] - down.gyro[(axis + 1) % 3]) / (2.0 * kG),
-                p.gyro_g_sensitivity((axis + 1) % 3, axis));
+                1e6 * p.accel.scale_factor_error[axis], (axis + 2) % 3, axis,
+                (up.gyro[(axis + 2) % 3] - down.gyro[(axis + 2) % 3]) / (2.0 * kG),
+                p.gyro_g_sensitivity((axis + 2) % 3, axis));
     // Bias: the mean of up and down; scale factor: their half difference over g.
     EXPECT_NEAR(0.5 * (up.accel[axis] + down.accel[axis]), p.accel.bias[axis], tolerance);
     EXPECT_NEAR((up.accel[axis] - down.accel[axis]) / (2.0 * kG) - 1.0,
                 p.accel.scale_factor_error[axis], tolerance / kG);
     for (int other = 0; other < 3; ++other) {
-      if (other == axis) continue;
-      EXPECT_NEAR((up.accel[other] - down.accel[other]) / (2.0 * kG), p.accel.misalignment(other, axis),
-                  tolerance / kG)
-          << "gravity on " << axis << " seen by accelerometer " << other;
-      // The gyros at rest: their change with gravity's direction is the g-sensitivity.
+      // The gyros at rest: their change with gravity's direction is the g-sensitivity, the
+      // diagonal included.
       EXPECT_NEAR((up.gyro[other] - down.gyro[other]) / (2.0 * kG),
                   p.gyro_g_sensitivity(other, axis),
                   (3.0 * std::sqrt(2.0) * gyro_noise + 2.0 * p.gyro.bias_instability) / (2.0 * kG))
           << "gravity on " << axis << " seen by gyro " << other;
+      if (other == axis) continue;
+      EXPECT_NEAR((up.accel[other] - down.accel[other]) / (2.0 * kG), p.accel.misalignment(other, axis),
+                  tolerance / kG)
+          << "gravity on " << axis << " seen by accelerometer " << other;
     }
   }
 }
