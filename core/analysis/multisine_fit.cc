@@ -34,8 +34,9 @@ constexpr double kModelChoiceChi2 = 2.0;
 
 // The residuals' noise model from the Allan variance of their block means e (block length
 // delta_s): AVAR(tau) = q / tau + D tau / 3 (white noise of density^2 q, a random walk of
-// diffusion D). Sets *q and *d.
-void IdentifyNoise(const Eigen::VectorXd& e, double delta_s, double* q, double* d) {
+// diffusion D). Sets *q and *d; false when there are too few blocks for an Allan variance (or
+// the residuals are exactly zero).
+bool IdentifyNoise(const Eigen::VectorXd& e, double delta_s, double* q, double* d) {
   *q = 0.0;
   *d = 0.0;
   const int n = static_cast<int>(e.size());
@@ -57,7 +58,7 @@ void IdentifyNoise(const Eigen::VectorXd& e, double delta_s, double* q, double* 
     const double dof = std::max(1.0, static_cast<double>(n) / m - 1.0);
     if (avar > 0.0) points.push_back({m * delta_s, avar, dof / (avar * avar)});
   }
-  if (points.empty()) return;
+  if (points.empty()) return false;
   // Weighted least squares of avar on the columns u = 1/tau (white) and v = tau/3 (walk).
   double uu = 0, uv = 0, vv = 0, ua = 0, va = 0;
   for (const Point& p : points) {
@@ -86,6 +87,7 @@ void IdentifyNoise(const Eigen::VectorXd& e, double delta_s, double* q, double* 
   if (det > 0.0) consider((ua * vv - uv * va) / det, (uu * va - uv * ua) / det);
   *q = best_q;
   *d = best_d;
+  return true;
 }
 
 }  // namespace
@@ -378,7 +380,14 @@ StatusOr<MultiSineFit> MultiSineFitter::Solve() const {
     }
     e.conservativeResize(filled);
     double q = 0.0, d = 0.0;
-    IdentifyNoise(e, delta_s, &q, &d);
+    // Residual from the normal equations: |y - Bx|^2 = y'y - x'B'y.
+    const double sse = std::max(0.0, sum_y2_[c] - xc.dot(rhs_.col(c)));
+    if (!IdentifyNoise(e, delta_s, &q, &d)) {
+      // Too few samples for a noise model: their residual as white noise (an underestimate if
+      // it is correlated, but not the zero a missing model would give).
+      const int fitted = 2 + 2 * static_cast<int>(std::count(active.begin(), active.end(), true));
+      q = sse / std::max(1, count_ - fitted) / sample_rate;
+    }
     ch.white_density = std::sqrt(q);
     ch.walk_diffusion = d;
     const Eigen::MatrixXd cov = q * sample_rate * a_inv + d * walk;
@@ -408,8 +417,6 @@ StatusOr<MultiSineFit> MultiSineFitter::Solve() const {
       }
       ch.sines.push_back(sine);
     }
-    // Residual from the normal equations: |y - Bx|^2 = y'y - x'B'y.
-    const double sse = std::max(0.0, sum_y2_[c] - xc.dot(rhs_.col(c)));
     ch.residual_rms = std::sqrt(sse / count_);
     fit.channels.push_back(std::move(ch));
   }

@@ -169,6 +169,21 @@ TEST(MultiSineFitter, RefusesANonFiniteSampleInsteadOfPrintingNan) {
   EXPECT_NE(fit.status().message().find("1 samples were not finite"), std::string::npos);
 }
 
+TEST(MultiSineFitter, TooFewSamplesForANoiseModelStillStateTheirNoise) {
+  // 12 samples of a noisy sine (one period of 10 Hz at 100 Hz plus two): no Allan variance can
+  // be formed; the residual as white noise gives the uncertainty, not a zero.
+  MultiSineFitter fitter({10.0}, 1, 1, 0.0, 0.11);
+  Rng rng(4);
+  for (int i = 0; i <= 11; ++i) {
+    const double t = i * 0.01, y = std::sin(kTwoPi * 10 * t) + 0.01 * rng.Normal();
+    fitter.Add(t, &y);
+  }
+  const ChannelEstimate c = fitter.Solve()->channels[0];
+  EXPECT_GT(c.drift_u_per_s, 0.0);
+  EXPECT_GT(c.sines[0].amplitude_u, 0.001);
+  EXPECT_LT(c.sines[0].amplitude_u, 0.03);
+}
+
 TEST(MultiSineFitter, RefusesTooFewSamples) {
   MultiSineFitter fitter({1.0}, 1, 1, 0.0, 1.0);
   const double y = 0.0;
