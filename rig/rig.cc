@@ -1,9 +1,26 @@
 #include "rig/rig.h"
 
+#include <map>
+#include <mutex>
+#include <string>
+
 #include "core/common/format.h"
 #include "core/math/units.h"
 
 namespace conelab::rig {
+
+double FilterTimeConstantOf(const DeviceUnderTest& device) {
+  static std::mutex mutex;
+  static std::map<std::string, double> cache;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (const auto it = cache.find(device.name); it != cache.end()) return it->second;
+  }
+  const double tau = FilterTimeConstant(device.profile);
+  std::lock_guard<std::mutex> lock(mutex);
+  if (cache.size() < 256) cache.emplace(device.name, tau);  // bounded: names come from users
+  return tau;
+}
 
 Status CheckSwing(const RigCapabilities& rig, const TurntableSwing& swing) {
   if (!rig.has_turntable || !rig.turntable_amplitude_limit_rad) {

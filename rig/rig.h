@@ -43,6 +43,10 @@ struct DeviceUnderTest {
   DeviceProfile profile;
 };
 
+// The device's correction time constant at rest (core FilterTimeConstant), computed once per
+// profile name in this process (thread-safe).
+double FilterTimeConstantOf(const DeviceUnderTest& device);
+
 // One test point as planned: the motion with its resolved amplitude, the device and where it is
 // mounted, and the seed of the point (each replicate's seed derives from it: ReplicateSeed).
 struct PlannedPoint {

@@ -46,6 +46,7 @@ Status Execution::Finished(const rig::PlannedPoint& run_point, const rig::PointR
   storage::RunRecord run;
   run.campaign_id = campaign_->campaign_id();
   run.point = PointHeaderMessage(index, run_point.point);
+  run.point.set_filter_time_constant_s(rig::FilterTimeConstantOf(run_point.device));
   run.replicate = r;
   run.seed = run_point.seed;
   run.simulated_s = result.simulated_s;

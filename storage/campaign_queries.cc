@@ -155,7 +155,8 @@ StatusOr<v1::CampaignResults> CampaignStore::Results(const std::string& id) {
   std::lock_guard<std::mutex> lock(reader_mutex_);
   StatusOr<Statement> points = reader_db_->Prepare(
       "SELECT point_index, motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg, "
-      "IFNULL(settle_s, 0), IFNULL(window_s, 0) FROM points WHERE campaign_id = ? "
+      "IFNULL(settle_s, 0), IFNULL(window_s, 0), IFNULL(filter_time_constant_s, 0) "
+      "FROM points WHERE campaign_id = ? "
       "ORDER BY point_index");
   if (!points.ok()) return points.status();
   points->Bind(1, id);
@@ -173,6 +174,7 @@ StatusOr<v1::CampaignResults> CampaignStore::Results(const std::string& id) {
     p->set_cone_angle_deg(points->ColumnDouble(5));
     p->set_settle_s(points->ColumnDouble(6));
     p->set_window_s(points->ColumnDouble(7));
+    p->set_filter_time_constant_s(points->ColumnDouble(8));
     // A swing's axis, an attitude cone's deflection and a reversed cone are in the campaign's
     // spec (the points table predates them), as a local sweep reports them (the deflection
     // through the same degrees -> radians -> degrees as the planned point's header).

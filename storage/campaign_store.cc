@@ -176,11 +176,13 @@ Status InsertRunRows(Database* db, const RunRecord& run) {
   const v1::PointResult& p = run.point;
   StatusOr<Statement> point = db->Prepare(
       "INSERT OR IGNORE INTO points (campaign_id, point_index, motion, freq_hz, freq_x_hz, "
-      "freq_y_hz, cone_angle_deg, settle_s, window_s) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "freq_y_hz, cone_angle_deg, settle_s, window_s, filter_time_constant_s) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   if (!point.ok()) return point.status();
   point->Bind(1, run.campaign_id).Bind(2, p.point_index()).Bind(3, p.motion())
       .Bind(4, p.freq_hz()).Bind(5, p.freq_x_hz()).Bind(6, p.freq_y_hz())
-      .Bind(7, p.cone_angle_deg()).Bind(8, p.settle_s()).Bind(9, p.window_s());
+      .Bind(7, p.cone_angle_deg()).Bind(8, p.settle_s()).Bind(9, p.window_s())
+      .Bind(10, p.filter_time_constant_s());
   CONELAB_RETURN_IF_ERROR(point->Run());
   StatusOr<Statement> r = db->Prepare(
       "INSERT INTO runs (campaign_id, point_index, replicate, seed, simulated_s, "

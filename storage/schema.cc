@@ -207,6 +207,10 @@ JOIN runs r USING (campaign_id, point_index, replicate)
 JOIN points p USING (campaign_id, point_index)
 JOIN campaigns c USING (campaign_id);
 )sql",
+    // 5: the device's correction time constant at rest with each point (NULL before: read as 0).
+    R"sql(
+ALTER TABLE points ADD COLUMN filter_time_constant_s REAL;
+)sql",
 };
 
 }  // namespace

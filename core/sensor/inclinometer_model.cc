@@ -310,6 +310,53 @@ InclinometerModel::InclinometerModel(const DeviceProfile& profile, double physic
   }
 }
 
+double FilterTimeConstant(const DeviceProfile& profile, double physics_rate_hz) {
+  switch (profile.kind) {
+    case DeviceKind::kIdeal:
+      return 0.0;
+    case DeviceKind::kLowPass:
+      return 1.0 / (kTwoPi * profile.lowpass_corner_hz);
+    case DeviceKind::kLowPass2:
+      return 1.0 / (profile.lowpass2_damping * kTwoPi * profile.lowpass2_natural_hz);
+    case DeviceKind::kMems:
+      break;
+  }
+  InclinometerModel device(profile, physics_rate_hz, 1);
+  const Eigen::Quaterniond tilted(Eigen::AngleAxisd(DegToRad(1.0), Eigen::Vector3d::UnitX()));
+  const double step_at = 120.0, end = step_at + 300.0;
+  std::vector<TiltReading> readings;
+  for (long k = 0; k < std::lround(end * physics_rate_hz); ++k) {
+    SensorTruth truth;
+    truth.t_s = static_cast<double>(k) / physics_rate_hz;
+    truth.q_WS = truth.t_s < step_at ? tilted : Eigen::Quaterniond::Identity();
+    truth.specific_force_S =
+        truth.q_WS.conjugate() * Eigen::Vector3d(0.0, 0.0, kStandardGravity_m_s2);
+    device.Step(truth);
+  }
+  device.Drain(end + 1.0, &readings);
+  // The settled values before and after, then the first 0.5 s average past 1/e between them.
+  double before = 0.0, after = 0.0;
+  int n = 0, m = 0;
+  for (const TiltReading& r : readings) {
+    if (r.t_s > step_at - 5.0 && r.t_s < step_at) before += r.roll_rad, ++n;
+    if (r.t_s > end - 30.0) after += r.roll_rad, ++m;
+  }
+  if (n == 0 || m == 0) return 0.0;
+  before /= n;
+  after /= m;
+  const double threshold = after + (before - after) / std::exp(1.0);
+  const size_t window = std::max<size_t>(1, static_cast<size_t>(0.5 * profile.output_rate_hz));
+  for (size_t i = 0; i + window < readings.size(); ++i) {
+    if (readings[i].t_s < step_at + 0.5) continue;
+    double mean = 0.0;
+    for (size_t j = i; j < i + window; ++j) mean += readings[j].roll_rad;
+    if (mean / static_cast<double>(window) < threshold) {
+      return std::round(1e3 * (readings[i + window / 2].t_s - step_at)) * 1e-3;  // to 1 ms
+    }
+  }
+  return end - step_at;  // slower than the test: at least this
+}
+
 void InclinometerModel::Emit(double measured_at_s, double roll_rad, double pitch_rad) {
   pending_.push_back({measured_at_s + profile_.latency_s, roll_rad, pitch_rad});
 }

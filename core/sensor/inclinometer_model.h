@@ -110,6 +110,13 @@ class InclinometerModel {
   std::vector<ImuSample> raw_;
 };
 
+// The device's correction time constant at rest [s], the figure a drift protocol's settling rests
+// on: for a fusion filter, the 1/e time of a 1 degree tilt its gyros do not see (its
+// accelerometers shown level at once after 120 s at the tilt; seed 1, so a pure function of the
+// profile, about 50 ms to compute); a first-order low-pass's 1 / (2 pi fc); a second-order one's
+// envelope 1 / (zeta 2 pi fn); 0 for the ideal device.
+double FilterTimeConstant(const DeviceProfile& profile, double physics_rate_hz = 1000.0);
+
 // Roll and pitch of a sensor orientation [rad].
 TiltEstimate TiltOf(const Eigen::Quaterniond& q_WS);
 

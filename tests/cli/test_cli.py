@@ -385,6 +385,16 @@ class SweepTest(unittest.TestCase):
             for axis in p["axes"].values():
                 self.assertAlmostEqual(axis["sensitivity_db"], 0.0, delta=0.02)
 
+    def test_points_carry_the_devices_time_constant(self):
+        # 1 / (2 pi fc) for a first-order low-pass; the complementary filter's own 2 s.
+        out = run_json("sweep", "--preset", "paper-classical", "--freqs", "1", "--replicates",
+                       "1", "--device", "lowpass:fc=1.5")
+        self.assertAlmostEqual(out["points"][0]["filter_time_constant_s"],
+                               1 / (2 * math.pi * 1.5), places=12)
+        out = run_json("sweep", "--preset", "paper-classical", "--freqs", "1", "--replicates",
+                       "1", "--device", "bw-vg500:filter=complementary")
+        self.assertAlmostEqual(out["points"][0]["filter_time_constant_s"], 2.0, delta=0.2)
+
     def test_compare_shape(self):
         out = run_json("compare", "--freqs", "1,4", "--replicates", "1")
         self.assertEqual([p["freq_hz"] for p in out["points"]], [1.0, 4.0])

@@ -67,6 +67,8 @@ JsonArray PointsJson(const std::vector<v1::PointResult>& points) {
     // The drift protocol the point ran (0: stored before it was recorded).
     j["settle_s"] = p.settle_s();
     j["window_s"] = p.window_s();
+    // The device's correction time constant at rest (0: ideal, or stored before it was).
+    j["filter_time_constant_s"] = p.filter_time_constant_s();
     JsonValue axes = JsonValue::object();
     for (const v1::AxisStatistics& s : p.stats()) axes[s.axis()] = StatsJson(s);
     j["axes"] = std::move(axes);

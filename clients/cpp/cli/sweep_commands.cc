@@ -104,6 +104,7 @@ JsonArray RunCampaignPoints(const v1::CampaignSpec& spec, const StewartGeometry&
   std::vector<v1::PointResult> points;
   for (size_t i = 0; i < campaign->points.size(); ++i) {
     v1::PointResult p = PointHeaderMessage(static_cast<int>(i), campaign->points[i].point);
+    p.set_filter_time_constant_s(rig::FilterTimeConstantOf(campaign->points[i].device));
     for (size_t r = 0; r < result->results[i].size(); ++r) {
       const rig::PointResult& run = result->results[i][r];
       if (run.roll) *p.add_runs() = AxisResultMessage("roll", static_cast<int>(r), *run.roll);

@@ -67,6 +67,7 @@ def _point(p):
     out = {"motion": p.motion, "freq_hz": p.freq_hz, "freq_x_hz": p.freq_x_hz,
            "freq_y_hz": p.freq_y_hz, "cone_angle_deg": p.cone_angle_deg,
            "point_index": p.point_index, "settle_s": p.settle_s, "window_s": p.window_s,
+           "filter_time_constant_s": p.filter_time_constant_s,
            "axes": {s.axis: _axis(s) for s in p.stats}}
     if p.motion == "attitude":
         out["deflection_deg"] = [p.deflection.phi_deg, p.deflection.theta_deg,

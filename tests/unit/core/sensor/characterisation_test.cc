@@ -229,6 +229,20 @@ TEST(Characterisation, ATiltTheGyrosDoNotSeeMeasuresTheFiltersTimeConstantAtRest
   EXPECT_LT(RadToDeg(before - after), 1.0);
 }
 
+TEST(Characterisation, TheTimeConstantTestRecoversTheFiltersThatStateOne) {
+  // The same virtual test (core FilterTimeConstant) on fusion filters whose time constant is a
+  // parameter: the complementary filter's tau (2 s) and Mahony's 1 / kp (2 s); within the test's
+  // resolution (its 0.5 s averaging and the sensors' own low-pass: 10 %).
+  EXPECT_NEAR(FilterTimeConstant(*ParseDeviceProfile("bw-vg500:filter=complementary")), 2.0, 0.2);
+  EXPECT_NEAR(FilterTimeConstant(*ParseDeviceProfile("bw-vg500:filter=mahony")), 2.0, 0.2);
+  EXPECT_NEAR(FilterTimeConstant(*ParseDeviceProfile("lowpass:fc=1.5")), 1.0 / (kTwoPi * 1.5), 1e-12);
+  EXPECT_EQ(FilterTimeConstant(*ParseDeviceProfile("ideal")), 0.0);
+  const double kalman = FilterTimeConstant(*ParseDeviceProfile("bw-vg500"));
+  std::printf("bw-vg500's Kalman filter: %.3f s\n", kalman);
+  EXPECT_GT(kalman, 5.0);
+  EXPECT_LT(kalman, 60.0);
+}
+
 // The overlapping Allan deviation of samples x (period dt) at cluster time m dt.
 double AllanDeviation(const std::vector<double>& x, int m) {
   std::vector<double> prefix(x.size() + 1, 0.0);
