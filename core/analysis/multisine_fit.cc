@@ -8,6 +8,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "core/analysis/statistics.h"
 #include "core/common/demand.h"
 #include "core/math/units.h"
 
@@ -40,21 +41,13 @@ bool IdentifyNoise(const Eigen::VectorXd& e, double delta_s, double* q, double* 
   *q = 0.0;
   *d = 0.0;
   const int n = static_cast<int>(e.size());
-  Eigen::VectorXd prefix = Eigen::VectorXd::Zero(n + 1);
-  for (int i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + e[i];
   struct Point {
     double tau, avar, weight;
   };
   std::vector<Point> points;
   for (int m = 1; 2 * m <= n / 4; m *= 2) {
-    double sum = 0.0;
-    const int terms = n - 2 * m + 1;
-    for (int i = 0; i < terms; ++i) {
-      const double a = (prefix[i + m] - prefix[i]) / m;
-      const double b = (prefix[i + 2 * m] - prefix[i + m]) / m;
-      sum += (b - a) * (b - a);
-    }
-    const double avar = sum / (2.0 * terms);
+    const double avar = OverlappingAllanVariance(e.data(), static_cast<size_t>(n),
+                                                 static_cast<size_t>(m));
     const double dof = std::max(1.0, static_cast<double>(n) / m - 1.0);
     if (avar > 0.0) points.push_back({m * delta_s, avar, dof / (avar * avar)});
   }
@@ -175,7 +168,7 @@ void MultiSineFitter::Basis(double t_s, Vector* basis) {
   (*basis)[kDrift] = (t_s - t_mid_) / half_width_;
   // Samples on a regular grid (a servo cycle, a device's output rate) advance every phasor by
   // the same rotation: a complex product instead of a sine and a cosine per frequency. Exact
-  // values every kReseed samples and whenever the step changes keep the error below 1e-14.
+  // values every kReseed samples and whenever the step changes keep the error below 1e-12.
   const size_t k = omega_.size();
   const double step = t_s - last_t_s_;
   const bool regular = phasor_.size() == k && since_exact_ < kReseed &&

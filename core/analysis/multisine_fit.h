@@ -141,7 +141,8 @@ class MultiSineFitter {
   ChannelMatrix rhs_;
   Eigen::Vector2d sum_y2_ = Eigen::Vector2d::Zero();
   // The basis's phasors e^{i w t} at the last sample and the rotation of the last step.
-  static constexpr int kReseed = 1024;
+  // Every 64 samples: the coherent error of a step known to 1 ulp stays below 1e-12 rad.
+  static constexpr int kReseed = 64;
   std::vector<std::complex<double>> phasor_, rotation_;
   double last_t_s_ = -1e300, step_s_ = 0.0;
   int since_exact_ = 0;

@@ -4,14 +4,13 @@
 //   y(t) ~ a sin(w t) + b cos(w t) + c + d (t - t_mid)
 //
 // amplitude = hypot(a, b), phase = atan2(b, a) (y = amplitude sin(w t + phase) + ...), offset c
-// at the window's middle, drift d per second. The fit accumulates its normal equations one
-// sample at a time (no buffer), with time measured from the window's middle for conditioning.
+// at the window's middle, drift d per second: MultiSineFitter (core/analysis/multisine_fit.h)
+// with one frequency and one channel, for callers that want just that.
 //
 // Units are the caller's (radians in, radians out); frequency in hertz. Not thread-safe.
 #pragma once
 
-#include <Eigen/Core>
-
+#include "core/analysis/multisine_fit.h"
 #include "core/common/status.h"
 
 namespace conelab {
@@ -39,13 +38,7 @@ class SineFitter {
   StatusOr<SineFit> Solve() const;
 
  private:
-  double omega_;
-  double t_mid_;
-  double start_, end_;
-  Eigen::Matrix4d normal_ = Eigen::Matrix4d::Zero();
-  Eigen::Vector4d rhs_ = Eigen::Vector4d::Zero();
-  double sum_y2_ = 0.0;
-  int count_ = 0;
+  MultiSineFitter fitter_;
 };
 
 // Wraps an angle to (-pi, pi].

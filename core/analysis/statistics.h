@@ -23,6 +23,23 @@ inline double SampleStd(const std::vector<double>& x) {
   return std::sqrt(ss / static_cast<double>(x.size() - 1));
 }
 
+// The overlapping Allan variance (IEEE Std 952) of the n samples x at clusters of m samples:
+// half the mean square difference of adjacent cluster means. 0 when 2m > n.
+inline double OverlappingAllanVariance(const double* x, size_t n, size_t m) {
+  if (m == 0 || 2 * m > n) return 0.0;
+  std::vector<double> prefix(n + 1, 0.0);
+  for (size_t i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + x[i];
+  const double width = static_cast<double>(m);
+  double sum = 0.0;
+  const size_t terms = n - 2 * m + 1;
+  for (size_t i = 0; i < terms; ++i) {
+    const double a = (prefix[i + m] - prefix[i]) / width;
+    const double b = (prefix[i + 2 * m] - prefix[i + m]) / width;
+    sum += (b - a) * (b - a);
+  }
+  return sum / (2.0 * static_cast<double>(terms));
+}
+
 // The coverage factor of an expanded uncertainty at about 95 % (95.45 %: k = 2 for infinite
 // degrees of freedom) for `dof` effective degrees of freedom: Student's t (JCGM 100, table G.2).
 // A fractional dof is rounded down (the table's rule); infinite or > 1e6 gives 2.

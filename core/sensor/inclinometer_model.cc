@@ -321,7 +321,12 @@ double FilterTimeConstant(const DeviceProfile& profile, double physics_rate_hz) 
     case DeviceKind::kMems:
       break;
   }
-  InclinometerModel device(profile, physics_rate_hz, 1);
+  return RunTimeConstantTest(profile, physics_rate_hz, 1).tau_s;
+}
+
+TimeConstantTest RunTimeConstantTest(const DeviceProfile& profile, double physics_rate_hz,
+                                     uint64_t seed) {
+  InclinometerModel device(profile, physics_rate_hz, seed);
   const Eigen::Quaterniond tilted(Eigen::AngleAxisd(DegToRad(1.0), Eigen::Vector3d::UnitX()));
   const double step_at = 120.0, end = step_at + 300.0;
   std::vector<TiltReading> readings;
@@ -341,9 +346,13 @@ double FilterTimeConstant(const DeviceProfile& profile, double physics_rate_hz) 
     if (r.t_s > step_at - 5.0 && r.t_s < step_at) before += r.roll_rad, ++n;
     if (r.t_s > end - 30.0) after += r.roll_rad, ++m;
   }
-  if (n == 0 || m == 0) return 0.0;
+  TimeConstantTest out;
+  if (n == 0 || m == 0) return out;
   before /= n;
   after /= m;
+  out.before_rad = before;
+  out.after_rad = after;
+  out.tau_s = end - step_at;  // slower than the test: at least this
   const double threshold = after + (before - after) / std::exp(1.0);
   const size_t window = std::max<size_t>(1, static_cast<size_t>(0.5 * profile.output_rate_hz));
   for (size_t i = 0; i + window < readings.size(); ++i) {
@@ -351,10 +360,11 @@ double FilterTimeConstant(const DeviceProfile& profile, double physics_rate_hz) 
     double mean = 0.0;
     for (size_t j = i; j < i + window; ++j) mean += readings[j].roll_rad;
     if (mean / static_cast<double>(window) < threshold) {
-      return std::round(1e3 * (readings[i + window / 2].t_s - step_at)) * 1e-3;  // to 1 ms
+      out.tau_s = std::round(1e3 * (readings[i + window / 2].t_s - step_at)) * 1e-3;  // to 1 ms
+      break;
     }
   }
-  return end - step_at;  // slower than the test: at least this
+  return out;
 }
 
 void InclinometerModel::Emit(double measured_at_s, double roll_rad, double pitch_rad) {

@@ -117,6 +117,15 @@ class InclinometerModel {
 // envelope 1 / (zeta 2 pi fn); 0 for the ideal device.
 double FilterTimeConstant(const DeviceProfile& profile, double physics_rate_hz = 1000.0);
 
+// The virtual test behind it, for any device: the 1/e time [s] of the step (to 1 ms; 300 s when
+// slower) and the settled roll before and after it [rad].
+struct TimeConstantTest {
+  double tau_s = 0.0;
+  double before_rad = 0.0, after_rad = 0.0;
+};
+TimeConstantTest RunTimeConstantTest(const DeviceProfile& profile, double physics_rate_hz,
+                                     uint64_t seed);
+
 // Roll and pitch of a sensor orientation [rad].
 TiltEstimate TiltOf(const Eigen::Quaterniond& q_WS);
 

@@ -17,6 +17,7 @@
 
 #include "core/analysis/frequency_response.h"
 #include "core/analysis/sine_fit.h"
+#include "core/analysis/statistics.h"
 #include "core/analysis/multisine_fit.h"
 #include "core/math/units.h"
 #include "core/sensor/imu_model.h"
@@ -181,41 +182,10 @@ TEST(Characterisation, ATiltTheGyrosDoNotSeeMeasuresTheFiltersTimeConstantAtRest
   // GIVEN the device settled at 1 degree of roll, then its accelerometers shown level at once
   // while its gyros see no rotation: the fusion filter's estimate decays from 1 degree to 0 with
   // its own correction time constant (the time a tilt error, e.g. a gyro bias's, takes to heal)
-  const DeviceProfile profile = *ParseDeviceProfile("bw-vg500");
-  InclinometerModel device(profile, kPhysicsHz, 5);
-  const Eigen::Quaterniond tilted(Eigen::AngleAxisd(DegToRad(1.0), Eigen::Vector3d::UnitX()));
-  auto truth = [&](const Eigen::Quaterniond& q, double t) {
-    SensorTruth s;
-    s.t_s = t;
-    s.q_WS = q;
-    s.specific_force_S = q.conjugate() * Eigen::Vector3d(0, 0, kG);
-    return s;
-  };
-  std::vector<TiltReading> readings;
-  const double step_at = 120.0, end = step_at + 300.0;
-  for (long k = 0; k < std::lround(end * kPhysicsHz); ++k) {
-    const double t = static_cast<double>(k) / kPhysicsHz;
-    device.Step(truth(t < step_at ? tilted : Eigen::Quaterniond::Identity(), t));
-  }
-  device.Drain(end + 1.0, &readings);
-  // WHEN the 1/e point of the decay is read (the readings' noise is ~0.003 deg: averaged over
-  // 0.5 s) ...
-  // ... between the settled values before and after
-  double before = 0.0, after = 0.0, tau = 0.0;
-  int n = 0, m = 0;
-  for (const TiltReading& r : readings) {
-    if (r.t_s > step_at - 5.0 && r.t_s < step_at) before += r.roll_rad, ++n;
-    if (r.t_s > end - 30.0) after += r.roll_rad, ++m;
-  }
-  before /= n;
-  after /= m;
-  const double threshold = after + (before - after) / std::exp(1.0);
-  for (size_t i = 0; i + 50 < readings.size() && tau == 0.0; ++i) {
-    if (readings[i].t_s < step_at + 0.5) continue;
-    double mean = 0.0;
-    for (size_t j = i; j < i + 50; ++j) mean += readings[j].roll_rad / 50.0;
-    if (mean < threshold) tau = readings[i + 25].t_s - step_at;
-  }
+  // WHEN the 1/e point of the decay is read between the settled values before and after (0.5 s
+  // averages: the readings' noise is ~0.003 deg) — core FilterTimeConstant's procedure
+  const TimeConstantTest test = RunTimeConstantTest(*ParseDeviceProfile("bw-vg500"), kPhysicsHz, 5);
+  const double tau = test.tau_s, before = test.before_rad, after = test.after_rad;
   std::printf("the filter's correction time constant at rest: %.1f s (from %.3f to %.3f deg)\n",
               tau, RadToDeg(before), RadToDeg(after));
   // THEN it is a property of the filter's noise parameters: seconds to a minute for this class
@@ -243,18 +213,9 @@ TEST(Characterisation, TheTimeConstantTestRecoversTheFiltersThatStateOne) {
   EXPECT_LT(kalman, 60.0);
 }
 
-// The overlapping Allan deviation of samples x (period dt) at cluster time m dt.
+// The overlapping Allan deviation of samples x at clusters of m samples.
 double AllanDeviation(const std::vector<double>& x, int m) {
-  std::vector<double> prefix(x.size() + 1, 0.0);
-  for (size_t i = 0; i < x.size(); ++i) prefix[i + 1] = prefix[i] + x[i];
-  const size_t mm = static_cast<size_t>(m);
-  double sum = 0.0;
-  size_t terms = 0;
-  for (size_t i = 0; i + 2 * mm <= x.size(); ++i, ++terms) {
-    const double a = (prefix[i + mm] - prefix[i]) / m, b = (prefix[i + 2 * mm] - prefix[i + mm]) / m;
-    sum += (b - a) * (b - a);
-  }
-  return std::sqrt(sum / (2.0 * static_cast<double>(terms)));
+  return std::sqrt(OverlappingAllanVariance(x.data(), x.size(), static_cast<size_t>(m)));
 }
 
 TEST(Characterisation, AnAllanVarianceOfAStaticRecordMeasuresTheWhiteNoise) {
