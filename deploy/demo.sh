@@ -8,6 +8,7 @@
 # the turntable comparison with the `conelab lab` CLI in fast pacing, shows their progress, prints
 # the results next to the paper's figures, and stops everything cleanly. The databases stay in
 # $CONELAB_DEMO_DIR (default BUILD_DIR/demo) for SQL: lab.db has the lab's `point_results`.
+# The cone campaign's calibration report goes there too (report-ID.html).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${1:-build}"
@@ -82,5 +83,10 @@ echo
 /usr/bin/python3 deploy/paper_report.py "$out/cone.json" "$out/table.json"
 echo
 "$conelab" lab list --server "$lab"
+echo
+echo "== Calibration report of the cone campaign (HTML; conelab lab report ... --out FILE.pdf prints a PDF)"
+rm -f "$data"/report-*.html
+"$conelab" lab report "$cone_id" --server "$lab" --out "$data/report-$cone_id.html" \
+  --lab-name "conelab demo lab" --customer "demo"
 echo
 echo "== Both campaigns done in $(( (end - start) / 1000000 )) ms wall time; stopping the lab"

@@ -19,6 +19,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev clang-14 libclang-rt-14-dev
   # the dashboard (HTTP) and its test in a real browser
   libcpp-httplib-dev chromium
+  # calibration reports: the PDF check renders pages with pdftoppm, reads text with pdftotext
+  poppler-utils
 )
 
 missing=()

@@ -85,18 +85,6 @@ v1::CampaignSpec AttemptSpec(const v1::CampaignSpec& spec, const v1::LabAttempt*
   return SpecOfPoints(spec, a->points());
 }
 
-// FNV-1a 64 of the geometry's serialisation, 16 hex digits: one platform, one digest.
-std::string GeometryDigest(const v1::StewartGeometry& geometry) {
-  uint64_t h = 14695981039346656037ULL;
-  for (const char ch : geometry.SerializeAsString()) {
-    h ^= static_cast<unsigned char>(ch);
-    h *= 1099511628211ULL;
-  }
-  char text[20];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
-  return text;
-}
-
 // What produced point `index` of `spec` on the rig that reported `info`.
 v1::Provenance ProvenanceOf(const v1::RigInfo& info, const v1::CampaignSpec& spec, int index) {
   v1::Provenance p;
@@ -107,6 +95,7 @@ v1::Provenance ProvenanceOf(const v1::RigInfo& info, const v1::CampaignSpec& spe
   const std::string& own = spec.points(index).device();
   p.set_device(!own.empty() ? own : !spec.device().empty() ? spec.device() : "bw-vg500");
   p.set_device_serial(info.device_serial());
+  p.set_traceability(info.traceability());
   p.set_seed(PointSeed(spec, index));
   p.set_servo_rate_hz(info.servo_rate_hz());
   return p;
@@ -1159,6 +1148,7 @@ std::map<std::string, double> Lab::Forecast(double now) const {
 
 v1::LabCampaign Lab::Public(const Entry& e, const std::map<std::string, double>* forecast) const {
   v1::LabCampaign c = e.row.campaign;
+  *c.mutable_spec() = e.row.spec;
   c.set_queue_position(std::max(0, QueuePosition(c.campaign_id())));
   if (!Terminal(c.state())) {
     std::map<std::string, double> own;

@@ -27,6 +27,7 @@
 #include "proto/convert/json_message.h"
 #include "server/auth.h"
 #include "server/http_gateway.h"
+#include "server/live_feed.h"
 #include "server/serving.h"
 
 namespace conelab::lab {
@@ -192,11 +193,21 @@ int Run(int argc, char** argv) {
   if (const Status s = (*lab)->Start(); !s.ok()) return Fail(1, s.message());
   server::PrintListening(config.listen(), port);
   // The dashboard calls the LabService through the in-process channel: gRPC's role checks.
+  // Its live view reads the rigs' DDS streams on their domain (unless DDS does not reach labd).
+  std::unique_ptr<server::LiveFeed> live;
   std::unique_ptr<server::HttpGateway> http;
   if (!config.http_listen().empty()) {
+    if (!config.no_heartbeats()) {
+      StatusOr<std::unique_ptr<server::LiveFeed>> feed = server::LiveFeed::Create(
+          static_cast<uint32_t>(config.dds_domain()), config.dds_config().empty() ? "" : "file://" + config.dds_config());
+      if (!feed.ok()) return Fail(1, "live view: " + feed.status().message());
+      live = *std::move(feed);
+    }
+    server::HttpGateway::Options options;
+    options.kind = server::HttpGateway::Kind::kLab;
+    options.live = live.get();
     StatusOr<std::unique_ptr<server::HttpGateway>> gateway = server::HttpGateway::Start(
-        config.http_listen(), grpc_server->InProcessChannel(grpc::ChannelArguments()),
-        server::HttpGateway::Kind::kLab);
+        config.http_listen(), grpc_server->InProcessChannel(grpc::ChannelArguments()), options);
     if (!gateway.ok()) return Fail(2, gateway.status().message());
     http = *std::move(gateway);
     const std::string& h = config.http_listen();
@@ -208,6 +219,7 @@ int Run(int argc, char** argv) {
   sigwait(&signals, &signal_number);
   std::fprintf(stderr, "conelab-labd: %s, stopping\n", strsignal(signal_number));
   http.reset();
+  live.reset();
   (*lab)->Stop();
   grpc_server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   grpc_server->Wait();

@@ -34,8 +34,8 @@ add_custom_command(
   DEPENDS ${CONELAB_WEB_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_web.cmake
   COMMENT "Embedding the dashboard's pages"
   VERBATIM)
-add_library(conelab_http STATIC http_gateway.cc ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
+add_library(conelab_http STATIC http_gateway.cc live_feed.cc ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
 add_library(conelab::http ALIAS conelab_http)
-target_link_libraries(conelab_http PUBLIC conelab::server_config conelab::grpc gRPC::grpc++
-  PRIVATE PkgConfig::HTTPLIB conelab::warnings)
+target_link_libraries(conelab_http PUBLIC conelab::server_config conelab::grpc conelab::dds conelab::core gRPC::grpc++
+  PRIVATE PkgConfig::HTTPLIB conelab::storage conelab::warnings)
 target_link_libraries(conelab-rigd PRIVATE conelab_http)

@@ -141,6 +141,7 @@ StatusOr<v1::SubmitCampaignResponse> Admission::Admit(const v1::SubmitCampaignRe
   v1::Campaign c;
   c.set_campaign_id(NewCampaignId());
   c.set_rig_id(options_->rig_id);
+  c.set_device_serial(options_->device_serial);
   c.set_request_id(request.request_id());
   c.set_name(spec.name());
   c.set_state(v1::CAMPAIGN_STATE_QUEUED);

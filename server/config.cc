@@ -132,6 +132,10 @@ Status ResolveRunSettings(v1::RigConfig* c) {
     return InvalidArgument("device_serial: up to 64 letters, digits, '-', '_' or '.', got " +
                            QuoteForMessage(c->device_serial()));
   }
+  if (c->traceability().size() > 4096) {
+    return InvalidArgument("traceability: at most 4096 bytes (a statement with certificate numbers), got " +
+                           std::to_string(c->traceability().size()));
+  }
   if (!c->http_listen().empty()) {
     const Status http = CheckListen(c->http_listen());
     if (!http.ok()) return InvalidArgument("http_listen: " + http.message());

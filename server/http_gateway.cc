@@ -2,7 +2,11 @@
 
 #include <httplib.h>
 
+#include <cinttypes>
+#include <cmath>
 #include <functional>
+#include <mutex>
+#include <thread>
 #include <string_view>
 
 #include <google/protobuf/util/json_util.h>
@@ -10,7 +14,9 @@
 #include "conelab/v1/lab_service.grpc.pb.h"
 #include "conelab/v1/rig_service.grpc.pb.h"
 #include "server/config.h"
+#include "server/live_feed.h"
 #include "server/web_assets.h"
+#include "storage/sqlite.h"
 
 namespace conelab::server {
 namespace {
@@ -162,6 +168,102 @@ void RigRoutes(httplib::Server& http, std::shared_ptr<v1::RigService::Stub> stub
   });
 }
 
+// The store's public SQL views (docs/sql.md) for the pages: the same rows a dashboard's SQL
+// reads, so the views stay the contract. Reads go through one read-only connection.
+class Views {
+ public:
+  explicit Views(std::unique_ptr<storage::Database> db) : db_(std::move(db)) {}
+
+  // {"<key>": [row, ...]}: each row an object of the query's columns (numbers exact, NULL null).
+  StatusOr<std::string> Rows(const std::string& key, const std::string& sql, const std::vector<std::string>& params) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    StatusOr<storage::Statement> q = db_->Prepare(sql);
+    if (!q.ok()) return q.status();
+    for (size_t i = 0; i < params.size(); ++i) q->Bind(static_cast<int>(i + 1), params[i]);
+    std::string out = "{" + JsonString(key) + ": [";
+    std::vector<std::string> names;
+    for (int i = 0; i < q->ColumnCount(); ++i) names.push_back(JsonString(q->ColumnName(i)) + ": ");
+    for (bool first = true;; first = false) {
+      StatusOr<bool> row = q->Step();
+      if (!row.ok()) return row.status();
+      if (!*row) break;
+      out += first ? "{" : ", {";
+      for (int i = 0; i < static_cast<int>(names.size()); ++i) {
+        out += (i == 0 ? "" : ", ") + names[static_cast<size_t>(i)];
+        if (q->ColumnIsNull(i)) {
+          out += "null";
+        } else if (q->ColumnIsNumber(i)) {
+          char number[40];
+          std::snprintf(number, sizeof number, "%.17g", q->ColumnDouble(i));
+          out += number;
+        } else {
+          out += JsonString(q->ColumnText(i));
+        }
+      }
+      out += "}";
+    }
+    return out + "]}";
+  }
+
+ private:
+  std::mutex mutex_;
+  std::unique_ptr<storage::Database> db_;
+};
+
+// Answers from a view after the service has accepted the caller's token (any role may look).
+void ViewAnswer(const httplib::Request& req, httplib::Response& res, v1::RigService::Stub& stub,
+                const std::function<StatusOr<std::string>()>& query) {
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  if (req.has_header("Authorization")) context.AddMetadata("authorization", req.get_header_value("Authorization"));
+  v1::WhoAmIResponse who;
+  const grpc::Status s = stub.WhoAmI(&context, v1::WhoAmIRequest(), &who);
+  if (!s.ok()) return Error(res, HttpStatusOf(s.error_code()), CodeName(s.error_code()), s.error_message());
+  StatusOr<std::string> json = query();
+  if (!json.ok()) return Error(res, 503, "UNAVAILABLE", json.status().message());
+  res.set_header("Cache-Control", "no-store");
+  res.set_content(*json, "application/json");
+}
+
+void ViewRoutes(httplib::Server& http, std::shared_ptr<v1::RigService::Stub> stub, std::shared_ptr<Views> views) {
+  // A campaign's figures (point_figures), in the order the pages draw them.
+  http.Get(R"(/api/campaigns/([^/]+)/figures)", [stub, views](const httplib::Request& req, httplib::Response& res) {
+    const std::string id = req.matches[1];
+    ViewAnswer(req, res, *stub, [&] {
+      return views->Rows("figures",
+                         "SELECT * FROM point_figures WHERE campaign_id = ? ORDER BY point_index, axis DESC, quantity",
+                         {id});
+    });
+  });
+  // The devices with finished campaigns (device_trends).
+  http.Get("/api/devices", [stub, views](const httplib::Request& req, httplib::Response& res) {
+    ViewAnswer(req, res, *stub, [&] {
+      return views->Rows("devices",
+                         "SELECT device_serial, device, count(DISTINCT campaign_id) AS campaigns, "
+                         "max(finished_unix_s) AS last_finished_unix_s FROM device_trends "
+                         "GROUP BY device_serial, device ORDER BY device_serial, device",
+                         {});
+    });
+  });
+  // One device's figures over time (device_trends), optionally of one quantity.
+  http.Get("/api/trends", [stub, views](const httplib::Request& req, httplib::Response& res) {
+    const std::string serial = req.get_param_value("device_serial");
+    const std::string quantity = req.get_param_value("quantity");
+    if (serial.empty()) return Error(res, 400, "INVALID_ARGUMENT", "device_serial is required (/api/devices lists them)");
+    if (!quantity.empty() && quantity != "sensitivity" && quantity != "phase" && quantity != "relative_drift" &&
+        quantity != "tilt_offset") {
+      return Error(res, 400, "INVALID_ARGUMENT",
+                   "quantity: sensitivity, phase, relative_drift or tilt_offset, got '" + quantity + "'");
+    }
+    ViewAnswer(req, res, *stub, [&] {
+      return views->Rows("trends",
+                         "SELECT * FROM device_trends WHERE device_serial = ? AND (? = '' OR quantity = ?) "
+                         "ORDER BY finished_unix_s, campaign_id, point_index, axis DESC, quantity LIMIT 100000",
+                         {serial, quantity, quantity});
+    });
+  });
+}
+
 void LabRoutes(httplib::Server& http, std::shared_ptr<v1::LabService::Stub> stub) {
   http.Get("/api/rigs", [stub](const httplib::Request& req, httplib::Response& res) {
     Answer<v1::ListRigsResponse>(req, res, [&](grpc::ClientContext* c, v1::ListRigsResponse* r) {
@@ -190,10 +292,126 @@ void LabRoutes(httplib::Server& http, std::shared_ptr<v1::LabService::Stub> stub
   });
 }
 
+// Whether the caller may look: the service's own answer to its token (a viewer may).
+using Authorize = std::function<grpc::Status(grpc::ClientContext*)>;
+
+std::string LiveJson(const LiveSnapshot& l, double now_s) {
+  std::string j = "{\"rig_id\": " + JsonString(l.rig_id) + ", \"campaign_id\": " + JsonString(l.campaign_id) +
+                  ", \"point_index\": " + std::to_string(l.point_index);
+  const auto number = [&](const char* key, double v) {
+    char text[64];
+    std::snprintf(text, sizeof text, ", \"%s\": %.9g", key, std::isfinite(v) ? v : 0.0);
+    j += text;
+  };
+  const auto array = [&](const char* key, const double* v, int n) {
+    j += std::string(", \"") + key + "\": [";
+    for (int i = 0; i < n; ++i) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%s%.9g", i == 0 ? "" : ", ", std::isfinite(v[i]) ? v[i] : 0.0);
+      j += text;
+    }
+    j += "]";
+  };
+  number("pose_t_s", l.pose_t_s);
+  array("commanded_rpy_deg", l.commanded_rpy_deg, 3);
+  array("actual_rpy_deg", l.actual_rpy_deg, 3);
+  array("commanded_position_m", l.commanded_position_m, 3);
+  array("actual_position_m", l.actual_position_m, 3);
+  number("legs_t_s", l.legs_t_s);
+  array("legs_commanded_m", l.legs_commanded_m, 6);
+  array("legs_measured_m", l.legs_measured_m, 6);
+  number("tilt_t_s", l.tilt_t_s);
+  number("tilt_roll_deg", l.tilt_roll_deg);
+  number("tilt_pitch_deg", l.tilt_pitch_deg);
+  number("true_roll_deg", l.true_roll_deg);
+  number("true_pitch_deg", l.true_pitch_deg);
+  number("pose_samples", static_cast<double>(l.pose_samples));
+  number("legs_samples", static_cast<double>(l.legs_samples));
+  number("tilt_samples", static_cast<double>(l.tilt_samples));
+  number("age_s", now_s - l.received_s);
+  return j + "}";
+}
+
+// /api/live: server-sent events of the rigs' latest state, decimated for the browser. Each
+// stream holds one of the server's HTTP threads, so at most kMaxLive run at once.
+void LiveRoute(httplib::Server& http, LiveFeed* feed, Authorize authorize, std::shared_ptr<std::atomic<bool>> stopping) {
+  constexpr int kMaxLive = 4;
+  auto streams = std::make_shared<std::atomic<int>>(0);
+  http.Get("/api/live", [=](const httplib::Request& req, httplib::Response& res) {
+    int max_hz = 10;
+    if (req.has_param("max_hz")) {
+      const std::string text = req.get_param_value("max_hz");
+      char* tail = nullptr;
+      const long v = std::strtol(text.c_str(), &tail, 10);
+      if (text.empty() || *tail != '\0' || v < 1 || v > 20) {
+        return Error(res, 400, "INVALID_ARGUMENT", "max_hz must be a whole number in [1, 20], got '" + text + "'");
+      }
+      max_hz = static_cast<int>(v);
+    }
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    if (req.has_header("Authorization")) context.AddMetadata("authorization", req.get_header_value("Authorization"));
+    const grpc::Status s = authorize(&context);
+    if (!s.ok()) return Error(res, HttpStatusOf(s.error_code()), CodeName(s.error_code()), s.error_message());
+    if (streams->fetch_add(1) >= kMaxLive) {
+      streams->fetch_sub(1);
+      return Error(res, 429, "RESOURCE_EXHAUSTED", "at most " + std::to_string(kMaxLive) + " live views at once");
+    }
+    const std::string rig_id = req.get_param_value("rig_id");
+    const double period_s = 1.0 / max_hz;
+    res.set_header("Cache-Control", "no-store");
+    res.set_header("X-Accel-Buffering", "no");
+    auto seen = std::make_shared<uint64_t>(~uint64_t{0});
+    auto last_sent = std::make_shared<double>(0.0);
+    auto last_write = std::make_shared<double>(0.0);
+    res.set_chunked_content_provider(
+        "text/event-stream",
+        [=](size_t, httplib::DataSink& sink) {
+          // One event a period at most, when something new came in; a comment every 5 s keeps
+          // an idle stream open (and finds a gone client). Every wait is short, so a stopping
+          // server ends the stream within a quarter of a second.
+          const auto clock = [] {
+            return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+          };
+          while (!stopping->load()) {
+            const double wait = *last_sent + period_s - clock();
+            if (wait > 0.0) {
+              std::this_thread::sleep_for(std::chrono::duration<double>(std::min(wait, 0.25)));
+              continue;
+            }
+            const uint64_t sequence = feed->WaitNewer(*seen, 0.25);
+            const double at = clock();
+            std::string event;
+            if (sequence != *seen) {
+              *seen = sequence;
+              std::string rigs;
+              for (const auto& [id, snapshot] : feed->Latest(rig_id)) {
+                rigs += (rigs.empty() ? "" : ", ") + LiveJson(snapshot, at);
+              }
+              event = "data: {\"rigs\": [" + rigs + "]}\n\n";
+              *last_sent = at;
+            } else if (at - *last_write >= 5.0) {
+              event = ": idle\n\n";
+            } else {
+              continue;
+            }
+            *last_write = at;
+            return sink.write(event.data(), event.size());
+          }
+          sink.done();
+          return true;
+        },
+        [streams](bool) { streams->fetch_sub(1); });
+  });
+}
+
 }  // namespace
 
 StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(const std::string& listen,
-                                                          std::shared_ptr<grpc::Channel> channel, Kind kind) {
+                                                          std::shared_ptr<grpc::Channel> channel,
+                                                          const Options& options) {
+  const Kind kind = options.kind;
+  const std::string& db_path = options.db_path;
   const size_t colon = listen.rfind(':');
   if (colon == std::string::npos || colon == 0) return InvalidArgument("http: HOST:PORT, got " + listen);
   if (!IsLoopbackListen(listen)) {
@@ -209,7 +427,7 @@ StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(const std::string& lis
   g->http_ = std::make_unique<httplib::Server>();
   httplib::Server& http = *g->http_;
 
-  for (const char* page : {"/", "/campaigns"}) {
+  for (const char* page : {"/", "/campaigns", "/compare", "/trend", "/live"}) {
     http.Get(page, [](const httplib::Request&, httplib::Response& res) { Serve(res, "page.html"); });
   }
   http.Get(R"(/campaigns/([^/]+))", [](const httplib::Request&, httplib::Response& res) { Serve(res, "page.html"); });
@@ -223,9 +441,28 @@ StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(const std::string& lis
     res.set_content(kind_json, "application/json");
   });
   if (kind == Kind::kLab) {
-    LabRoutes(http, v1::LabService::NewStub(channel));
+    std::shared_ptr<v1::LabService::Stub> stub = v1::LabService::NewStub(channel);
+    LabRoutes(http, stub);
+    if (options.live != nullptr) {
+      LiveRoute(http, options.live, [stub](grpc::ClientContext* c) {
+        v1::ListRigsResponse ignored;
+        return stub->ListRigs(c, v1::ListRigsRequest(), &ignored);
+      }, g->stopping_);
+    }
   } else {
-    RigRoutes(http, v1::RigService::NewStub(channel));
+    std::shared_ptr<v1::RigService::Stub> stub = v1::RigService::NewStub(channel);
+    RigRoutes(http, stub);
+    if (options.live != nullptr) {
+      LiveRoute(http, options.live, [stub](grpc::ClientContext* c) {
+        v1::WhoAmIResponse ignored;
+        return stub->WhoAmI(c, v1::WhoAmIRequest(), &ignored);
+      }, g->stopping_);
+    }
+    if (!db_path.empty()) {
+      StatusOr<std::unique_ptr<storage::Database>> db = storage::Database::OpenReadOnly(db_path);
+      if (!db.ok()) return db.status();
+      ViewRoutes(http, stub, std::make_shared<Views>(*std::move(db)));
+    }
   }
   http.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty()) return;
@@ -256,6 +493,7 @@ StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(const std::string& lis
 }
 
 HttpGateway::~HttpGateway() {
+  stopping_->store(true);  // live streams end within a quarter of a second
   if (http_) http_->stop();
   if (thread_.joinable()) thread_.join();
 }

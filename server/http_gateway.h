@@ -11,6 +11,12 @@
 //      GET  /api/campaigns/ID           GetCampaign
 //      GET  /api/campaigns/ID/results   GetCampaignResults
 //      POST /api/campaigns/ID/cancel    CancelCampaign (operator)
+//      GET  /api/campaigns/ID/figures   the view point_figures of the campaign   (after WhoAmI:
+//      GET  /api/devices                device_trends' devices                    any role may
+//      GET  /api/trends?device_serial=S[&quantity=Q]  device_trends of one device  look)
+// both: GET  /api/live?rig_id=R&max_hz=N  server-sent events: each rig's latest pose, legs and
+//                                          tilt from the DDS streams, at most N (1-20, default
+//                                          10) a second (viewer; at most 4 at once)
 // lab: GET  /api/rigs                  ListRigs
 //      GET  /api/campaigns             ListLabCampaigns
 //      GET  /api/campaigns/ID           GetLabCampaign
@@ -19,6 +25,7 @@
 // Errors: {"error": "NOT_FOUND", "message": ...} with the HTTP status of the gRPC code.
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <thread>
@@ -33,20 +40,31 @@ class Server;
 
 namespace conelab::server {
 
+class LiveFeed;
+
 class HttpGateway {
  public:
   // Listens on `listen` (HOST:PORT, port 0 picks one) and serves until destroyed. Plain HTTP:
   // INVALID_ARGUMENT for an address that is not loopback (HTTPS is not there yet).
   enum class Kind { kRig, kLab };
+  struct Options {
+    Kind kind = Kind::kRig;
+    // A rig: its store's SQLite file, whose public views (docs/sql.md) the figures, devices and
+    // trends routes read; empty: no such routes.
+    std::string db_path;
+    // The DDS streams for /api/live (server/live_feed.h); null: no live view.
+    LiveFeed* live = nullptr;
+  };
   static StatusOr<std::unique_ptr<HttpGateway>> Start(const std::string& listen,
                                                       std::shared_ptr<grpc::Channel> channel,
-                                                      Kind kind = Kind::kRig);
+                                                      const Options& options);
   ~HttpGateway();
   int port() const { return port_; }
 
  private:
   HttpGateway() = default;
   std::unique_ptr<httplib::Server> http_;
+  std::shared_ptr<std::atomic<bool>> stopping_ = std::make_shared<std::atomic<bool>>(false);
   std::thread thread_;
   int port_ = 0;
 };

@@ -34,6 +34,7 @@
 #include "server/config.h"
 #include "server/dds_publisher.h"
 #include "server/http_gateway.h"
+#include "server/live_feed.h"
 #include "server/rig_service.h"
 #include "server/crash_journal.h"
 #include "server/scheduler.h"
@@ -220,6 +221,7 @@ v1::RigInfo MakeInfo(const v1::RigConfig& config, const rig::RigCapabilities& ri
   *info.mutable_geometry() = geometry_message;
   info.set_backend(rig.kind);
   info.set_device_serial(config.device_serial());
+  info.set_traceability(config.traceability());
   info.set_servo_rate_hz(rig.servo_rate_hz);
   info.set_max_frequency_hz(kMaxMotionFrequency_hz);
   for (const rig::EnvelopeSample& e : rig.envelope) {
@@ -268,6 +270,7 @@ ServiceLimits ServiceLimitsOf(const v1::ServerLimits& l) {
 SchedulerOptions SchedulerOptionsOf(const v1::RigConfig& config) {
   SchedulerOptions options;
   options.rig_id = config.rig_id();
+  options.device_serial = config.device_serial();
   options.default_pacing = config.pacing();
   options.trace_decimation = config.trace_decimation();
   options.publish_raw_imu = config.publish_raw_imu();
@@ -365,10 +368,18 @@ int Run(int argc, char** argv) {
   PrintListening(config.listen(), port);
   // The dashboard calls the service through the server's in-process channel: the same checks
   // of the same tokens and roles as any gRPC caller.
+  std::unique_ptr<LiveFeed> live;
   std::unique_ptr<HttpGateway> http;
   if (!config.http_listen().empty()) {
+    // The live view reads the rig's own DDS streams, as any subscriber on its domain does.
+    StatusOr<std::unique_ptr<LiveFeed>> feed = LiveFeed::Create(static_cast<uint32_t>(config.dds_domain()), dds_config);
+    if (!feed.ok()) return Fail(1, "live view: " + feed.status().message());
+    live = *std::move(feed);
+    HttpGateway::Options http_options;
+    http_options.db_path = config.db_path();
+    http_options.live = live.get();
     StatusOr<std::unique_ptr<HttpGateway>> gateway =
-        HttpGateway::Start(config.http_listen(), server->InProcessChannel(grpc::ChannelArguments()));
+        HttpGateway::Start(config.http_listen(), server->InProcessChannel(grpc::ChannelArguments()), http_options);
     if (!gateway.ok()) return Fail(2, gateway.status().message());
     http = *std::move(gateway);
     const std::string& h = config.http_listen();

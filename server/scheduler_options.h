@@ -10,6 +10,7 @@ namespace conelab::server {
 
 struct SchedulerOptions {
   std::string rig_id;
+  std::string device_serial;  // the inclinometer mounted (RigConfig.device_serial)
   v1::Pacing default_pacing = v1::PACING_REALTIME;
   int trace_decimation = 10;     // platform trace: every Nth servo cycle
   int dds_decimation = 1;        // pose/legs on DDS in realtime pacing: every Nth servo cycle

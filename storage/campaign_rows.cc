@@ -46,6 +46,7 @@ v1::Campaign CampaignFromRow(const Statement& s) {
   c.set_runs_done(static_cast<int>(s.ColumnInt(12)));
   c.set_message(s.ColumnText(13));
   c.mutable_spec()->ParseFromString(s.ColumnBlob(14));
+  c.set_device_serial(s.ColumnText(15));  // NULL (before schema 6): empty
   return c;
 }
 

@@ -19,7 +19,7 @@ std::vector<std::string> Split(const std::string& text);
 // The campaigns table's columns in CampaignFromRow's order.
 inline constexpr const char* kCampaignColumns =
     "campaign_id, rig_id, request_id, name, state, priority, pacing, submitter, submitted_unix_s, "
-    "started_unix_s, finished_unix_s, runs_total, runs_done, message, spec";
+    "started_unix_s, finished_unix_s, runs_total, runs_done, message, spec, device_serial";
 v1::Campaign CampaignFromRow(const Statement& s);
 
 }  // namespace conelab::storage::rows

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <map>
 #include <stdexcept>
+#include <tuple>
 
 #include <google/protobuf/util/json_util.h>
 
@@ -20,6 +22,66 @@ namespace {
 
 constexpr int kChunkSamples = kTraceChunkSamples;
 
+// The figures of replicate_stats a query reads without the blob (schema 6): each quantity with
+// its standard uncertainty, expanded U and coverage factor.
+constexpr const char* kStatsColumns =
+    "sensitivity_db, sensitivity_db_std, sensitivity_u_db, sensitivity_expanded_u_db, sensitivity_k, "
+    "phase_deg, phase_u_deg, phase_expanded_u_deg, phase_k, "
+    "relative_drift_pct_s, relative_drift_u_pct_s, relative_drift_expanded_u_pct_s, relative_drift_k, "
+    "tilt_offset_deg, tilt_offset_u_deg, tilt_offset_expanded_u_deg, tilt_offset_k, axis_freq_hz";
+constexpr const char* kStatsPlaceholders = ", ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?";
+
+// Binds kStatsColumns from `first`.
+void BindStatsColumns(Statement* s, int first, const v1::AxisStatistics& a) {
+  const v1::UncertaintyBudget& b = a.uncertainty();
+  const double values[] = {
+      a.sensitivity_db(), a.sensitivity_db_std(), a.sensitivity_u_db(), b.sensitivity_db().expanded(),
+      b.sensitivity_db().coverage_factor(), a.phase_deg(), a.phase_u_deg(), b.phase_deg().expanded(),
+      b.phase_deg().coverage_factor(), a.relative_drift_pct_s(), a.relative_drift_u_pct_s(),
+      b.relative_drift_pct_s().expanded(), b.relative_drift_pct_s().coverage_factor(), a.tilt_offset_deg(),
+      a.tilt_offset_u_deg(), b.tilt_offset_deg().expanded(), b.tilt_offset_deg().coverage_factor(), a.freq_hz()};
+  for (int k = 0; k < static_cast<int>(std::size(values)); ++k) s->Bind(first + k, values[k]);
+}
+
+// Statistics stored before schema 6 have their figures only in the blob: copied into the columns
+// once, at open.
+Status FillStatsColumns(Database* db) {
+  std::vector<std::tuple<std::string, int64_t, std::string, std::string>> rows;
+  {
+    StatusOr<Statement> q = db->Prepare(
+        "SELECT campaign_id, point_index, axis, stats FROM replicate_stats WHERE phase_deg IS NULL");
+    if (!q.ok()) return q.status();
+    while (true) {
+      StatusOr<bool> row = q->Step();
+      if (!row.ok()) return row.status();
+      if (!*row) break;
+      rows.emplace_back(q->ColumnText(0), q->ColumnInt(1), q->ColumnText(2), q->ColumnBlob(3));
+    }
+  }
+  if (rows.empty()) return Status::Ok();
+  Transaction t(db);
+  CONELAB_RETURN_IF_ERROR(t.Begin());
+  std::string set;
+  for (const char* c = kStatsColumns; *c != '\0';) {
+    const char* end = c;
+    while (*end != '\0' && *end != ',') ++end;
+    set += (set.empty() ? "" : ", ") + std::string(c, end) + " = ?";
+    c = *end == ',' ? end + 2 : end;
+  }
+  StatusOr<Statement> u = db->Prepare("UPDATE replicate_stats SET " + set +
+                                      " WHERE campaign_id = ? AND point_index = ? AND axis = ?");
+  if (!u.ok()) return u.status();
+  for (const auto& [campaign_id, point_index, axis, blob] : rows) {
+    v1::AxisStatistics a;
+    if (!a.ParseFromString(blob)) continue;  // left NULL: GetCampaignResults reports the blob itself
+    u->Reset();
+    BindStatsColumns(&*u, 1, a);
+    u->Bind(19, campaign_id).Bind(20, point_index).Bind(21, axis);
+    CONELAB_RETURN_IF_ERROR(u->Run());
+  }
+  return t.Commit();
+}
+
 }  // namespace
 
 StatusOr<std::unique_ptr<CampaignStore>> CampaignStore::Open(const std::string& path,
@@ -30,6 +92,7 @@ StatusOr<std::unique_ptr<CampaignStore>> CampaignStore::Open(const std::string& 
   if (!writer.ok()) return writer.status();
   store->writer_db_ = std::move(*writer);
   CONELAB_RETURN_IF_ERROR(Migrate(store->writer_db_.get()));
+  CONELAB_RETURN_IF_ERROR(FillStatsColumns(store->writer_db_.get()));
   StatusOr<std::unique_ptr<Database>> reader = Database::Open(path, vfs);
   if (!reader.ok()) return reader.status();
   store->reader_db_ = std::move(*reader);
@@ -134,8 +197,8 @@ Status CampaignStore::InsertCampaign(const v1::Campaign& c) {
   return Write([c](Database* db) -> Status {
     StatusOr<Statement> s = db->Prepare(
         "INSERT INTO campaigns (campaign_id, rig_id, request_id, name, state, priority, pacing, "
-        "submitter, submitted_unix_s, runs_total, spec, spec_json) "
-        "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+        "submitter, submitted_unix_s, runs_total, spec, spec_json, device_serial) "
+        "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     if (!s.ok()) return s.status();
     std::string spec;
     c.spec().SerializeToString(&spec);
@@ -151,6 +214,11 @@ Status CampaignStore::InsertCampaign(const v1::Campaign& c) {
         .Bind(7, v1::Pacing_Name(c.pacing())).Bind(8, c.submitter())
         .Bind(9, c.submitted_unix_s()).Bind(10, c.runs_total())
         .BindBlob(11, spec.data(), spec.size()).Bind(12, json);
+    if (c.device_serial().empty()) {
+      s->BindNull(13);
+    } else {
+      s->Bind(13, c.device_serial());
+    }
     return s->Run();
   });
 }
@@ -304,16 +372,17 @@ Status CampaignStore::InsertRun(const RunRecord& run) {
 Status CampaignStore::InsertStatistics(const std::string& campaign_id, int point_index,
                                        const std::vector<v1::AxisStatistics>& stats) {
   return Write([=](Database* db) -> Status {
-    StatusOr<Statement> s =
-        db->Prepare("INSERT OR REPLACE INTO replicate_stats VALUES (?, ?, ?, ?, ?, ?, ?)");
+    StatusOr<Statement> s = db->Prepare(std::string("INSERT OR REPLACE INTO replicate_stats (campaign_id, "
+                                                    "point_index, axis, replicates, stats, ") +
+                                        kStatsColumns + ") VALUES (?, ?, ?, ?, ?" + kStatsPlaceholders + ")");
     if (!s.ok()) return s.status();
     for (const v1::AxisStatistics& a : stats) {
       std::string blob;
       a.SerializeToString(&blob);
       s->Reset();
       s->Bind(1, campaign_id).Bind(2, point_index).Bind(3, a.axis()).Bind(4, a.replicates())
-          .BindBlob(5, blob.data(), blob.size()).Bind(6, a.sensitivity_db())
-          .Bind(7, a.sensitivity_db_std());
+          .BindBlob(5, blob.data(), blob.size());
+      BindStatsColumns(&*s, 6, a);
       CONELAB_RETURN_IF_ERROR(s->Run());
     }
     return Status::Ok();

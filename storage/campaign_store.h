@@ -27,7 +27,7 @@
 
 namespace conelab::storage {
 
-inline constexpr int kSchemaVersion = 5;
+inline constexpr int kSchemaVersion = 6;
 inline constexpr int kTraceChunkSamples = 4096;
 // The largest GetPointTrace answer (the values alone); larger traces need a decimation.
 inline constexpr int64_t kMaxTraceResponseBytes = 16 << 20;

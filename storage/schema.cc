@@ -211,6 +211,74 @@ JOIN campaigns c USING (campaign_id);
     R"sql(
 ALTER TABLE points ADD COLUMN filter_time_constant_s REAL;
 )sql",
+    // 6: SQL for dashboards. Each point's statistics (replicate means) as columns with their
+    // standard u, expanded U and coverage factor (filled from the blob at open for rows stored
+    // before); the inclinometer's serial with each campaign (NULL before: not recorded); the
+    // public views point_summary (a row per campaign, point and axis), point_figures (the same
+    // in long format: a row per quantity) and device_trends (finished campaigns by device serial
+    // over time). docs/sql.md documents them.
+    R"sql(
+ALTER TABLE campaigns ADD COLUMN device_serial TEXT;
+ALTER TABLE replicate_stats ADD COLUMN sensitivity_u_db REAL;
+ALTER TABLE replicate_stats ADD COLUMN sensitivity_expanded_u_db REAL;
+ALTER TABLE replicate_stats ADD COLUMN sensitivity_k REAL;
+ALTER TABLE replicate_stats ADD COLUMN phase_deg REAL;
+ALTER TABLE replicate_stats ADD COLUMN phase_u_deg REAL;
+ALTER TABLE replicate_stats ADD COLUMN phase_expanded_u_deg REAL;
+ALTER TABLE replicate_stats ADD COLUMN phase_k REAL;
+ALTER TABLE replicate_stats ADD COLUMN relative_drift_pct_s REAL;
+ALTER TABLE replicate_stats ADD COLUMN relative_drift_u_pct_s REAL;
+ALTER TABLE replicate_stats ADD COLUMN relative_drift_expanded_u_pct_s REAL;
+ALTER TABLE replicate_stats ADD COLUMN relative_drift_k REAL;
+ALTER TABLE replicate_stats ADD COLUMN tilt_offset_deg REAL;
+ALTER TABLE replicate_stats ADD COLUMN tilt_offset_u_deg REAL;
+ALTER TABLE replicate_stats ADD COLUMN tilt_offset_expanded_u_deg REAL;
+ALTER TABLE replicate_stats ADD COLUMN tilt_offset_k REAL;
+ALTER TABLE replicate_stats ADD COLUMN axis_freq_hz REAL;
+CREATE INDEX campaigns_by_device ON campaigns (device_serial, finished_unix_s);
+CREATE VIEW point_summary AS
+SELECT c.campaign_id, c.rig_id, c.name AS campaign_name, c.state AS campaign_state,
+       COALESCE(NULLIF(json_extract(c.spec_json, '$.device'), ''), 'bw-vg500') AS device,
+       c.device_serial, c.submitted_unix_s, c.finished_unix_s,
+       p.point_index, p.motion, p.freq_hz, p.freq_x_hz, p.freq_y_hz, p.cone_angle_deg,
+       p.settle_s, p.window_s, s.axis, s.axis_freq_hz, s.replicates,
+       s.sensitivity_db, s.sensitivity_db_std, s.sensitivity_u_db, s.sensitivity_expanded_u_db, s.sensitivity_k,
+       s.phase_deg, s.phase_u_deg, s.phase_expanded_u_deg, s.phase_k,
+       s.relative_drift_pct_s, s.relative_drift_u_pct_s, s.relative_drift_expanded_u_pct_s, s.relative_drift_k,
+       s.tilt_offset_deg, s.tilt_offset_u_deg, s.tilt_offset_expanded_u_deg, s.tilt_offset_k
+FROM replicate_stats s
+JOIN points p USING (campaign_id, point_index)
+JOIN campaigns c USING (campaign_id);
+CREATE VIEW point_figures AS
+SELECT campaign_id, rig_id, campaign_name, campaign_state, device, device_serial, finished_unix_s,
+       point_index, motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg, axis, axis_freq_hz,
+       replicates, 'sensitivity' AS quantity, 'dB' AS unit, sensitivity_db AS value,
+       sensitivity_u_db AS u, sensitivity_expanded_u_db AS expanded_u, sensitivity_k AS k
+FROM point_summary
+UNION ALL
+SELECT campaign_id, rig_id, campaign_name, campaign_state, device, device_serial, finished_unix_s,
+       point_index, motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg, axis, axis_freq_hz,
+       replicates, 'phase', 'deg', phase_deg, phase_u_deg, phase_expanded_u_deg, phase_k
+FROM point_summary
+UNION ALL
+SELECT campaign_id, rig_id, campaign_name, campaign_state, device, device_serial, finished_unix_s,
+       point_index, motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg, axis, axis_freq_hz,
+       replicates, 'relative_drift', '%/s', relative_drift_pct_s, relative_drift_u_pct_s,
+       relative_drift_expanded_u_pct_s, relative_drift_k
+FROM point_summary
+UNION ALL
+SELECT campaign_id, rig_id, campaign_name, campaign_state, device, device_serial, finished_unix_s,
+       point_index, motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg, axis, axis_freq_hz,
+       replicates, 'tilt_offset', 'deg', tilt_offset_deg, tilt_offset_u_deg, tilt_offset_expanded_u_deg,
+       tilt_offset_k
+FROM point_summary;
+CREATE VIEW device_trends AS
+SELECT device_serial, device, finished_unix_s, campaign_id, rig_id, campaign_name, point_index,
+       motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg, axis, axis_freq_hz, replicates,
+       quantity, unit, value, u, expanded_u, k
+FROM point_figures
+WHERE campaign_state = 'CAMPAIGN_STATE_FINISHED' AND device_serial IS NOT NULL;
+)sql",
 };
 
 }  // namespace

@@ -37,6 +37,20 @@ StatusOr<std::unique_ptr<Database>> Database::Open(const std::string& path, cons
   return out;
 }
 
+StatusOr<std::unique_ptr<Database>> Database::OpenReadOnly(const std::string& path) {
+  sqlite3* db = nullptr;
+  const int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
+  if (rc != SQLITE_OK) {
+    Status s = SqliteError(db, rc, "open " + path + " read-only");
+    sqlite3_close(db);
+    return s;
+  }
+  std::unique_ptr<Database> out(new Database(db, path));
+  sqlite3_busy_timeout(db, 5000);
+  CONELAB_RETURN_IF_ERROR(out->Execute("PRAGMA query_only=ON;"));
+  return out;
+}
+
 // close_v2: a statement still alive (destroyed after its database) defers the close to its own
 // finalization instead of leaving the connection open for good.
 Database::~Database() { sqlite3_close_v2(db_); }
@@ -140,6 +154,15 @@ std::string Statement::ColumnBlob(int i) const {
               : std::string();
 }
 bool Statement::ColumnIsNull(int i) const { return sqlite3_column_type(stmt_, i) == SQLITE_NULL; }
+int Statement::ColumnCount() const { return sqlite3_column_count(stmt_); }
+std::string Statement::ColumnName(int i) const {
+  const char* name = sqlite3_column_name(stmt_, i);
+  return name != nullptr ? name : "";
+}
+bool Statement::ColumnIsNumber(int i) const {
+  const int type = sqlite3_column_type(stmt_, i);
+  return type == SQLITE_INTEGER || type == SQLITE_FLOAT;
+}
 
 Transaction::~Transaction() {
   if (open_) (void)db_->Execute("ROLLBACK");

@@ -23,6 +23,9 @@ class Database {
   // `vfs`: an SQLite VFS name (storage/fault_vfs.h in tests); empty = the default.
   static StatusOr<std::unique_ptr<Database>> Open(const std::string& path,
                                                   const std::string& vfs = "");
+  // Opens an existing file for reading only (a dashboard reading the public views beside the
+  // server's writer); query_only, so not even a PRAGMA writes.
+  static StatusOr<std::unique_ptr<Database>> OpenReadOnly(const std::string& path);
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
@@ -67,6 +70,10 @@ class Statement {
   std::string ColumnText(int index) const;
   std::string ColumnBlob(int index) const;
   bool ColumnIsNull(int index) const;
+  // The result's shape: its column count and names, and whether a value is a number.
+  int ColumnCount() const;
+  std::string ColumnName(int index) const;
+  bool ColumnIsNumber(int index) const;
 
  private:
   friend class Database;

@@ -72,6 +72,9 @@ target_link_libraries(convert_test PRIVATE conelab::plan)
 target_compile_definitions(convert_test PRIVATE
   CONELAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+conelab_unit_test(report_test unit/clients/report/report_test.cc)
+target_link_libraries(report_test PRIVATE conelab::report)
+
 conelab_unit_test(toolchain_test integration/toolchain_test.cc)
 target_link_libraries(toolchain_test PRIVATE conelab::grpc conelab::dds_types SQLite::SQLite3)
 
@@ -128,6 +131,15 @@ if(CONELAB_NODE AND CONELAB_NPM AND CONELAB_CHROMIUM)
     WORKING_DIRECTORY ${browser_dir})
   set_tests_properties(browser_npm_ci PROPERTIES FIXTURES_SETUP browser TIMEOUT 300)
   file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/screenshots)
+  # Calibration reports: HTML, and PDF printed by the same chromium, read back with poppler.
+  find_program(CONELAB_PDFTOPPM pdftoppm)
+  if(CONELAB_PDFTOPPM)
+    conelab_server_test(server_report_test 69 600 -m unittest -v test_report)
+    set_property(TEST server_report_test APPEND PROPERTY ENVIRONMENT
+      "CONELAB_SCREENSHOTS=${PROJECT_BINARY_DIR}/screenshots;CONELAB_CHROMIUM=${CONELAB_CHROMIUM}")
+  else()
+    message(WARNING "poppler-utils missing: the calibration report test is left out (deploy/setup.sh installs it)")
+  endif()
   add_test(NAME dashboard_browser_test
     COMMAND ${CONELAB_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/dashboard_test.js)
   set_tests_properties(dashboard_browser_test PROPERTIES FIXTURES_REQUIRED browser TIMEOUT 300

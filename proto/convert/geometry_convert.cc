@@ -1,5 +1,6 @@
 #include "proto/convert/geometry_convert.h"
 #include "core/common/format.h"
+#include "core/common/fnv.h"
 
 #include <cmath>
 
@@ -105,6 +106,10 @@ StatusOr<StewartGeometry> LoadGeometryFile(const std::string& path) {
   StatusOr<StewartGeometry> geometry = GeometryFromProto(message);
   if (!geometry.ok()) return geometry.status().WithPrefix(path);
   return geometry;
+}
+
+std::string GeometryDigest(const v1::StewartGeometry& geometry) {
+  return Fnv1a64Hex(geometry.SerializeAsString());
 }
 
 }  // namespace conelab

@@ -21,4 +21,8 @@ v1::StewartGeometry GeometryToProto(const StewartGeometry& geometry, const std::
 // with the file's path.
 StatusOr<StewartGeometry> LoadGeometryFile(const std::string& path);
 
+// FNV-1a 64 of the geometry's serialisation, 16 hex digits: one platform, one digest (a lab's
+// provenance and a report name the platform by it).
+std::string GeometryDigest(const v1::StewartGeometry& geometry);
+
 }  // namespace conelab

@@ -36,7 +36,8 @@ function table(headers, rows) {
   for (const row of rows) {
     // Counts and indices as whole numbers, measured values to 4 decimals (or exponents).
     t.append(el("tr", {}, ...row.map(c => el("td", {class: typeof c === "number" ? "" : "text"},
-                                               typeof c !== "number" ? c : Number.isInteger(c) ? String(c) : fmt(c)))));
+                                               c === undefined || c === null ? "–" : typeof c !== "number" ? c
+                                               : Number.isInteger(c) ? String(c) : fmt(c)))));
   }
   return t;
 }
@@ -140,95 +141,339 @@ async function campaignsPage() {
   main.replaceChildren(...children);
 }
 
-// One quantity of one axis against frequency, with its expanded uncertainty as a band.
-function bodePlot(title, unit, points, axis, key, budgetKey, logY = false) {
-  const xs = [], ys = [], lo = [], hi = [];
+// The rows every plot draws: one per point, axis and quantity, in the shape of the SQL view
+// point_figures (docs/sql.md). A rig's pages read that view (/api/campaigns/ID/figures); a lab's
+// build the same rows from the LabService's results.
+const QUANTITIES = [
+  {quantity: "sensitivity", key: "sensitivity_db", title: "tilt sensitivity S", unit: "dB"},
+  {quantity: "phase", key: "phase_deg", title: "phase", unit: "deg"},
+  {quantity: "relative_drift", key: "relative_drift_pct_s", title: "relative drift V_p", unit: "%/s"},
+];
+
+function rowsOfResults(points) {
+  const rows = [];
   for (const p of points) {
-    const s = (p.stats || []).find(a => a.axis === axis);
-    if (!s) continue;
-    const u = ((s.uncertainty || {})[budgetKey] || {}).expanded || 0;
-    xs.push(p.motion === "dual" ? p.freq_x_hz : p.freq_hz);
-    ys.push(s[key] || 0);
-    lo.push((s[key] || 0) - u);
-    hi.push((s[key] || 0) + u);
+    for (const s of p.stats || []) {
+      const u = s.uncertainty || {};
+      for (const [quantity, key, ukey] of [["sensitivity", "sensitivity_db", "sensitivity_u_db"],
+                                            ["phase", "phase_deg", "phase_u_deg"],
+                                            ["relative_drift", "relative_drift_pct_s", "relative_drift_u_pct_s"],
+                                            ["tilt_offset", "tilt_offset_deg", "tilt_offset_u_deg"]]) {
+        const b = u[key] || {};
+        rows.push({point_index: p.point_index || 0, motion: p.motion, freq_hz: p.freq_hz || 0,
+                   freq_x_hz: p.freq_x_hz || 0, freq_y_hz: p.freq_y_hz || 0, cone_angle_deg: p.cone_angle_deg || 0,
+                   axis: s.axis, axis_freq_hz: s.freq_hz || 0, replicates: s.replicates || 0, quantity,
+                   value: s[key] === undefined ? 0 : s[key], u: s[ukey] || 0, expanded_u: b.expanded || 0,
+                   k: b.coverage_factor || 0});
+      }
+    }
   }
-  const box = el("div", {class: "plot", "data-quantity": key, "data-axis": axis});
-  box.append(el("h3", {}, `${title}, ${axis}`));
-  if (xs.length === 0) return box;
-  const order = xs.map((_, i) => i).sort((a, b) => xs[a] - xs[b]);
-  const pick = v => order.map(i => v[i]);
-  const data = [pick(xs), pick(ys), pick(hi), pick(lo)];
-  box.dataset.values = JSON.stringify(data[1]);
+  return rows;
+}
+
+// The curve a point belongs to: a dual cone's Y frequency, the motion otherwise.
+function familyOf(r) {
+  if (r.motion === "dual") return `dual, f_y = ${r.freq_y_hz} Hz`;
+  if (r.motion === "turntable") return "turntable swing";
+  if (r.motion === "attitude") return "attitude cone";
+  return "classical cone";
+}
+const xOf = r => r.motion === "dual" ? r.freq_x_hz : r.freq_hz;
+const PALETTE = ["#1f5fa8", "#c0392b", "#2e8b57", "#8e44ad", "#d35400", "#16a085", "#7f8c8d", "#b7950b"];
+
+// The legend names the curves, not their +U and -U edges (every curve is followed by its two).
+function legendOfCurvesOnly(box) {
+  box.querySelectorAll(".u-legend .u-series").forEach((row, i) => { if (i > 0 && (i - 1) % 3 !== 0) row.style.display = "none"; });
+}
+
+// One quantity of one axis against frequency (log), one curve per series (`seriesOf` names a
+// row's), each with its expanded uncertainty U as a band. data-values holds the first curve's
+// values in frequency order (what the browser test checks against the API).
+function bodePlot(q, axis, rows, seriesOf = familyOf) {
+  const mine = rows.filter(r => r.axis === axis && r.quantity === q.quantity && r.value !== null);
+  const names = [...new Set(mine.map(seriesOf))];
+  const box = el("div", {class: "plot", "data-quantity": q.key, "data-axis": axis});
+  box.append(el("h3", {}, `${q.title}, ${axis}`));
+  if (mine.length === 0) {
+    box.append(el("p", {class: "note"}, "no points"));
+    return box;
+  }
+  const xs = [...new Set(mine.map(xOf))].sort((a, b) => a - b);
+  const data = [xs];
+  const series = [{label: "f [Hz]"}];
+  const bands = [];
+  names.forEach((name, i) => {
+    const at = new Map(mine.filter(r => seriesOf(r) === name).map(r => [xOf(r), r]));
+    const y = xs.map(x => at.has(x) ? at.get(x).value : null);
+    const u = xs.map(x => at.has(x) ? (at.get(x).expanded_u || 0) : null);
+    if (i === 0) box.dataset.values = JSON.stringify(y.filter(v => v !== null));
+    const color = PALETTE[i % PALETTE.length];
+    const base = data.length;
+    data.push(y, y.map((v, j) => v === null ? null : v + u[j]), y.map((v, j) => v === null ? null : v - u[j]));
+    series.push({label: name, stroke: color, width: 2, points: {show: true, size: 5}, spanGaps: true},
+                {label: "", stroke: color + "55", dash: [4, 4], spanGaps: true, points: {show: false}},
+                {label: "", stroke: color + "55", dash: [4, 4], spanGaps: true, points: {show: false}});
+    bands.push({series: [base + 1, base + 2], fill: color + "1f"});
+  });
+  box.dataset.series = JSON.stringify(names);
   new uPlot({
     width: 600, height: 300, title: "",
-    scales: {x: {time: false, distr: 3}, y: {distr: logY ? 3 : 1}},
-    axes: [{label: "frequency [Hz]"}, {label: `${title} [${unit}]`, size: 70}],
-    series: [{label: "f [Hz]"},
-             {label: `${title} [${unit}]`, stroke: "#1f5fa8", width: 2, points: {show: true, size: 6}},
-             {label: "+U", stroke: "#9bb6d8", dash: [4, 4]},
-             {label: "−U", stroke: "#9bb6d8", dash: [4, 4]}],
-    bands: [{series: [2, 3], fill: "rgba(31,95,168,0.12)"}],
+    scales: {x: {time: false, distr: 3}},
+    axes: [{label: "frequency [Hz]" + (mine.some(r => r.motion === "dual") ? " (dual cones: f_x)" : "")},
+           {label: `${q.title} [${q.unit}]`, size: 70}],
+    series, bands,
     legend: {live: false},
   }, data, box);
+  legendOfCurvesOnly(box);
   return box;
 }
 
-function toCsv(points) {
+function toCsv(rows) {
   const head = ["point_index", "motion", "freq_hz", "freq_x_hz", "freq_y_hz", "cone_angle_deg", "axis",
-                "replicates", "sensitivity_db", "sensitivity_u_db", "phase_deg", "phase_u_deg",
-                "relative_drift_pct_s", "relative_drift_u_pct_s", "tilt_offset_deg"];
+                "axis_freq_hz", "replicates", "quantity", "value", "u", "expanded_u", "k"];
   const lines = [head.join(",")];
+  for (const r of rows) lines.push(head.map(h => r[h] === null || r[h] === undefined ? "" : r[h]).join(","));
+  return lines.join("\n") + "\n";
+}
+
+// Cone against turntable at the same frequency and axis, with the combined standard u.
+function deviationTable(rows) {
+  const s = rows.filter(r => r.quantity === "sensitivity" && r.value !== null);
+  const out = [];
+  for (const c of s.filter(r => r.motion === "classical")) {
+    const t = s.find(r => r.motion === "turntable" && r.axis === c.axis && Math.abs(r.freq_hz - c.freq_hz) < 1e-9 * c.freq_hz);
+    if (!t) continue;
+    out.push([c.freq_hz, c.axis, c.value, t.value, c.value - t.value, Math.hypot(c.u || 0, t.u || 0)]);
+  }
+  if (out.length === 0) return [];
+  return [el("h2", {}, "Cone against turntable swing (same frequency and axis)"),
+          table(["f [Hz]", "axis", "S cone [dB]", "S turntable [dB]", "S cone − S turntable [dB]", "u (k = 1) [dB]"], out)];
+}
+
+// Every replicate of every point (the runs behind each mean).
+function replicateTable(points) {
+  const rows = [];
   for (const p of points) {
-    for (const s of p.stats || []) {
-      lines.push([p.point_index || 0, p.motion, p.freq_hz || 0, p.freq_x_hz || 0, p.freq_y_hz || 0,
-                  p.cone_angle_deg || 0, s.axis, s.replicates || 0, s.sensitivity_db, s.sensitivity_u_db,
-                  s.phase_deg, s.phase_u_deg, s.relative_drift_pct_s, s.relative_drift_u_pct_s,
-                  s.tilt_offset_deg].join(","));
+    for (const a of p.runs || []) {
+      rows.push([p.point_index || 0, p.motion, a.axis, a.replicate || 0, a.freq_hz || 0, a.sensitivity_db || 0,
+                 a.phase_deg || 0, a.relative_drift_pct_s || 0, a.tilt_offset_deg || 0, a.rig_id || p.rig_id || ""]);
     }
   }
-  return lines.join("\n") + "\n";
+  const details = el("details", {id: "replicates"});
+  details.append(el("summary", {}, `Replicates (${rows.length} runs)`),
+                 table(["point", "motion", "axis", "replicate", "f [Hz]", "S [dB]", "phase [deg]", "V_p [%/s]",
+                        "tilt offset [deg]", "rig"], rows));
+  return details;
 }
 
 let refresh = null;
 
+async function figuresOf(id, results) {
+  if ((await kind()) === "lab") return rowsOfResults(results.points || []);
+  return (await api("/campaigns/" + id + "/figures")).figures;
+}
+
 async function campaignPage(id) {
   const [c, r] = await Promise.all([api("/campaigns/" + id), api("/campaigns/" + id + "/results")]);
+  const rows = await figuresOf(id, r);
   const state = stateName(c.state);
   // A lab campaign counts points (and names its rigs), a rig's campaign runs.
   const progress = c.runs_total !== undefined ? `${c.runs_done || 0} of ${c.runs_total || 0} runs`
                                               : `${c.points_done || 0} of ${c.points || 0} points` + (c.rig_id ? ` on ${c.rig_id}` : "");
   document.title = `conelab ${c.name} (${state})`;
   const points = r.points || [];
-  const cones = points.filter(p => p.motion !== "turntable" && p.motion !== "attitude");
   const plots = el("div", {class: "plots"});
-  for (const axis of ["roll", "pitch"]) {
-    plots.append(bodePlot("tilt sensitivity S", "dB", cones, axis, "sensitivity_db", "sensitivity_db"));
+  for (const q of QUANTITIES) for (const axis of ["roll", "pitch"]) plots.append(bodePlot(q, axis, rows));
+  const byPoint = new Map();
+  for (const row of rows) {
+    const key = `${row.point_index}/${row.axis}`;
+    if (!byPoint.has(key)) byPoint.set(key, {row, q: {}});
+    byPoint.get(key).q[row.quantity] = row;
   }
-  for (const axis of ["roll", "pitch"]) plots.append(bodePlot("phase", "deg", cones, axis, "phase_deg", "phase_deg"));
-  for (const axis of ["roll", "pitch"]) {
-    plots.append(bodePlot("relative drift V_p", "%/s", cones, axis, "relative_drift_pct_s", "relative_drift_pct_s"));
-  }
-  const rows = [];
-  for (const p of points) {
-    for (const s of p.stats || []) {
-      rows.push([p.point_index || 0, p.motion, p.motion === "dual" ? p.freq_x_hz : p.freq_hz, p.cone_angle_deg || 0,
-                 s.axis, s.replicates || 0, s.sensitivity_db || 0, s.sensitivity_u_db || 0, s.sensitivity_db_std || 0,
-                 s.phase_deg || 0, s.phase_u_deg || 0, s.relative_drift_pct_s || 0, s.relative_drift_u_pct_s || 0]);
-    }
-  }
-  const csv = URL.createObjectURL(new Blob([toCsv(points)], {type: "text/csv"}));
+  const perPoint = [...byPoint.values()].map(({row, q}) => [
+    row.point_index, familyOf(row), row.axis_freq_hz, row.cone_angle_deg, row.axis, row.replicates,
+    (q.sensitivity || {}).value, (q.sensitivity || {}).u, (q.sensitivity || {}).expanded_u,
+    (q.phase || {}).value, (q.phase || {}).expanded_u, (q.relative_drift || {}).value, (q.relative_drift || {}).expanded_u]);
+  const csv = URL.createObjectURL(new Blob([toCsv(rows)], {type: "text/csv"}));
   main.replaceChildren(
     el("h1", {}, `Campaign ${c.name}`),
     el("p", {id: "progress"}, `${c.campaign_id}: ${state}, ${progress}`,
        (c.message || c.error) ? ` — ${c.message || c.error}` : ""),
     el("p", {}, el("a", {href: "/api/campaigns/" + id + "/results", id: "json"}, "results as JSON"), " · ",
-       el("a", {href: csv, download: id + ".csv", id: "csv"}, "results as CSV")),
-    el("h2", {}, "Against frequency (cones; bands: expanded uncertainty U, about 95 %)"), plots,
-    el("h2", {}, "Per point and axis (replicate means; u: standard uncertainty of the mean)"),
-    table(["point", "motion", "f [Hz]", "cone [deg]", "axis", "n", "S [dB]", "u(S)", "std(S)",
-           "phase [deg]", "u(phase)", "V_p [%/s]", "u(V_p)"], rows));
+       el("a", {href: csv, download: id + ".csv", id: "csv"}, "figures as CSV"), " · ",
+       el("a", {href: "/compare?ids=" + encodeURIComponent(id)}, "compare with others"),
+       c.device_serial ? el("span", {}, " · ", el("a", {href: "/trend?device_serial=" + encodeURIComponent(c.device_serial)},
+                                                  `trend of ${c.device_serial}`)) : ""),
+    el("h2", {}, "Against frequency (one curve per motion family; bands: expanded uncertainty U, about 95 %)"), plots,
+    ...deviationTable(rows),
+    el("h2", {}, "Per point and axis (replicate means; u: standard uncertainty, U: expanded)"),
+    table(["point", "motion", "f [Hz]", "cone [deg]", "axis", "n", "S [dB]", "u(S)", "U(S)",
+           "phase [deg]", "U(phase)", "V_p [%/s]", "U(V_p)"], perPoint),
+    replicateTable(points));
   clearTimeout(refresh);
   if (state === "queued" || state === "running") refresh = setTimeout(show, 2000);
+}
+
+// Two or more campaigns on the same axes: /compare?ids=A,B,...
+async function comparePage() {
+  const params = new URLSearchParams(location.search);
+  const ids = (params.get("ids") || "").split(",").map(s => s.trim()).filter(Boolean);
+  document.title = "conelab compare";
+  const form = el("form", {class: "filters", method: "get", action: "/compare"},
+    el("label", {}, "campaign ids (comma-separated) ", el("input", {name: "ids", size: 80, value: ids.join(",")})),
+    el("button", {type: "submit"}, "compare"));
+  if (ids.length === 0) return main.replaceChildren(el("h1", {}, "Compare campaigns"), form);
+  const rows = [];
+  for (const id of ids) {
+    const [c, r] = await Promise.all([api("/campaigns/" + id), api("/campaigns/" + id + "/results")]);
+    for (const row of await figuresOf(id, r)) rows.push({...row, series: `${c.name} (${id.slice(0, 12)}…), ${familyOf(row)}`});
+  }
+  const plots = el("div", {class: "plots"});
+  for (const q of QUANTITIES) for (const axis of ["roll", "pitch"]) plots.append(bodePlot(q, axis, rows, r => r.series));
+  main.replaceChildren(el("h1", {}, `Compare ${ids.length} campaigns`), form, plots);
+}
+
+// One device over time, from the view device_trends: /trend?device_serial=S[&freq=F]
+async function trendPage() {
+  document.title = "conelab trend";
+  if ((await kind()) === "lab") {
+    return main.replaceChildren(el("h1", {}, "Device trend"),
+      el("p", {}, "Trends read a rig's SQL view device_trends: open the dashboard of the rig the device is mounted on."));
+  }
+  const params = new URLSearchParams(location.search);
+  const serial = params.get("device_serial") || "";
+  const devices = (await api("/devices")).devices;
+  const pick = el("select", {name: "device_serial"});
+  for (const d of devices) {
+    const o = el("option", {value: d.device_serial}, `${d.device_serial} (${d.device}, ${d.campaigns} campaigns)`);
+    if (d.device_serial === serial) o.selected = true;
+    pick.append(o);
+  }
+  const form = el("form", {class: "filters", method: "get", action: "/trend"}, el("label", {}, "device ", pick),
+                  el("button", {type: "submit"}, "show"));
+  if (!serial) return main.replaceChildren(el("h1", {}, "Device trend"), form,
+                                          devices.length ? "" : el("p", {}, "No finished campaign has a device serial yet."));
+  const trends = (await api("/trends?device_serial=" + encodeURIComponent(serial) + "&quantity=sensitivity")).trends
+    .filter(r => r.motion === "classical" && r.value !== null);
+  const freqs = [...new Set(trends.map(r => r.axis_freq_hz))].sort((a, b) => a - b);
+  const freq = params.has("freq") ? Number(params.get("freq")) : freqs[freqs.length - 1];
+  const fpick = el("select", {name: "freq"});
+  for (const f of freqs) {
+    const o = el("option", {value: String(f)}, `${f} Hz`);
+    if (f === freq) o.selected = true;
+    fpick.append(o);
+  }
+  form.insertBefore(el("label", {}, "frequency ", fpick), form.lastChild);
+  const at = trends.filter(r => r.axis_freq_hz === freq);
+  const times = [...new Set(at.map(r => r.finished_unix_s))].sort((a, b) => a - b);
+  const data = [times], series = [{label: "finished"}], bands = [];
+  ["roll", "pitch"].forEach((axis, i) => {
+    const byTime = new Map(at.filter(r => r.axis === axis).map(r => [r.finished_unix_s, r]));
+    const y = times.map(t => byTime.has(t) ? byTime.get(t).value : null);
+    const u = times.map(t => byTime.has(t) ? byTime.get(t).expanded_u || 0 : null);
+    const color = PALETTE[i];
+    const base = data.length;
+    data.push(y, y.map((v, j) => v === null ? null : v + u[j]), y.map((v, j) => v === null ? null : v - u[j]));
+    series.push({label: `S ${axis}`, stroke: color, width: 2, points: {show: true, size: 6}, spanGaps: true},
+                {label: "", stroke: color + "55", dash: [4, 4], spanGaps: true, points: {show: false}},
+                {label: "", stroke: color + "55", dash: [4, 4], spanGaps: true, points: {show: false}});
+    bands.push({series: [base + 1, base + 2], fill: color + "1f"});
+  });
+  const box = el("div", {class: "plot", id: "trend", "data-values": JSON.stringify(data[1].filter(v => v !== null))});
+  box.append(el("h3", {}, `tilt sensitivity S at ${freq} Hz (classical cone), ${serial}, over time`));
+  new uPlot({width: 1000, height: 320, title: "", scales: {x: {time: true}},
+             axes: [{label: "campaign finished (local time)"}, {label: "S [dB]", size: 70}],
+             series, bands, legend: {live: false}}, data, box);
+  legendOfCurvesOnly(box);
+  main.replaceChildren(el("h1", {}, `Trend of ${serial}`), form, box,
+    table(["finished (UTC)", "campaign", "axis", "S [dB]", "U [dB]", "n"],
+          at.map(r => [new Date(r.finished_unix_s * 1000).toISOString().replace(".000", ""),
+                       el("a", {href: "/campaigns/" + r.campaign_id}, r.campaign_id), r.axis, r.value, r.expanded_u,
+                       r.replicates])));
+}
+
+// The running point live, from the rigs' DDS streams: /api/live sends each rig's latest pose,
+// legs and tilt as server-sent events (read with fetch, so the bearer token goes in its header).
+let liveAbort = null;
+
+async function livePage() {
+  document.title = "conelab live";
+  const params = new URLSearchParams(location.search);
+  const want = params.get("rig_id") || "";
+  const status = el("p", {id: "live-status"}, "connecting…");
+  const info = el("div", {id: "live-info"});
+  const chartBox = el("div", {class: "plot", id: "live-chart"});
+  chartBox.append(el("h3", {}, "commanded and actual platform tilt, and the device's tilt (last 10 s)"));
+  const window_s = 10;
+  const data = [[], [], [], [], [], [], []];
+  const chart = new uPlot({
+    width: 1100, height: 340, title: "", scales: {x: {time: false}},
+    axes: [{label: "rig time [s]"}, {label: "tilt [deg]", size: 60}],
+    series: [{label: "t [s]"},
+             {label: "commanded roll", stroke: "#9bb6d8", width: 1, dash: [6, 3]},
+             {label: "actual roll", stroke: "#1f5fa8", width: 2},
+             {label: "device roll", stroke: "#2e8b57", width: 2},
+             {label: "commanded pitch", stroke: "#e0a8a0", width: 1, dash: [6, 3]},
+             {label: "actual pitch", stroke: "#c0392b", width: 2},
+             {label: "device pitch", stroke: "#d35400", width: 2}],
+    legend: {live: false},
+  }, data, chartBox);
+  main.replaceChildren(el("h1", {}, "Live"), status, info, chartBox);
+  if (liveAbort) liveAbort.abort();
+  liveAbort = new AbortController();
+  const headers = {};
+  const token = localStorage.getItem("conelab-token");
+  if (token) headers["Authorization"] = "Bearer " + token;
+  const query = new URLSearchParams({max_hz: "10"});
+  if (want) query.set("rig_id", want);
+  const r = await fetch("/api/live?" + query, {headers, signal: liveAbort.signal});
+  if (!r.ok) {
+    const body = await r.json();
+    throw new Error(`${r.status} ${body.error}: ${body.message}`);
+  }
+  const reader = r.body.getReader();
+  const decoder = new TextDecoder();
+  let buffer = "", events = 0;
+  const started = performance.now();
+  main.dataset.events = "0";
+  for (;;) {
+    const {value, done} = await reader.read();
+    if (done) break;
+    buffer += decoder.decode(value, {stream: true});
+    let end;
+    while ((end = buffer.indexOf("\n\n")) >= 0) {
+      const block = buffer.slice(0, end);
+      buffer = buffer.slice(end + 2);
+      if (!block.startsWith("data: ")) continue;  // ": idle" keeps the stream open
+      const rigs = JSON.parse(block.slice(6)).rigs;
+      events += 1;
+      main.dataset.events = String(events);
+      const rate = events / ((performance.now() - started) / 1000);
+      status.textContent = `${events} updates, ${rate.toFixed(1)} a second` +
+        (rigs.length === 0 ? "; no rig has published yet" : "");
+      if (rigs.length === 0) continue;
+      const live = rigs.find(g => !want || g.rig_id === want) || rigs[0];
+      main.dataset.last = JSON.stringify(live);
+      info.replaceChildren(
+        table(["rig", "campaign", "point", "rig time [s]", "age [s]", "pose samples", "tilt samples"],
+              [[live.rig_id, live.campaign_id ? el("a", {href: "/campaigns/" + live.campaign_id}, live.campaign_id) : "idle",
+                live.point_index, live.pose_t_s, live.age_s, live.pose_samples, live.tilt_samples]]),
+        table(["", "roll [deg]", "pitch [deg]", "yaw [deg]", "x [mm]", "y [mm]", "z [mm]"],
+              [["commanded", ...live.commanded_rpy_deg, ...live.commanded_position_m.map(v => v * 1000)],
+               ["actual", ...live.actual_rpy_deg, ...live.actual_position_m.map(v => v * 1000)],
+               ["device", live.tilt_roll_deg, live.tilt_pitch_deg, "", "", "", ""]]),
+        table(["leg", "1", "2", "3", "4", "5", "6"],
+              [["commanded [mm]", ...live.legs_commanded_m.map(v => v * 1000)],
+               ["measured [mm]", ...live.legs_measured_m.map(v => v * 1000)],
+               ["measured − commanded [µm]", ...live.legs_measured_m.map((v, i) => (v - live.legs_commanded_m[i]) * 1e6)]]));
+      const t = live.pose_t_s;
+      if (data[0].length && t < data[0][data[0].length - 1]) data.forEach(a => a.length = 0);  // a new point
+      [t, live.commanded_rpy_deg[0], live.actual_rpy_deg[0], live.tilt_roll_deg,
+       live.commanded_rpy_deg[1], live.actual_rpy_deg[1], live.tilt_pitch_deg].forEach((v, i) => data[i].push(v));
+      while (data[0].length && data[0][0] < t - window_s) data.forEach(a => a.shift());
+      chart.setData(data);
+    }
+  }
 }
 
 async function route() {
@@ -237,6 +482,9 @@ async function route() {
   const lab = (await kind()) === "lab";
   if (m) return campaignPage(decodeURIComponent(m[1]));
   if (path === "/campaigns") return lab ? labCampaignsPage() : campaignsPage();
+  if (path === "/compare") return comparePage();
+  if (path === "/trend") return trendPage();
+  if (path === "/live") return livePage();
   return lab ? labRigsPage() : rigPage();
 }
 

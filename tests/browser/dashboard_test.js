@@ -108,6 +108,70 @@ async function main() {
     const titles = await page.$$eval(".plot h3", hs => hs.map(h => h.textContent));
     assert.ok(titles.includes("tilt sensitivity S, roll") && titles.includes("relative drift V_p, pitch"), titles.join("; "));
 
+    // A comparison campaign (cones and turntable swings): one curve per motion, the deviation
+    // table, the replicates; the compare page over two campaigns; the trend of the rig's device.
+    const specFile = path.join(dir, "comparison.json");
+    const point = (motion, f) => ({motion, freq_hz: f, cone_angle_deg: 3, periods: 2, settle_s: 1,
+                                   ...(motion === "MOTION_TURNTABLE" ? {axis: "SWING_AXIS_ROLL"} : {})});
+    fs.writeFileSync(specFile, JSON.stringify({name: "cone-vs-table", replicates: 2, points: [
+      point("MOTION_CLASSICAL", 1), point("MOTION_CLASSICAL", 2), point("MOTION_TURNTABLE", 1), point("MOTION_TURNTABLE", 2)]}));
+    const third = cli(rig.target, operator.token, "campaign", "submit", "--spec", specFile).campaign_id;
+    cli(rig.target, operator.token, "campaign", "wait", third);
+    const api = async route => (await fetch(rig.http + "/api" + route, {headers: {Authorization: "Bearer " + viewer.token}})).json();
+    const thirdResults = await api(`/campaigns/${third}/results`);
+    await visit("/campaigns/" + third, "campaign-comparison.png", () => document.querySelectorAll(".plot canvas").length >= 6);
+    const families = JSON.parse(await page.$eval('.plot[data-quantity="sensitivity_db"][data-axis="roll"]', e => e.dataset.series));
+    assert.deepEqual(families, ["classical cone", "turntable swing"]);
+    const sOf = (results, motion, f) => results.points.find(p => p.motion === motion && p.freq_hz === f)
+      .stats.find(s => s.axis === "roll").sensitivity_db;
+    const deviationRows = await page.$$eval("table", ts => {
+      const t = ts.find(x => x.textContent.includes("S cone − S turntable [dB]"));
+      return t ? [...t.querySelectorAll("tr")].slice(1).map(r => [...r.cells].map(c => c.textContent)) : null;
+    });
+    assert.ok(deviationRows, "the deviation table");
+    for (const [f, axis, , , deviation] of deviationRows) {
+      assert.equal(axis, "roll");
+      const expected = sOf(thirdResults, "classical", Number(f)) - sOf(thirdResults, "turntable", Number(f));
+      assert.ok(Math.abs(Number(deviation) - expected) <= 5e-5 || deviation === expected.toExponential(3),
+                `deviation at ${f} Hz: ${deviation} against ${expected}`);
+    }
+    assert.equal(deviationRows.length, 2);
+    assert.match(await page.$eval("#replicates summary", e => e.textContent), /Replicates \([1-9][0-9]* runs\)/);
+    await visit(`/compare?ids=${first},${third}`, "compare.png", () => document.querySelectorAll(".plot canvas").length >= 6);
+    const compared = JSON.parse(await page.$eval('.plot[data-quantity="sensitivity_db"][data-axis="roll"]', e => e.dataset.series));
+    assert.equal(compared.length, 3, compared.join("; "));  // the first's cones, the third's cones and swings
+    await visit("/trend?device_serial=twin-rig-browser&freq=1", "trend.png", () => document.querySelector("#trend canvas"));
+    const trend = JSON.parse(await page.$eval("#trend", e => e.dataset.values));
+    // The three campaigns with a classical 1 Hz point, each its roll S.
+    const firstResults = results;
+    const secondResults = await api(`/campaigns/${second}/results`);
+    const expectedTrend = [firstResults, secondResults, thirdResults].map(r => sOf(r, "classical", 1));
+    assert.deepEqual(trend.slice().sort(), expectedTrend.slice().sort());
+
+    // The live page updates from the DDS streams while a realtime point runs: the running
+    // campaign's pose, legs and tilt, several times a second.
+    const running = cli(rig.target, operator.token, "campaign", "submit", "--preset", "paper-classical",
+                        "--freqs", "1", "--replicates", "1", "--pacing", "realtime").campaign_id;
+    await page.goto(rig.http + "/live", {waitUntil: "domcontentloaded"});
+    const liveStart = Date.now();
+    await page.waitForFunction(id => Number(document.getElementById("main").dataset.events || 0) >= 20 &&
+                                     JSON.parse(document.getElementById("main").dataset.last || "{}").campaign_id === id,
+                               {timeout: 30000}, running);
+    const liveEvents = Number(await page.$eval("#main", e => e.dataset.events));
+    const last = JSON.parse(await page.$eval("#main", e => e.dataset.last));
+    assert.equal(last.rig_id, "rig-browser");
+    assert.equal(last.legs_measured_m.length, 6);
+    assert.ok(last.pose_samples > 0 && last.tilt_samples > 0, JSON.stringify(last));
+    // The platform's tilt is within the point's cone (the preset's automatic angle, at most 10 deg)
+    const cone = 10;
+    assert.ok(Math.hypot(last.actual_rpy_deg[0], last.actual_rpy_deg[1]) <= cone * 1.05 + 0.05,
+              `actual tilt ${JSON.stringify(last.actual_rpy_deg)} against the ${cone} deg cone`);
+    await page.screenshot({path: path.join(SHOTS, "live.png"), fullPage: true});
+    const liveRate = liveEvents / ((Date.now() - liveStart) / 1000);
+    console.log(`live: ${liveEvents} updates, ${liveRate.toFixed(1)} a second (max_hz 10)`);
+    assert.ok(liveRate > 3, `live updates ${liveRate} a second`);
+    cli(rig.target, operator.token, "campaign", "cancel", running);
+
     // Every page so far loaded without a console error
     assert.deepEqual(errors, [], "console errors: " + errors.join("\n"));
     // A viewer may look, not cancel: the API refuses it with 403

@@ -7,6 +7,7 @@ Run by CTest with CONELAB_BIN, CONELAB_RIGD, CONELAB_PYTHONPATH and CONELAB_DDS_
 """
 import json
 import os
+import sqlite3
 import subprocess
 import tempfile
 import time
@@ -127,6 +128,75 @@ class DashboardTest(unittest.TestCase):
         self.assertEqual((status, ended["error"]), (409, "FAILED_PRECONDITION"))
         self.assertEqual(server.api("/nothing/here")[0], 404)
 
+    def test_the_pages_figures_are_the_public_sql_views(self):
+        # GIVEN a finished cone + turntable campaign on a rig with a device serial
+        db = os.path.join(self.dir.name, "views.db")
+        self.server = server = Dashboard(db, ("--plaintext", "--device-serial", "SN-0042"))
+        rig = RigClient(server.target)
+        spec = {"name": "views", "replicates": 2, "points": [
+            {"motion": "MOTION_CLASSICAL", "freq_hz": 1.0, "cone_angle_deg": 3, "periods": 2, "settle_s": 1},
+            {"motion": "MOTION_TURNTABLE", "axis": "SWING_AXIS_ROLL", "freq_hz": 1.0, "cone_angle_deg": 3,
+             "periods": 2, "settle_s": 1}]}
+        path = os.path.join(self.dir.name, "views.json")
+        with open(path, "w") as f:
+            json.dump(spec, f)
+        cid = json.loads(subprocess.run([BIN, "campaign", "submit", "--spec", path, "--server", server.target,
+                                         "--json"], capture_output=True, text=True, check=True).stdout)["campaign_id"]
+        self.assertEqual(rig.wait(cid)["state"], "finished")
+        self.assertEqual(server.api("/campaigns/" + cid)[1]["device_serial"], "SN-0042")
+        results = server.api("/campaigns/" + cid + "/results")[1]
+        # THEN the view, read with Python's own sqlite3, holds the API's numbers exactly
+        conn = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+        conn.row_factory = sqlite3.Row
+        summary = {(r["point_index"], r["axis"]): dict(r) for r in conn.execute(
+            "SELECT * FROM point_summary WHERE campaign_id = ?", (cid,))}
+        expected = {}
+        for p in results["points"]:
+            for st in p["stats"]:
+                expected[(p.get("point_index", 0), st["axis"])] = st
+        self.assertEqual(set(summary), set(expected))
+        for key, st in expected.items():
+            row = summary[key]
+            self.assertEqual(row["device_serial"], "SN-0042")
+            self.assertEqual(row["device"], "bw-vg500")
+            self.assertEqual(row["replicates"], 2)
+            for column, value in (("sensitivity_db", st["sensitivity_db"]),
+                                  ("sensitivity_u_db", st["sensitivity_u_db"]),
+                                  ("sensitivity_expanded_u_db", st["uncertainty"]["sensitivity_db"]["expanded"]),
+                                  ("sensitivity_k", st["uncertainty"]["sensitivity_db"]["coverage_factor"]),
+                                  ("phase_deg", st["phase_deg"]),
+                                  ("relative_drift_pct_s", st["relative_drift_pct_s"]),
+                                  ("relative_drift_expanded_u_pct_s",
+                                   st["uncertainty"]["relative_drift_pct_s"]["expanded"]),
+                                  ("tilt_offset_deg", st.get("tilt_offset_deg", 0.0)),
+                                  ("axis_freq_hz", st["freq_hz"])):
+                self.assertEqual(row[column], value, (key, column))
+        # The long format: a row per quantity; the dashboard's /figures is that view, row for row
+        sql_rows = [dict(r) for r in conn.execute(
+            "SELECT * FROM point_figures WHERE campaign_id = ? ORDER BY point_index, axis DESC, quantity", (cid,))]
+        self.assertEqual(len(sql_rows), 4 * len(expected))
+        status, figures = server.api("/campaigns/" + cid + "/figures")
+        self.assertEqual(status, 200)
+        self.assertEqual(figures["figures"], sql_rows)
+        # device_trends: the finished campaign under its serial; /api/devices and /api/trends read it
+        trend_rows = [dict(r) for r in conn.execute(
+            "SELECT * FROM device_trends WHERE device_serial = 'SN-0042' AND quantity = 'sensitivity' "
+            "ORDER BY finished_unix_s, campaign_id, point_index, axis DESC, quantity")]
+        conn.close()
+        self.assertEqual(len(trend_rows), len(expected))
+        self.assertEqual(server.api("/trends?device_serial=SN-0042&quantity=sensitivity")[1]["trends"], trend_rows)
+        devices = server.api("/devices")[1]["devices"]
+        self.assertEqual([(d["device_serial"], d["campaigns"]) for d in devices], [("SN-0042", 1)])
+        self.assertEqual(server.api("/trends?device_serial=nobody")[1]["trends"], [])
+        status, bad = server.api("/trends")
+        self.assertEqual((status, bad["error"]), (400, "INVALID_ARGUMENT"))
+        status, bad = server.api("/trends?device_serial=SN-0042&quantity=mass")
+        self.assertEqual(status, 400)
+        self.assertIn("got 'mass'", bad["message"])
+        self.assertEqual(server.api("/campaigns/cmp-nope/figures")[1], {"figures": []})
+        for page in ("/compare", "/trend"):
+            self.assertEqual(server.get(page)[0], 200, page)
+
     def test_roles_are_the_grpc_services(self):
         viewer, viewer_entry = new_token("vera", "viewer")
         operator, operator_entry = new_token("otto", "operator")
@@ -145,6 +215,10 @@ class DashboardTest(unittest.TestCase):
         self.assertEqual((status, refused["error"]), (403, "PERMISSION_DENIED"))
         status, _ = server.api("/campaigns/" + cid + "/cancel", token=operator, method="POST")
         self.assertIn(status, (200, 409))  # cancelled, or already finished
+        # The views' routes ask the service too: no token, no figures
+        self.assertEqual(server.api("/campaigns/" + cid + "/figures")[0], 401)
+        self.assertEqual(server.api("/devices", token="not-a-token")[0], 401)
+        self.assertEqual(server.api("/campaigns/" + cid + "/figures", token=viewer)[0], 200)
         # The pages themselves carry no data: they load without a token
         self.assertEqual(server.get("/")[0], 200)
 

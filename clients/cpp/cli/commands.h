@@ -18,6 +18,7 @@ std::vector<CommandSpec> SimulateCommands();
 std::vector<CommandSpec> SweepCommands();
 std::vector<CommandSpec> ServerCommands();
 std::vector<CommandSpec> IdentifyCommands();
+std::vector<CommandSpec> ReportCommands();
 
 // Campaign building shared by `sweep` and `campaign submit`: --preset NAME | --spec FILE with
 // --replicates, --freqs, --device, --seed applied; the file's text and path are kept so errors

@@ -16,7 +16,7 @@ namespace {
 
 std::vector<CommandSpec> AllCommands() {
   std::vector<CommandSpec> all;
-  for (auto group : {MotionCommands(), KinematicsCommands(), SimulateCommands(), SweepCommands(), IdentifyCommands(), ServerCommands()}) {
+  for (auto group : {MotionCommands(), KinematicsCommands(), SimulateCommands(), SweepCommands(), IdentifyCommands(), ServerCommands(), ReportCommands()}) {
     for (auto& command : group) all.push_back(std::move(command));
   }
   return all;

@@ -8,6 +8,7 @@
 #include "clients/cpp/cli/commands.h"
 #include "clients/cpp/cli/progress_bar.h"
 #include "clients/cpp/cli/results_json.h"
+#include "clients/cpp/cli/server_connection.h"
 #include "clients/cpp/client/lab_client.h"
 #include "clients/cpp/client/rig_client.h"
 #include "core/common/format.h"
@@ -17,13 +18,9 @@
 #include "auth/token.h"
 
 namespace conelab::cli {
-namespace {
 
 constexpr const char* kDefaultServer = "127.0.0.1:50051";
-
-OptionSpec ServerOption() {
-  return {"server", "HOST:PORT", "the rig server (default 127.0.0.1:50051)"};
-}
+constexpr const char* kDefaultLab = "127.0.0.1:50061";
 
 std::vector<OptionSpec> ConnectionOptions() {
   return {{"token-file", "FILE", "file holding the bearer token (or $CONELAB_TOKEN_FILE, or the "
@@ -41,6 +38,14 @@ client::RigClient Client(const ParsedArgs& args) {
   return client::RigClient(args.Optional("server").value_or(kDefaultServer), *std::move(connection));
 }
 
+client::LabClient Lab(const ParsedArgs& args) {
+  StatusOr<client::Connection> connection =
+      client::LoadConnection(args.Optional("token-file").value_or(""), args.Optional("ca").value_or(""),
+                             args.Optional("cert").value_or(""), args.Optional("key").value_or(""));
+  if (!connection.ok()) throw UsageError(connection.status().message());
+  return client::LabClient(args.Optional("server").value_or(kDefaultLab), *connection);
+}
+
 // Bad input the server refused (it names the field): exit 2.
 bool IsInputError(const Status& s) {
   return s.code() == StatusCode::kInvalidArgument || s.code() == StatusCode::kOutOfRange ||
@@ -54,18 +59,18 @@ bool IsInputError(const Status& s) {
   throw ServerRefusal(std::string(StatusCodeName(s.code())) + ": " + s.message());
 }
 
-template <typename T>
-T Check(StatusOr<T> result) {
-  if (!result.ok()) Throw(result.status());
-  return *std::move(result);
-}
-
 std::string StateName(v1::CampaignState s) {
   std::string name = v1::CampaignState_Name(s);
   const std::string prefix = "CAMPAIGN_STATE_";
   if (name.rfind(prefix, 0) == 0) name = name.substr(prefix.size());
   for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return name;
+}
+
+namespace {
+
+OptionSpec ServerOption() {
+  return {"server", "HOST:PORT", "the rig server (default 127.0.0.1:50051)"};
 }
 
 std::string PacingName(v1::Pacing p) {
@@ -88,6 +93,7 @@ JsonValue CampaignJson(const v1::Campaign& c) {
   j["started_unix_s"] = c.started_unix_s();
   j["finished_unix_s"] = c.finished_unix_s();
   j["message"] = c.message();
+  j["device_serial"] = c.device_serial();
   if (c.has_spec()) j["points"] = c.spec().points_size();
   return j;
 }
@@ -284,16 +290,6 @@ std::string ResultsText(const JsonValue& result) {
 }
 
 // ---- lab (conelab-labd) ----
-
-constexpr const char* kDefaultLab = "127.0.0.1:50061";
-
-client::LabClient Lab(const ParsedArgs& args) {
-  StatusOr<client::Connection> connection =
-      client::LoadConnection(args.Optional("token-file").value_or(""), args.Optional("ca").value_or(""),
-                             args.Optional("cert").value_or(""), args.Optional("key").value_or(""));
-  if (!connection.ok()) throw UsageError(connection.status().message());
-  return client::LabClient(args.Optional("server").value_or(kDefaultLab), *connection);
-}
 
 JsonValue Strings(const google::protobuf::RepeatedPtrField<std::string>& items) {
   JsonArray out;

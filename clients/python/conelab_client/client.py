@@ -32,6 +32,7 @@ def _campaign(c):
         "submitted_unix_s": c.submitted_unix_s, "started_unix_s": c.started_unix_s,
         "finished_unix_s": c.finished_unix_s, "message": c.message,
         "request_id": c.request_id, "priority": c.priority, "submitter": c.submitter,
+        "device_serial": c.device_serial,
     }
 
 

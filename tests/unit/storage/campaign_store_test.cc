@@ -105,6 +105,83 @@ TEST(CampaignStore, MigratesASchemaOneDatabaseKeepingItsData) {
   EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM runs"), 0);
 }
 
+TEST(CampaignStore, SchemaSixFillsTheStatisticsColumnsOfOlderRowsAndItsViewsReadThem) {
+  // GIVEN a schema-5 database whose statistics are only a blob (and a campaign without a serial)
+  TempDb t;
+  v1::AxisStatistics roll;
+  roll.set_axis("roll");
+  roll.set_replicates(5);
+  roll.set_freq_hz(4.0);
+  roll.set_sensitivity_db(-5.949);
+  roll.set_sensitivity_db_std(3.39e-4);
+  roll.set_sensitivity_u_db(1.5e-4);
+  roll.set_phase_deg(-114.9);
+  roll.set_phase_u_deg(0.588);
+  roll.set_relative_drift_pct_s(-0.013);
+  roll.set_relative_drift_u_pct_s(0.0153);
+  roll.set_tilt_offset_deg(0.012);
+  roll.set_tilt_offset_u_deg(0.004);
+  roll.mutable_uncertainty()->mutable_sensitivity_db()->set_expanded(4.3e-4);
+  roll.mutable_uncertainty()->mutable_sensitivity_db()->set_coverage_factor(2.87);
+  roll.mutable_uncertainty()->mutable_relative_drift_pct_s()->set_expanded(0.044);
+  {
+    StatusOr<std::unique_ptr<Database>> db = Database::Open(t.path());
+    ASSERT_TRUE(db.ok());
+    ASSERT_TRUE(Migrate(db->get(), 5).ok());
+    ASSERT_TRUE((*db)->Execute(R"sql(
+      INSERT INTO campaigns (campaign_id, rig_id, request_id, name, state, pacing, submitter,
+        submitted_unix_s, finished_unix_s, runs_total, spec, spec_json)
+      VALUES ('cmp-1', 'rig', NULL, 'old', 'CAMPAIGN_STATE_FINISHED', 'PACING_FAST', 'alice', 1, 9, 5,
+              x'', '{"device": "lowpass:fc=2"}');
+      INSERT INTO points (campaign_id, point_index, motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg)
+        VALUES ('cmp-1', 0, 'classical', 4, 4, 4, 3);
+    )sql").ok());
+    std::string blob;
+    roll.SerializeToString(&blob);
+    StatusOr<Statement> insert = (*db)->Prepare("INSERT INTO replicate_stats VALUES ('cmp-1', 0, 'roll', 5, ?, ?, ?)");
+    ASSERT_TRUE(insert.ok());
+    insert->BindBlob(1, blob.data(), blob.size()).Bind(2, roll.sensitivity_db()).Bind(3, roll.sensitivity_db_std());
+    ASSERT_TRUE(insert->Run().ok());
+  }
+  // WHEN the store opens it, and a new campaign with a serial is stored
+  StatusOr<std::unique_ptr<CampaignStore>> store = CampaignStore::Open(t.path());
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  v1::Campaign fresh = MakeCampaign("cmp-2", "bob", "");
+  fresh.set_device_serial("SN-42");
+  ASSERT_TRUE((*store)->InsertCampaign(fresh).ok());
+  EXPECT_EQ((*store)->GetCampaign("cmp-2")->device_serial(), "SN-42");
+  EXPECT_EQ((*store)->GetCampaign("cmp-1")->device_serial(), "");
+  // THEN point_summary has the blob's figures exactly, point_figures a row per quantity, and
+  // device_trends leaves out the campaign whose serial was never recorded
+  StatusOr<std::unique_ptr<Database>> db = Database::OpenReadOnly(t.path());
+  ASSERT_TRUE(db.ok()) << db.status().ToString();
+  StatusOr<Statement> q = (*db)->Prepare(
+      "SELECT sensitivity_db, sensitivity_u_db, sensitivity_expanded_u_db, sensitivity_k, phase_deg, phase_u_deg, "
+      "relative_drift_pct_s, relative_drift_expanded_u_pct_s, tilt_offset_deg, axis_freq_hz, device, "
+      "device_serial IS NULL FROM point_summary WHERE campaign_id = 'cmp-1'");
+  ASSERT_TRUE(q.ok());
+  ASSERT_TRUE(*q->Step());
+  EXPECT_EQ(q->ColumnDouble(0), roll.sensitivity_db());
+  EXPECT_EQ(q->ColumnDouble(1), roll.sensitivity_u_db());
+  EXPECT_EQ(q->ColumnDouble(2), 4.3e-4);
+  EXPECT_EQ(q->ColumnDouble(3), 2.87);
+  EXPECT_EQ(q->ColumnDouble(4), roll.phase_deg());
+  EXPECT_EQ(q->ColumnDouble(5), roll.phase_u_deg());
+  EXPECT_EQ(q->ColumnDouble(6), roll.relative_drift_pct_s());
+  EXPECT_EQ(q->ColumnDouble(7), 0.044);
+  EXPECT_EQ(q->ColumnDouble(8), roll.tilt_offset_deg());
+  EXPECT_EQ(q->ColumnDouble(9), 4.0);
+  EXPECT_EQ(q->ColumnText(10), "lowpass:fc=2");
+  EXPECT_EQ(q->ColumnInt(11), 1);
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM point_figures WHERE campaign_id = 'cmp-1'"), 4);
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM point_figures WHERE quantity = 'relative_drift' AND "
+                             "unit = '%/s' AND value = -0.013 AND u = 0.0153 AND expanded_u = 0.044"),
+            1);
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM device_trends"), 0);
+  // A read-only connection writes nothing.
+  EXPECT_FALSE((*db)->Execute("DELETE FROM campaigns").ok());
+}
+
 TEST(CampaignStore, RequestIdsBelongToTheirSubmitter) {
   TempDb t;
   StatusOr<std::unique_ptr<CampaignStore>> store = CampaignStore::Open(t.path());

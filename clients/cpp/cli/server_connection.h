@@ -1,0 +1,36 @@
+// The CLI's connection to a rig server or a lab server, shared by its server commands: the
+// options, the client built from them, and how a server's refusal becomes an exit status.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "clients/cpp/cli/args.h"
+#include "clients/cpp/client/lab_client.h"
+#include "clients/cpp/client/rig_client.h"
+#include "conelab/v1/rig_service.pb.h"
+#include "core/common/status.h"
+
+namespace conelab::cli {
+
+// --token-file, --ca, --cert, --key.
+std::vector<OptionSpec> ConnectionOptions();
+// The rig server of --server (default 127.0.0.1:50051), the lab server's (127.0.0.1:50061).
+client::RigClient Client(const ParsedArgs& args);
+client::LabClient Lab(const ParsedArgs& args);
+
+// Bad input the server refused (it names the field): exit 2.
+bool IsInputError(const Status& s);
+// A server error: bad input is exit 2 (UsageError), the rest, named by its code, exit 1.
+[[noreturn]] void Throw(const Status& s);
+
+template <typename T>
+T Check(StatusOr<T> result) {
+  if (!result.ok()) Throw(result.status());
+  return *std::move(result);
+}
+
+// "finished" for CAMPAIGN_STATE_FINISHED.
+std::string StateName(v1::CampaignState s);
+
+}  // namespace conelab::cli

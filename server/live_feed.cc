@@ -1,0 +1,153 @@
+#include "server/live_feed.h"
+
+#include <chrono>
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "core/math/rotation.h"
+#include "core/math/units.h"
+
+namespace conelab::server {
+namespace {
+
+double NowS() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void RollPitchYawDeg(const double q[4], double out[3]) {
+  Eigen::Quaterniond quaternion(q[0], q[1], q[2], q[3]);
+  if (!(quaternion.norm() > 0.0)) {
+    out[0] = out[1] = out[2] = 0.0;
+    return;
+  }
+  const EulerZyx e = EulerZyxFromQuaternion(quaternion.normalized());
+  out[0] = RadToDeg(e.roll_rad);
+  out[1] = RadToDeg(e.pitch_rad);
+  out[2] = RadToDeg(e.yaw_rad);
+}
+
+}  // namespace
+
+StatusOr<std::unique_ptr<LiveFeed>> LiveFeed::Create(uint32_t domain, const std::string& config) {
+  std::unique_ptr<LiveFeed> f(new LiveFeed());
+  StatusOr<std::unique_ptr<dds::Participant>> participant = dds::Participant::Create(domain, config);
+  if (!participant.ok()) return participant.status();
+  f->participant_ = std::move(*participant);
+  const dds_entity_t waitset = dds_create_waitset(f->participant_->get());
+  if (waitset < 0) return Internal(std::string("dds_create_waitset: ") + dds_strretcode(waitset));
+  f->waitset_ = dds::Entity(waitset);
+  const dds::Topic topics[3] = {dds::Topic::kPose, dds::Topic::kLegs, dds::Topic::kTilt};
+  for (int i = 0; i < 3; ++i) {
+    StatusOr<dds::Entity> reader = f->participant_->CreateReader(topics[i]);
+    if (!reader.ok()) return reader.status();
+    f->readers_[i] = std::move(*reader);
+    const dds_entity_t readable = dds_create_readcondition(f->readers_[i].get(), DDS_ANY_STATE);
+    if (readable < 0) return Internal(std::string("dds_create_readcondition: ") + dds_strretcode(readable));
+    if (const dds_return_t rc = dds_waitset_attach(waitset, readable, i); rc < 0) {
+      return Internal(std::string("dds_waitset_attach: ") + dds_strretcode(rc));
+    }
+  }
+  f->thread_ = std::thread([raw = f.get()] { raw->Loop(); });
+  return f;
+}
+
+LiveFeed::~LiveFeed() {
+  stopping_ = true;
+  if (waitset_.get() > 0) (void)dds_waitset_set_trigger(waitset_.get(), true);
+  if (thread_.joinable()) thread_.join();
+  changed_.notify_all();
+  waitset_ = dds::Entity();
+  for (dds::Entity& r : readers_) r = dds::Entity();
+  participant_.reset();
+}
+
+std::map<std::string, LiveSnapshot> LiveFeed::Latest(const std::string& rig_id) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (rig_id.empty()) return latest_;
+  std::map<std::string, LiveSnapshot> one;
+  const auto it = latest_.find(rig_id);
+  if (it != latest_.end()) one.insert(*it);
+  return one;
+}
+
+uint64_t LiveFeed::WaitNewer(uint64_t seen, double timeout_s) const {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait_for(lock, std::chrono::duration<double>(timeout_s),
+                    [&] { return sequence_.load() != seen || stopping_.load(); });
+  return sequence_.load();
+}
+
+void LiveFeed::Loop() {
+  constexpr int kBatch = 64;
+  void* samples[kBatch] = {nullptr};
+  dds_sample_info_t infos[kBatch];
+  while (!stopping_) {
+    (void)dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_MSECS(500));
+    bool any = false;
+    for (int topic = 0; topic < 3 && !stopping_; ++topic) {
+      while (!stopping_) {
+        const int32_t n = dds_take(readers_[topic].get(), samples, infos, kBatch, kBatch);
+        if (n <= 0) break;
+        const double now = NowS();
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          for (int32_t i = 0; i < n; ++i) {
+            if (!infos[i].valid_data) continue;
+            any = true;
+            // Each topic's samples of one batch: only the last one of each rig matters to the
+            // view, but every one is counted.
+            if (topic == 0) {
+              const auto* s = static_cast<const conelab_dds_PoseSample*>(samples[i]);
+              LiveSnapshot& l = latest_[s->rig_id];
+              l.rig_id = s->rig_id;
+              l.campaign_id = s->campaign_id;
+              l.point_index = s->point_index;
+              l.pose_t_s = static_cast<double>(s->t_ns) * 1e-9;
+              RollPitchYawDeg(s->commanded_quaternion, l.commanded_rpy_deg);
+              RollPitchYawDeg(s->actual_quaternion, l.actual_rpy_deg);
+              for (int k = 0; k < 3; ++k) {
+                l.commanded_position_m[k] = s->commanded_position_m[k];
+                l.actual_position_m[k] = s->actual_position_m[k];
+              }
+              ++l.pose_samples;
+              l.received_s = now;
+            } else if (topic == 1) {
+              const auto* s = static_cast<const conelab_dds_LegSample*>(samples[i]);
+              LiveSnapshot& l = latest_[s->rig_id];
+              l.rig_id = s->rig_id;
+              l.legs_t_s = static_cast<double>(s->t_ns) * 1e-9;
+              for (int k = 0; k < 6; ++k) {
+                l.legs_commanded_m[k] = s->commanded_m[k];
+                l.legs_measured_m[k] = s->measured_m[k];
+              }
+              ++l.legs_samples;
+              l.received_s = now;
+            } else {
+              const auto* s = static_cast<const conelab_dds_TiltSample*>(samples[i]);
+              LiveSnapshot& l = latest_[s->rig_id];
+              l.rig_id = s->rig_id;
+              l.tilt_t_s = static_cast<double>(s->t_ns) * 1e-9;
+              l.tilt_roll_deg = RadToDeg(s->roll_rad);
+              l.tilt_pitch_deg = RadToDeg(s->pitch_rad);
+              l.true_roll_deg = RadToDeg(s->true_roll_rad);
+              l.true_pitch_deg = RadToDeg(s->true_pitch_rad);
+              ++l.tilt_samples;
+              l.received_s = now;
+            }
+          }
+        }
+        (void)dds_return_loan(readers_[topic].get(), samples, n);
+      }
+    }
+    if (any) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        sequence_.fetch_add(1);
+      }
+      changed_.notify_all();
+    }
+  }
+}
+
+}  // namespace conelab::server
