@@ -8,28 +8,17 @@ StatusOr<std::unique_ptr<HeartbeatMonitor>> HeartbeatMonitor::Create(uint32_t do
   StatusOr<std::unique_ptr<dds::Participant>> participant = dds::Participant::Create(domain, config);
   if (!participant.ok()) return participant.status();
   m->participant_ = std::move(*participant);
-  StatusOr<dds::Entity> reader = m->participant_->CreateReader(dds::Topic::kStatus);
-  if (!reader.ok()) return reader.status();
-  m->reader_ = std::move(*reader);
-  // Woken by data or by Stop's trigger, never by a timer alone.
-  const dds_entity_t waitset = dds_create_waitset(m->participant_->get());
-  if (waitset < 0) return Internal(std::string("dds_create_waitset: ") + dds_strretcode(waitset));
-  m->waitset_ = dds::Entity(waitset);
-  const dds_entity_t readable = dds_create_readcondition(m->reader_.get(), DDS_ANY_STATE);
-  if (readable < 0) return Internal(std::string("dds_create_readcondition: ") + dds_strretcode(readable));
-  if (const dds_return_t rc = dds_waitset_attach(waitset, readable, 0); rc < 0) {
-    return Internal(std::string("dds_waitset_attach: ") + dds_strretcode(rc));
-  }
+  StatusOr<std::unique_ptr<dds::ReaderLoop>> loop = dds::ReaderLoop::Create(m->participant_.get(), {dds::Topic::kStatus});
+  if (!loop.ok()) return loop.status();
+  m->loop_ = std::move(*loop);
   m->thread_ = std::thread([raw = m.get()] { raw->Loop(); });
   return m;
 }
 
 HeartbeatMonitor::~HeartbeatMonitor() {
-  stopping_ = true;
-  if (waitset_.get() > 0) (void)dds_waitset_set_trigger(waitset_.get(), true);
+  if (loop_) loop_->Stop();
   if (thread_.joinable()) thread_.join();
-  waitset_ = dds::Entity();
-  reader_ = dds::Entity();
+  loop_.reset();
   participant_.reset();
 }
 
@@ -44,10 +33,11 @@ void HeartbeatMonitor::Loop() {
   constexpr int kBatch = 64;
   void* samples[kBatch] = {nullptr};
   dds_sample_info_t infos[kBatch];
-  while (!stopping_) {
-    (void)dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_MSECS(500));
-    while (!stopping_) {
-      const int32_t n = dds_take(reader_.get(), samples, infos, kBatch, kBatch);
+  const dds_entity_t reader = loop_->reader(0);
+  while (!loop_->stopping()) {
+    loop_->Wait(DDS_MSECS(500));
+    while (!loop_->stopping()) {
+      const int32_t n = dds_take(reader, samples, infos, kBatch, kBatch);
       if (n <= 0) break;
       const double now = MonotonicS();
       {
@@ -65,7 +55,7 @@ void HeartbeatMonitor::Loop() {
           ++received_;
         }
       }
-      (void)dds_return_loan(reader_.get(), samples, n);
+      (void)dds_return_loan(reader, samples, n);
     }
   }
 }

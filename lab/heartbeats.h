@@ -51,12 +51,10 @@ class HeartbeatMonitor {
   void Loop();
 
   std::unique_ptr<dds::Participant> participant_;
-  dds::Entity reader_;
-  dds::Entity waitset_;
+  std::unique_ptr<dds::ReaderLoop> loop_;
   mutable std::mutex mutex_;
   std::map<std::string, Heartbeat> last_;
   std::atomic<uint64_t> received_{0};
-  std::atomic<bool> stopping_{false};
   std::thread thread_;
 };
 

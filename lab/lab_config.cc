@@ -101,12 +101,7 @@ Status ResolveLabConfig(v1::LabConfig* c, const server::HostResolver& resolve) {
     return InvalidArgument("health_check.control_min_checks must be in [2, 1000]");
   }
   if (!c->http_listen().empty()) {
-    const Status http = server::CheckListen(c->http_listen());
-    if (!http.ok()) return InvalidArgument("http_listen: " + http.message());
-    if (!server::IsLoopbackListen(c->http_listen(), resolve)) {
-      return InvalidArgument("http_listen " + c->http_listen() + " is not a loopback address: the dashboard "
-                             "serves plain HTTP on loopback only (HTTPS is not there yet)");
-    }
+    CONELAB_RETURN_IF_ERROR(server::CheckHttpListen(c->http_listen(), c->tls(), c->plaintext(), resolve));
   }
   if (c->dds_domain() < 0 || c->dds_domain() > 232) {
     return InvalidArgument("dds_domain must be in [0, 232], got " + std::to_string(c->dds_domain()));

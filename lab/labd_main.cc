@@ -206,12 +206,12 @@ int Run(int argc, char** argv) {
     server::HttpGateway::Options options;
     options.kind = server::HttpGateway::Kind::kLab;
     options.live = live.get();
+    if (!config.plaintext()) options.tls = &config.tls();
     StatusOr<std::unique_ptr<server::HttpGateway>> gateway = server::HttpGateway::Start(
         config.http_listen(), grpc_server->InProcessChannel(grpc::ChannelArguments()), options);
     if (!gateway.ok()) return Fail(2, gateway.status().message());
     http = *std::move(gateway);
-    const std::string& h = config.http_listen();
-    std::printf("http listening on %s:%d\n", h.substr(0, h.rfind(':')).c_str(), http->port());
+    std::printf("%s\n", http->ListeningLine(config.http_listen()).c_str());
     std::fflush(stdout);
   }
 

@@ -78,6 +78,19 @@ std::vector<std::string> NumericResolve(const std::string& host) {
   return {};
 }
 
+Status CheckHttpListen(const std::string& listen, const v1::TlsConfig& tls, bool plaintext,
+                       const HostResolver& resolve) {
+  const Status address = CheckListen(listen);
+  if (!address.ok()) return InvalidArgument("http_listen: " + address.message());
+  const bool https = !plaintext && !tls.cert_file().empty() && !tls.key_file().empty();
+  if (!https && !IsLoopbackListen(listen, resolve)) {
+    return InvalidArgument("http_listen " + listen + " is not a loopback address: without TLS the dashboard "
+                           "serves plain HTTP on loopback only (with tls.cert_file and tls.key_file it "
+                           "serves HTTPS on any address)");
+  }
+  return Status::Ok();
+}
+
 bool IsLoopbackListen(const std::string& listen, const HostResolver& resolve) {
   const size_t colon = listen.rfind(':');
   if (colon == std::string::npos) return false;
@@ -137,12 +150,7 @@ Status ResolveRunSettings(v1::RigConfig* c) {
                            std::to_string(c->traceability().size()));
   }
   if (!c->http_listen().empty()) {
-    const Status http = CheckListen(c->http_listen());
-    if (!http.ok()) return InvalidArgument("http_listen: " + http.message());
-    if (!IsLoopbackListen(c->http_listen())) {
-      return InvalidArgument("http_listen " + c->http_listen() + " is not a loopback address: the dashboard "
-                             "serves plain HTTP on loopback only (HTTPS is not there yet)");
-    }
+    CONELAB_RETURN_IF_ERROR(CheckHttpListen(c->http_listen(), c->tls(), c->plaintext()));
   }
   if (c->no_turntable() && c->no_hexapod()) {
     return InvalidArgument("no_turntable and no_hexapod: a rig needs one stage at least");

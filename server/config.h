@@ -34,6 +34,11 @@ Status ResolveTransport(const std::string& listen, const v1::TlsConfig& tls, boo
                         const google::protobuf::RepeatedPtrField<v1::TokenEntry>& tokens,
                         const HostResolver& resolve = SystemResolve);
 
+// The dashboard's address (http_listen): HTTPS with the server's own TLS (tls.cert_file and
+// tls.key_file, not plaintext) on any address, plain HTTP on a loopback address only.
+Status CheckHttpListen(const std::string& listen, const v1::TlsConfig& tls, bool plaintext,
+                       const HostResolver& resolve = SystemResolve);
+
 // True when every address the host of `listen` ("HOST:PORT", "[::1]:0") resolves to is a
 // loopback address (127.0.0.0/8, ::1); false when it resolves to none.
 bool IsLoopbackListen(const std::string& listen, const HostResolver& resolve = SystemResolve);

@@ -414,17 +414,33 @@ StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(const std::string& lis
   const std::string& db_path = options.db_path;
   const size_t colon = listen.rfind(':');
   if (colon == std::string::npos || colon == 0) return InvalidArgument("http: HOST:PORT, got " + listen);
-  if (!IsLoopbackListen(listen)) {
-    return InvalidArgument("http " + listen + " is not a loopback address: the dashboard serves plain "
-                           "HTTP only on loopback (HTTPS is not there yet)");
+  const v1::TlsConfig* tls = options.tls != nullptr && !options.tls->cert_file().empty() ? options.tls : nullptr;
+  if (tls == nullptr && !IsLoopbackListen(listen)) {
+    return InvalidArgument("http " + listen + " is not a loopback address: without TLS the dashboard serves "
+                           "plain HTTP on loopback only");
   }
-  const std::string host = listen.substr(0, colon);
+  std::string host = listen.substr(0, colon);
+  if (host.size() > 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
   char* end = nullptr;
   const long port = std::strtol(listen.c_str() + colon + 1, &end, 10);
   if (*end != '\0' || port < 0 || port > 65535) return InvalidArgument("http: bad port in " + listen);
 
   std::unique_ptr<HttpGateway> g(new HttpGateway());
-  g->http_ = std::make_unique<httplib::Server>();
+  if (tls != nullptr) {
+    // HTTPS with the gRPC server's own certificate; with a client CA, mutual TLS as for gRPC.
+    auto https = std::make_unique<httplib::SSLServer>(
+        tls->cert_file().c_str(), tls->key_file().c_str(),
+        tls->client_ca_file().empty() ? nullptr : tls->client_ca_file().c_str());
+    if (!https->is_valid()) {
+      return InvalidArgument("http: the TLS certificate " + tls->cert_file() + " or its key " + tls->key_file() +
+                             (tls->client_ca_file().empty() ? "" : " or the client CA " + tls->client_ca_file()) +
+                             " does not load");
+    }
+    g->http_ = std::move(https);
+  } else {
+    g->http_ = std::make_unique<httplib::Server>();
+  }
+  g->https_ = tls != nullptr;
   httplib::Server& http = *g->http_;
 
   for (const char* page : {"/", "/campaigns", "/compare", "/trend", "/live"}) {
@@ -490,6 +506,11 @@ StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(const std::string& lis
   if (g->port_ <= 0) return Unavailable("http: cannot listen on " + listen);
   g->thread_ = std::thread([raw = g->http_.get()] { raw->listen_after_bind(); });
   return g;
+}
+
+std::string HttpGateway::ListeningLine(const std::string& listen) const {
+  return std::string(https_ ? "https" : "http") + " listening on " + listen.substr(0, listen.rfind(':')) + ":" +
+         std::to_string(port_);
 }
 
 HttpGateway::~HttpGateway() {

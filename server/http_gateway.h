@@ -32,6 +32,7 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include "conelab/v1/config.pb.h"
 #include "core/common/status.h"
 
 namespace httplib {
@@ -44,8 +45,8 @@ class LiveFeed;
 
 class HttpGateway {
  public:
-  // Listens on `listen` (HOST:PORT, port 0 picks one) and serves until destroyed. Plain HTTP:
-  // INVALID_ARGUMENT for an address that is not loopback (HTTPS is not there yet).
+  // Listens on `listen` (HOST:PORT, port 0 picks one) and serves until destroyed. Plain HTTP
+  // (no TLS): INVALID_ARGUMENT for an address that is not loopback.
   enum class Kind { kRig, kLab };
   struct Options {
     Kind kind = Kind::kRig;
@@ -54,12 +55,18 @@ class HttpGateway {
     std::string db_path;
     // The DDS streams for /api/live (server/live_feed.h); null: no live view.
     LiveFeed* live = nullptr;
+    // The server's TLS (cert_file, key_file, client_ca_file): HTTPS on any address, with client
+    // certificates when it has a client CA. Null or no certificate: plain HTTP, loopback only.
+    const v1::TlsConfig* tls = nullptr;
   };
   static StatusOr<std::unique_ptr<HttpGateway>> Start(const std::string& listen,
                                                       std::shared_ptr<grpc::Channel> channel,
                                                       const Options& options);
   ~HttpGateway();
   int port() const { return port_; }
+  bool https() const { return https_; }
+  // "http listening on HOST:PORT" or "https listening on HOST:PORT".
+  std::string ListeningLine(const std::string& listen) const;
 
  private:
   HttpGateway() = default;
@@ -67,6 +74,7 @@ class HttpGateway {
   std::shared_ptr<std::atomic<bool>> stopping_ = std::make_shared<std::atomic<bool>>(false);
   std::thread thread_;
   int port_ = 0;
+  bool https_ = false;
 };
 
 }  // namespace conelab::server

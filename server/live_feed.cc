@@ -34,31 +34,19 @@ StatusOr<std::unique_ptr<LiveFeed>> LiveFeed::Create(uint32_t domain, const std:
   StatusOr<std::unique_ptr<dds::Participant>> participant = dds::Participant::Create(domain, config);
   if (!participant.ok()) return participant.status();
   f->participant_ = std::move(*participant);
-  const dds_entity_t waitset = dds_create_waitset(f->participant_->get());
-  if (waitset < 0) return Internal(std::string("dds_create_waitset: ") + dds_strretcode(waitset));
-  f->waitset_ = dds::Entity(waitset);
-  const dds::Topic topics[3] = {dds::Topic::kPose, dds::Topic::kLegs, dds::Topic::kTilt};
-  for (int i = 0; i < 3; ++i) {
-    StatusOr<dds::Entity> reader = f->participant_->CreateReader(topics[i]);
-    if (!reader.ok()) return reader.status();
-    f->readers_[i] = std::move(*reader);
-    const dds_entity_t readable = dds_create_readcondition(f->readers_[i].get(), DDS_ANY_STATE);
-    if (readable < 0) return Internal(std::string("dds_create_readcondition: ") + dds_strretcode(readable));
-    if (const dds_return_t rc = dds_waitset_attach(waitset, readable, i); rc < 0) {
-      return Internal(std::string("dds_waitset_attach: ") + dds_strretcode(rc));
-    }
-  }
+  StatusOr<std::unique_ptr<dds::ReaderLoop>> loop =
+      dds::ReaderLoop::Create(f->participant_.get(), {dds::Topic::kPose, dds::Topic::kLegs, dds::Topic::kTilt});
+  if (!loop.ok()) return loop.status();
+  f->loop_ = std::move(*loop);
   f->thread_ = std::thread([raw = f.get()] { raw->Loop(); });
   return f;
 }
 
 LiveFeed::~LiveFeed() {
-  stopping_ = true;
-  if (waitset_.get() > 0) (void)dds_waitset_set_trigger(waitset_.get(), true);
+  if (loop_) loop_->Stop();
   if (thread_.joinable()) thread_.join();
   changed_.notify_all();
-  waitset_ = dds::Entity();
-  for (dds::Entity& r : readers_) r = dds::Entity();
+  loop_.reset();
   participant_.reset();
 }
 
@@ -74,7 +62,7 @@ std::map<std::string, LiveSnapshot> LiveFeed::Latest(const std::string& rig_id) 
 uint64_t LiveFeed::WaitNewer(uint64_t seen, double timeout_s) const {
   std::unique_lock<std::mutex> lock(mutex_);
   changed_.wait_for(lock, std::chrono::duration<double>(timeout_s),
-                    [&] { return sequence_.load() != seen || stopping_.load(); });
+                    [&] { return sequence_.load() != seen || loop_->stopping(); });
   return sequence_.load();
 }
 
@@ -82,12 +70,13 @@ void LiveFeed::Loop() {
   constexpr int kBatch = 64;
   void* samples[kBatch] = {nullptr};
   dds_sample_info_t infos[kBatch];
-  while (!stopping_) {
-    (void)dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_MSECS(500));
+  while (!loop_->stopping()) {
+    loop_->Wait(DDS_MSECS(500));
     bool any = false;
-    for (int topic = 0; topic < 3 && !stopping_; ++topic) {
-      while (!stopping_) {
-        const int32_t n = dds_take(readers_[topic].get(), samples, infos, kBatch, kBatch);
+    for (int topic = 0; topic < 3 && !loop_->stopping(); ++topic) {
+      const dds_entity_t reader = loop_->reader(static_cast<size_t>(topic));
+      while (!loop_->stopping()) {
+        const int32_t n = dds_take(reader, samples, infos, kBatch, kBatch);
         if (n <= 0) break;
         const double now = NowS();
         {
@@ -137,7 +126,7 @@ void LiveFeed::Loop() {
             }
           }
         }
-        (void)dds_return_loan(readers_[topic].get(), samples, n);
+        (void)dds_return_loan(reader, samples, n);
       }
     }
     if (any) {

@@ -55,10 +55,8 @@ class LiveFeed {
   void Loop();
 
   std::unique_ptr<dds::Participant> participant_;
-  dds::Entity readers_[3];
-  dds::Entity waitset_;
+  std::unique_ptr<dds::ReaderLoop> loop_;  // pose, legs, tilt
   std::thread thread_;
-  std::atomic<bool> stopping_{false};
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
   std::map<std::string, LiveSnapshot> latest_;

@@ -378,12 +378,12 @@ int Run(int argc, char** argv) {
     HttpGateway::Options http_options;
     http_options.db_path = config.db_path();
     http_options.live = live.get();
+    if (!config.plaintext()) http_options.tls = &config.tls();
     StatusOr<std::unique_ptr<HttpGateway>> gateway =
         HttpGateway::Start(config.http_listen(), server->InProcessChannel(grpc::ChannelArguments()), http_options);
     if (!gateway.ok()) return Fail(2, gateway.status().message());
     http = *std::move(gateway);
-    const std::string& h = config.http_listen();
-    std::printf("http listening on %s:%d\n", h.substr(0, h.rfind(':')).c_str(), http->port());
+    std::printf("%s\n", http->ListeningLine(config.http_listen()).c_str());
     std::fflush(stdout);
   }
 

@@ -90,6 +90,34 @@ dds_entity_t Entity::release() {
   return h;
 }
 
+StatusOr<std::unique_ptr<ReaderLoop>> ReaderLoop::Create(Participant* participant,
+                                                          std::initializer_list<Topic> topics) {
+  std::unique_ptr<ReaderLoop> loop(new ReaderLoop());
+  const dds_entity_t waitset = dds_create_waitset(participant->get());
+  if (waitset < 0) return Internal(std::string("dds_create_waitset: ") + dds_strretcode(waitset));
+  loop->waitset_ = Entity(waitset);
+  for (const Topic topic : topics) {
+    StatusOr<Entity> reader = participant->CreateReader(topic);
+    if (!reader.ok()) return reader.status();
+    const dds_entity_t readable = dds_create_readcondition(reader->get(), DDS_ANY_STATE);
+    if (readable < 0) return Internal(std::string("dds_create_readcondition: ") + dds_strretcode(readable));
+    if (const dds_return_t rc = dds_waitset_attach(waitset, readable, 0); rc < 0) {
+      return Internal(std::string("dds_waitset_attach: ") + dds_strretcode(rc));
+    }
+    loop->readers_.push_back(std::move(*reader));
+  }
+  return loop;
+}
+
+void ReaderLoop::Wait(dds_duration_t timeout) const {
+  (void)dds_waitset_wait(waitset_.get(), nullptr, 0, timeout);
+}
+
+void ReaderLoop::Stop() {
+  stopping_ = true;
+  if (waitset_.get() > 0) (void)dds_waitset_set_trigger(waitset_.get(), true);
+}
+
 StatusOr<std::unique_ptr<Participant>> Participant::Create(uint32_t domain, const std::string& config) {
   std::string effective = config;
   if (effective.empty()) {

@@ -14,10 +14,13 @@
 // time) unless a configuration is given or CYCLONEDDS_URI is set.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <dds/dds.h>
 
@@ -66,6 +69,27 @@ class Participant {
   Entity domain_;
   Entity participant_;
   dds_entity_t topics_[6] = {0, 0, 0, 0, 0, 0};
+};
+
+// Readers of some topics and the waitset a reading thread blocks on: woken by data on any of
+// them or by Stop (the thread's end), never by a timer alone. Deletes its readers with itself.
+class ReaderLoop {
+ public:
+  static StatusOr<std::unique_ptr<ReaderLoop>> Create(Participant* participant,
+                                                      std::initializer_list<Topic> topics);
+  dds_entity_t reader(size_t index) const { return readers_[index].get(); }
+  size_t size() const { return readers_.size(); }
+  // Blocks until data arrives, Stop is called or `timeout` passes.
+  void Wait(dds_duration_t timeout) const;
+  // Wakes Wait for good; stopping() is true from then on.
+  void Stop();
+  bool stopping() const { return stopping_.load(); }
+
+ private:
+  ReaderLoop() = default;
+  std::vector<Entity> readers_;
+  Entity waitset_;
+  std::atomic<bool> stopping_{false};
 };
 
 // The loopback configuration embedded from deploy/cyclonedds-loopback.xml.

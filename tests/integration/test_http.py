@@ -6,6 +6,7 @@ campaign, and every role check against the tokens of the gRPC service.
 Run by CTest with CONELAB_BIN, CONELAB_RIGD, CONELAB_PYTHONPATH and CONELAB_DDS_DOMAIN set.
 """
 import json
+import math
 import os
 import sqlite3
 import subprocess
@@ -197,6 +198,97 @@ class DashboardTest(unittest.TestCase):
         for page in ("/compare", "/trend"):
             self.assertEqual(server.get(page)[0], 200, page)
 
+    def live_events(self, server, seconds, query="", token=None, until=None):
+        """The data events of /api/live read for `seconds` (or until `until(event)`), with the
+        time each arrived."""
+        request = urllib.request.Request(server.http + "/api/live" + query)
+        if token:
+            request.add_header("Authorization", "Bearer " + token)
+        events = []
+        deadline = time.time() + seconds
+        with urllib.request.urlopen(request, timeout=30) as r:
+            self.assertTrue(r.headers.get("Content-Type").startswith("text/event-stream"))
+            self.assertIsNone(r.headers.get("Content-Encoding"))
+            while time.time() < deadline:
+                line = r.readline().decode()
+                if line.startswith("data: "):
+                    events.append((time.time(), json.loads(line[6:])))
+                    if until is not None and until(events[-1][1]):
+                        break
+        return events
+
+    def test_the_live_view_is_the_dds_streams_decimated(self):
+        # GIVEN a rig running a 3 deg cone at 1 Hz in realtime pacing
+        self.server = server = Dashboard(os.path.join(self.dir.name, "live.db"), ("--plaintext",))
+        spec = {"name": "live", "points": [{"motion": "MOTION_CLASSICAL", "freq_hz": 1.0, "cone_angle_deg": 3,
+                                            "periods": 2, "settle_s": 12}]}
+        path = os.path.join(self.dir.name, "live.json")
+        with open(path, "w") as f:
+            json.dump(spec, f)
+        cid = json.loads(subprocess.run([BIN, "campaign", "submit", "--spec", path, "--pacing", "realtime",
+                                         "--server", server.target, "--json"],
+                                        capture_output=True, text=True, check=True).stdout)["campaign_id"]
+        # WHEN a browser's stream is read at max_hz 5 once the cone holds (after its ramp-in)
+        self.live_events(server, 30, "?max_hz=5", until=lambda e: e["rigs"] and e["rigs"][0]["pose_t_s"] > 6)
+        events = self.live_events(server, 3, "?max_hz=5&rig_id=rig-web")
+        # THEN about 5 events a second, each the running campaign's latest samples
+        self.assertGreaterEqual(len(events), 12)
+        self.assertLessEqual(len(events), 17)
+        gaps = [b[0] - a[0] for a, b in zip(events, events[1:])]
+        self.assertGreaterEqual(min(gaps), 0.15)  # never above max_hz (0.2 s, less the read's jitter)
+        for _, e in events:
+            self.assertEqual(len(e["rigs"]), 1)
+            live = e["rigs"][0]
+            self.assertEqual((live["rig_id"], live["campaign_id"], live["point_index"]), ("rig-web", cid, 0))
+            self.assertLess(live["age_s"], 1.0)
+            self.assertEqual(len(live["legs_measured_m"]), 6)
+            # The classical cone's commanded tilt is its half-angle at every instant (R = Rz Ry Rx:
+            # cos tilt = cos roll cos pitch)
+            roll, pitch = (math.radians(v) for v in live["commanded_rpy_deg"][:2])
+            self.assertAlmostEqual(math.degrees(math.acos(math.cos(roll) * math.cos(pitch))), 3.0, places=4)
+            # ... and the platform follows it within a fraction of a degree
+            roll, pitch = (math.radians(v) for v in live["actual_rpy_deg"][:2])
+            self.assertAlmostEqual(math.degrees(math.acos(math.cos(roll) * math.cos(pitch))), 3.0, delta=0.3)
+        counts = [e["rigs"][0]["pose_samples"] for _, e in events]
+        self.assertEqual(counts, sorted(counts))
+        self.assertGreater(counts[-1], counts[0])
+        # Bad input and the bound on streams: max_hz out of range; a fifth stream at once
+        for bad in ("0", "21", "fast"):
+            status, body = server.api("/live?max_hz=" + bad)
+            self.assertEqual((status, body["error"]), (400, "INVALID_ARGUMENT"), bad)
+        def open_live():
+            """A live stream, once the server has noticed the ones closed before (on its next
+            write to them)."""
+            deadline = time.time() + 10
+            while True:
+                try:
+                    return urllib.request.urlopen(server.http + "/api/live", timeout=30)
+                except urllib.error.HTTPError as e:
+                    if e.code != 429 or time.time() > deadline:
+                        raise
+                    time.sleep(0.2)
+        held = [open_live() for _ in range(4)]
+        try:
+            status, body = server.api("/live")
+            self.assertEqual((status, body["error"]), (429, "RESOURCE_EXHAUSTED"))
+        finally:
+            for r in held:
+                r.close()
+        # A closed stream frees its place (the server notices on its next write)
+        def live_status():
+            try:
+                with urllib.request.urlopen(server.http + "/api/live", timeout=30) as r:
+                    return r.status
+            except urllib.error.HTTPError as e:
+                return e.code
+        deadline = time.time() + 10
+        status = live_status()
+        while status != 200 and time.time() < deadline:
+            time.sleep(0.2)
+            status = live_status()
+        self.assertEqual(status, 200)
+        subprocess.run([BIN, "campaign", "cancel", cid, "--server", server.target], capture_output=True)
+
     def test_roles_are_the_grpc_services(self):
         viewer, viewer_entry = new_token("vera", "viewer")
         operator, operator_entry = new_token("otto", "operator")
@@ -215,6 +307,9 @@ class DashboardTest(unittest.TestCase):
         self.assertEqual((status, refused["error"]), (403, "PERMISSION_DENIED"))
         status, _ = server.api("/campaigns/" + cid + "/cancel", token=operator, method="POST")
         self.assertIn(status, (200, 409))  # cancelled, or already finished
+        # The live view too
+        self.assertEqual(server.api("/live")[0], 401)
+        self.assertEqual(server.api("/live", token="not-a-token")[0], 401)
         # The views' routes ask the service too: no token, no figures
         self.assertEqual(server.api("/campaigns/" + cid + "/figures")[0], 401)
         self.assertEqual(server.api("/devices", token="not-a-token")[0], 401)

@@ -1,12 +1,16 @@
 """Authentication and authorization of the rig server for real: TLS with client certificates
 (generated here with openssl), bearer tokens of every role against every call, per-submitter
 queue and watch-stream limits, and the configurations the server refuses to start with."""
+import http.client
 import json
 import os
+import ssl
 import subprocess
 import tempfile
 import time
 import unittest
+import urllib.error
+import urllib.request
 
 from harness import BIN, RIGD, SHORT_SPEC, Server, new_token
 from conelab_client import RigClient, RigError
@@ -205,6 +209,49 @@ class SecurityTest(unittest.TestCase):
         self.assertTrue(anonymous.stderr.startswith("conelab: UNAUTHENTICATED: "), anonymous.stderr)
         self.assertIn("no bearer token", anonymous.stderr)
 
+    def test_the_dashboard_serves_https_with_the_servers_tls(self):
+        # GIVEN the TLS rig server with its dashboard: HTTPS, client certificates as for gRPC
+        d = self.d
+        proc = subprocess.Popen([RIGD, "--config", self.config, "--db", os.path.join(d, "web.db"),
+                                 "--listen", "127.0.0.1:0", "--http", "127.0.0.1:0", "--rig-id", "rig-https",
+                                 "--dds-domain", os.environ.get("CONELAB_DDS_DOMAIN", "62")],
+                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        try:
+            proc.stdout.readline()
+            line = proc.stdout.readline()
+            self.assertTrue(line.startswith("https listening on 127.0.0.1:"), line)
+            address = line.split()[-1]
+
+            def get(path, client_cert=True, token="vic"):
+                context = ssl.create_default_context(cafile=os.path.join(d, "ca.crt"))
+                if client_cert:
+                    context.load_cert_chain(os.path.join(d, "client.crt"), os.path.join(d, "client.key"))
+                request = urllib.request.Request(f"https://{address}{path}")
+                if token:
+                    request.add_header("Authorization", "Bearer " + self.tokens[token])
+                try:
+                    with urllib.request.urlopen(request, context=context, timeout=30) as r:
+                        return r.status, r.read().decode()
+                except urllib.error.HTTPError as e:
+                    return e.code, e.read().decode()
+
+            # THEN a viewer with a client certificate may look, over TLS
+            status, body = get("/api/rig")
+            self.assertEqual(status, 200, body)
+            self.assertEqual(json.loads(body)["rig_id"], "rig-https")
+            self.assertEqual(get("/")[0], 200)
+            # ... not without a token, nor cancel as a viewer
+            self.assertEqual(get("/api/rig", token=None)[0], 401)
+            # Without a client certificate the handshake fails; plain HTTP gets no page
+            with self.assertRaises((ssl.SSLError, urllib.error.URLError, ConnectionResetError)):
+                get("/api/rig", client_cert=False)
+            with self.assertRaises((urllib.error.URLError, ConnectionResetError, http.client.HTTPException)):
+                urllib.request.urlopen(f"http://{address}/api/rig", timeout=10).read()
+        finally:
+            proc.terminate()
+            proc.wait(timeout=30)
+            proc.stdout.close()
+
     def test_tokens_are_never_logged(self):
         log = self.server.stderr()
         for token in self.tokens.values():
@@ -233,6 +280,8 @@ class RefusedConfigurationTest(unittest.TestCase):
                 (["--tls-cert", crt, "--listen", "127.0.0.1:0"], "cert_file and key_file"),
                 (["--config", bad_tokens, "--plaintext", "--listen", "127.0.0.1:0"],
                  "tokens[0].sha256_hex"),
+                (["--plaintext", "--listen", "127.0.0.1:0", "--http", "0.0.0.0:0"],
+                 "without TLS the dashboard serves plain HTTP on loopback only"),
             ]
             for args, message in cases:
                 with self.subTest(args=args):
