@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <set>
 
 #include "proto/convert/results_convert.h"
+#include "storage/public_views.h"
 #include "storage/sqlite.h"
 
 namespace conelab::lab {
@@ -82,7 +84,42 @@ JOIN lab_campaign_names c USING (campaign_id)
 LEFT JOIN lab_provenance p
   ON p.campaign_id = a.campaign_id AND p.point_index = a.point_index AND p.rig_id = a.rig_id
 WHERE a.campaign_id NOT LIKE 'chk-%';  -- health checks: lab_health_checks
-)sql";
+-- The campaigns' times, and each finished point's statistics per axis (replicate means with
+-- their uncertainties): what the public views point_summary, point_figures and device_trends
+-- read (docs/sql.md), as the rig store's do.
+CREATE TABLE IF NOT EXISTS lab_campaign_times (
+  campaign_id TEXT PRIMARY KEY, submitted_unix_s REAL NOT NULL, finished_unix_s REAL NOT NULL
+);
+CREATE TABLE IF NOT EXISTS lab_point_stats (
+  campaign_id TEXT NOT NULL, point_index INTEGER NOT NULL, axis TEXT NOT NULL,
+  rig_id TEXT NOT NULL, device TEXT NOT NULL, device_serial TEXT,
+  motion TEXT NOT NULL, freq_hz REAL, freq_x_hz REAL, freq_y_hz REAL, cone_angle_deg REAL,
+  settle_s REAL, window_s REAL, replicates INTEGER NOT NULL,
+  sensitivity_db REAL, sensitivity_db_std REAL, sensitivity_u_db REAL, sensitivity_expanded_u_db REAL,
+  sensitivity_k REAL, phase_deg REAL, phase_u_deg REAL, phase_expanded_u_deg REAL, phase_k REAL,
+  relative_drift_pct_s REAL, relative_drift_u_pct_s REAL, relative_drift_expanded_u_pct_s REAL,
+  relative_drift_k REAL, tilt_offset_deg REAL, tilt_offset_u_deg REAL, tilt_offset_expanded_u_deg REAL,
+  tilt_offset_k REAL, axis_freq_hz REAL,
+  PRIMARY KEY (campaign_id, point_index, axis)
+);
+DROP VIEW IF EXISTS device_trends;
+DROP VIEW IF EXISTS point_figures;
+DROP VIEW IF EXISTS point_summary;
+CREATE VIEW point_summary AS
+SELECT s.campaign_id, s.rig_id, c.name AS campaign_name, c.state_name AS campaign_state,
+       s.device, s.device_serial, COALESCE(t.submitted_unix_s, 0) AS submitted_unix_s,
+       COALESCE(t.finished_unix_s, 0) AS finished_unix_s,
+       s.point_index, s.motion, s.freq_hz, s.freq_x_hz, s.freq_y_hz, s.cone_angle_deg,
+       s.settle_s, s.window_s, s.axis, s.axis_freq_hz, s.replicates,
+       s.sensitivity_db, s.sensitivity_db_std, s.sensitivity_u_db, s.sensitivity_expanded_u_db, s.sensitivity_k,
+       s.phase_deg, s.phase_u_deg, s.phase_expanded_u_deg, s.phase_k,
+       s.relative_drift_pct_s, s.relative_drift_u_pct_s, s.relative_drift_expanded_u_pct_s, s.relative_drift_k,
+       s.tilt_offset_deg, s.tilt_offset_u_deg, s.tilt_offset_expanded_u_deg, s.tilt_offset_k
+FROM lab_point_stats s
+JOIN lab_campaign_names c USING (campaign_id)
+LEFT JOIN lab_campaign_times t USING (campaign_id)
+WHERE s.campaign_id NOT LIKE 'chk-%';
+)sql" CONELAB_POINT_FIGURES_VIEW CONELAB_DEVICE_TRENDS_VIEW("'finished'");
 
 std::string StateName(v1::CampaignState state) {
   switch (state) {
@@ -122,6 +159,7 @@ StatusOr<std::unique_ptr<LabStore>> LabStore::Open(const std::string& path) {
   CONELAB_RETURN_IF_ERROR((*db)->Execute(kSchema));
   std::unique_ptr<LabStore> store(new LabStore(*std::move(db)));
   CONELAB_RETURN_IF_ERROR(store->AddFinishedColumn());
+  CONELAB_RETURN_IF_ERROR(store->FillViewTables());
   return store;
 }
 
@@ -234,6 +272,89 @@ Status LabStore::Insert(LabCampaignRow* row, std::string* existing_id) {
   name->Bind(1, row->campaign.campaign_id()).Bind(2, row->campaign.name())
       .Bind(3, StateName(row->campaign.state()));
   CONELAB_RETURN_IF_ERROR(name->Run());
+  CONELAB_RETURN_IF_ERROR(PutTimes(row->campaign));
+  return tx.Commit();
+}
+
+Status LabStore::PutTimes(const v1::LabCampaign& c) {
+  StatusOr<storage::Statement> times = db_->Prepare("INSERT OR REPLACE INTO lab_campaign_times VALUES (?, ?, ?)");
+  if (!times.ok()) return times.status();
+  times->Bind(1, c.campaign_id()).Bind(2, c.created_unix_s()).Bind(3, c.finished_unix_s());
+  return times->Run();
+}
+
+Status LabStore::PutStats(const std::string& campaign_id, const v1::PointResult& result) {
+  StatusOr<storage::Statement> clear =
+      db_->Prepare("DELETE FROM lab_point_stats WHERE campaign_id = ? AND point_index = ?");
+  if (!clear.ok()) return clear.status();
+  clear->Bind(1, campaign_id).Bind(2, result.point_index());
+  CONELAB_RETURN_IF_ERROR(clear->Run());
+  if (result.stats_size() == 0) return Status::Ok();
+  StatusOr<storage::Statement> put = db_->Prepare(
+      "INSERT INTO lab_point_stats VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+      "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  if (!put.ok()) return put.status();
+  // The device as the lab sent it and the serial of the rig that ran the point's first runs.
+  const v1::Provenance* source = result.provenance_size() > 0 ? &result.provenance(0) : nullptr;
+  for (const v1::AxisStatistics& a : result.stats()) {
+    const v1::UncertaintyBudget& b = a.uncertainty();
+    put->Reset();
+    put->Bind(1, campaign_id).Bind(2, result.point_index()).Bind(3, a.axis()).Bind(4, result.rig_id())
+        .Bind(5, source != nullptr && !source->device().empty() ? source->device() : "bw-vg500");
+    if (source != nullptr && !source->device_serial().empty()) {
+      put->Bind(6, source->device_serial());
+    } else {
+      put->BindNull(6);
+    }
+    put->Bind(7, result.motion()).Bind(8, result.freq_hz()).Bind(9, result.freq_x_hz()).Bind(10, result.freq_y_hz())
+        .Bind(11, result.cone_angle_deg()).Bind(12, result.settle_s()).Bind(13, result.window_s())
+        .Bind(14, a.replicates());
+    const double figures[] = {
+        a.sensitivity_db(), a.sensitivity_db_std(), a.sensitivity_u_db(), b.sensitivity_db().expanded(),
+        b.sensitivity_db().coverage_factor(), a.phase_deg(), a.phase_u_deg(), b.phase_deg().expanded(),
+        b.phase_deg().coverage_factor(), a.relative_drift_pct_s(), a.relative_drift_u_pct_s(),
+        b.relative_drift_pct_s().expanded(), b.relative_drift_pct_s().coverage_factor(), a.tilt_offset_deg(),
+        a.tilt_offset_u_deg(), b.tilt_offset_deg().expanded(), b.tilt_offset_deg().coverage_factor(), a.freq_hz()};
+    for (int k = 0; k < static_cast<int>(std::size(figures)); ++k) put->Bind(15 + k, figures[k]);
+    CONELAB_RETURN_IF_ERROR(put->Run());
+  }
+  return Status::Ok();
+}
+
+Status LabStore::FillViewTables() {
+  // A database from before the views: each campaign's times and each finished point's
+  // statistics, once (later writes keep them).
+  storage::Transaction tx(db_.get());
+  CONELAB_RETURN_IF_ERROR(tx.Begin());
+  std::vector<v1::LabCampaign> campaigns;
+  {
+    StatusOr<storage::Statement> q = db_->Prepare(
+        "SELECT campaign FROM lab_campaigns WHERE campaign_id NOT IN (SELECT campaign_id FROM lab_campaign_times)");
+    if (!q.ok()) return q.status();
+    while (true) {
+      StatusOr<bool> row = q->Step();
+      if (!row.ok()) return row.status();
+      if (!*row) break;
+      v1::LabCampaign c;
+      if (c.ParseFromString(q->ColumnBlob(0))) campaigns.push_back(std::move(c));
+    }
+  }
+  for (const v1::LabCampaign& c : campaigns) CONELAB_RETURN_IF_ERROR(PutTimes(c));
+  std::vector<std::pair<std::string, v1::PointResult>> points;
+  {
+    StatusOr<storage::Statement> q = db_->Prepare(
+        "SELECT campaign_id, result FROM lab_points p WHERE finished = 1 AND NOT EXISTS "
+        "(SELECT 1 FROM lab_point_stats s WHERE s.campaign_id = p.campaign_id AND s.point_index = p.point_index)");
+    if (!q.ok()) return q.status();
+    while (true) {
+      StatusOr<bool> row = q->Step();
+      if (!row.ok()) return row.status();
+      if (!*row) break;
+      v1::PointResult p;
+      if (p.ParseFromString(q->ColumnBlob(1))) points.emplace_back(q->ColumnText(0), std::move(p));
+    }
+  }
+  for (const auto& [campaign_id, p] : points) CONELAB_RETURN_IF_ERROR(PutStats(campaign_id, p));
   return tx.Commit();
 }
 
@@ -256,6 +377,7 @@ Status LabStore::Update(const LabCampaignRow& row) {
   if (!name.ok()) return name.status();
   name->Bind(1, StateName(row.campaign.state())).Bind(2, row.campaign.campaign_id());
   CONELAB_RETURN_IF_ERROR(name->Run());
+  CONELAB_RETURN_IF_ERROR(PutTimes(row.campaign));
   return tx.Commit();
 }
 
@@ -412,7 +534,7 @@ Status LabStore::Write(const std::string& campaign_id, const v1::PointResult& re
         .Bind(20, a.phase_u_deg()).Bind(21, a.relative_drift_u_pct_s());
     CONELAB_RETURN_IF_ERROR(axis->Run());
   }
-  return Status::Ok();
+  return PutStats(campaign_id, result);
 }
 
 Status LabStore::PutRigState(const std::string& rig_id, const std::string& state,

@@ -78,6 +78,10 @@ class LabStore {
   // At Open: lab_points.finished added to a database from before it, and re-derived for rows
   // not marked (an earlier labd writes 0).
   Status AddFinishedColumn();
+  Status FillViewTables();
+  // The public views' tables (caller holds the transaction).
+  Status PutTimes(const v1::LabCampaign& c);
+  Status PutStats(const std::string& campaign_id, const v1::PointResult& result);
   std::mutex mutex_;
   std::unique_ptr<storage::Database> db_;
 };

@@ -206,6 +206,7 @@ int Run(int argc, char** argv) {
     server::HttpGateway::Options options;
     options.kind = server::HttpGateway::Kind::kLab;
     options.live = live.get();
+    options.db_path = config.db_path();
     if (!config.plaintext()) options.tls = &config.tls();
     StatusOr<std::unique_ptr<server::HttpGateway>> gateway = server::HttpGateway::Start(
         config.http_listen(), grpc_server->InProcessChannel(grpc::ChannelArguments()), options);

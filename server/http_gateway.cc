@@ -135,6 +135,23 @@ void RigRoutes(httplib::Server& http, std::shared_ptr<v1::RigService::Stub> stub
       request.add_states(state);
     }
     request.set_name_contains(req.get_param_value("name"));
+    request.set_submitter(req.get_param_value("submitter"));
+    request.set_device_serial(req.get_param_value("device_serial"));
+    request.set_device(req.get_param_value("device"));
+    for (const char* bound : {"submitted_after_unix_s", "submitted_before_unix_s"}) {
+      if (!req.has_param(bound) || req.get_param_value(bound).empty()) continue;
+      const std::string text = req.get_param_value(bound);
+      char* tail = nullptr;
+      const double t = std::strtod(text.c_str(), &tail);
+      if (*tail != '\0' || !std::isfinite(t) || t < 0.0) {
+        return Error(res, 400, "INVALID_ARGUMENT", std::string(bound) + " must be seconds since 1970, got '" + text + "'");
+      }
+      if (std::string(bound) == "submitted_after_unix_s") {
+        request.set_submitted_after_unix_s(t);
+      } else {
+        request.set_submitted_before_unix_s(t);
+      }
+    }
     request.set_page_token(req.get_param_value("page_token"));
     if (req.has_param("page_size")) {
       const std::string text = req.get_param_value("page_size");
@@ -210,26 +227,35 @@ class Views {
   std::unique_ptr<storage::Database> db_;
 };
 
-// Answers from a view after the service has accepted the caller's token (any role may look).
-void ViewAnswer(const httplib::Request& req, httplib::Response& res, v1::RigService::Stub& stub,
-                const std::function<StatusOr<std::string>()>& query) {
+// Whether the caller may look: the service's own answer to its token (a viewer may).
+using Authorize = std::function<grpc::Status(grpc::ClientContext*)>;
+
+// The service's verdict on the request's token; false (and the error answered) when refused.
+bool Allowed(const httplib::Request& req, httplib::Response& res, const Authorize& authorize) {
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
   if (req.has_header("Authorization")) context.AddMetadata("authorization", req.get_header_value("Authorization"));
-  v1::WhoAmIResponse who;
-  const grpc::Status s = stub.WhoAmI(&context, v1::WhoAmIRequest(), &who);
-  if (!s.ok()) return Error(res, HttpStatusOf(s.error_code()), CodeName(s.error_code()), s.error_message());
+  const grpc::Status s = authorize(&context);
+  if (s.ok()) return true;
+  Error(res, HttpStatusOf(s.error_code()), CodeName(s.error_code()), s.error_message());
+  return false;
+}
+
+// Answers from a view after the service has accepted the caller's token (any role may look).
+void ViewAnswer(const httplib::Request& req, httplib::Response& res, const Authorize& authorize,
+                const std::function<StatusOr<std::string>()>& query) {
+  if (!Allowed(req, res, authorize)) return;
   StatusOr<std::string> json = query();
   if (!json.ok()) return Error(res, 503, "UNAVAILABLE", json.status().message());
   res.set_header("Cache-Control", "no-store");
   res.set_content(*json, "application/json");
 }
 
-void ViewRoutes(httplib::Server& http, std::shared_ptr<v1::RigService::Stub> stub, std::shared_ptr<Views> views) {
+void ViewRoutes(httplib::Server& http, Authorize stub, std::shared_ptr<Views> views) {
   // A campaign's figures (point_figures), in the order the pages draw them.
   http.Get(R"(/api/campaigns/([^/]+)/figures)", [stub, views](const httplib::Request& req, httplib::Response& res) {
     const std::string id = req.matches[1];
-    ViewAnswer(req, res, *stub, [&] {
+    ViewAnswer(req, res, stub, [&] {
       return views->Rows("figures",
                          "SELECT * FROM point_figures WHERE campaign_id = ? ORDER BY point_index, axis DESC, quantity",
                          {id});
@@ -237,7 +263,7 @@ void ViewRoutes(httplib::Server& http, std::shared_ptr<v1::RigService::Stub> stu
   });
   // The devices with finished campaigns (device_trends).
   http.Get("/api/devices", [stub, views](const httplib::Request& req, httplib::Response& res) {
-    ViewAnswer(req, res, *stub, [&] {
+    ViewAnswer(req, res, stub, [&] {
       return views->Rows("devices",
                          "SELECT device_serial, device, count(DISTINCT campaign_id) AS campaigns, "
                          "max(finished_unix_s) AS last_finished_unix_s FROM device_trends "
@@ -255,7 +281,7 @@ void ViewRoutes(httplib::Server& http, std::shared_ptr<v1::RigService::Stub> stu
       return Error(res, 400, "INVALID_ARGUMENT",
                    "quantity: sensitivity, phase, relative_drift or tilt_offset, got '" + quantity + "'");
     }
-    ViewAnswer(req, res, *stub, [&] {
+    ViewAnswer(req, res, stub, [&] {
       return views->Rows("trends",
                          "SELECT * FROM device_trends WHERE device_serial = ? AND (? = '' OR quantity = ?) "
                          "ORDER BY finished_unix_s, campaign_id, point_index, axis DESC, quantity LIMIT 100000",
@@ -291,9 +317,6 @@ void LabRoutes(httplib::Server& http, std::shared_ptr<v1::LabService::Stub> stub
     });
   });
 }
-
-// Whether the caller may look: the service's own answer to its token (a viewer may).
-using Authorize = std::function<grpc::Status(grpc::ClientContext*)>;
 
 std::string LiveJson(const LiveSnapshot& l, double now_s) {
   std::string j = "{\"rig_id\": " + JsonString(l.rig_id) + ", \"campaign_id\": " + JsonString(l.campaign_id) +
@@ -348,11 +371,7 @@ void LiveRoute(httplib::Server& http, LiveFeed* feed, Authorize authorize, std::
       }
       max_hz = static_cast<int>(v);
     }
-    grpc::ClientContext context;
-    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
-    if (req.has_header("Authorization")) context.AddMetadata("authorization", req.get_header_value("Authorization"));
-    const grpc::Status s = authorize(&context);
-    if (!s.ok()) return Error(res, HttpStatusOf(s.error_code()), CodeName(s.error_code()), s.error_message());
+    if (!Allowed(req, res, authorize)) return;
     if (streams->fetch_add(1) >= kMaxLive) {
       streams->fetch_sub(1);
       return Error(res, 429, "RESOURCE_EXHAUSTED", "at most " + std::to_string(kMaxLive) + " live views at once");
@@ -456,29 +475,28 @@ StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(const std::string& lis
   http.Get("/api/server", [kind_json](const httplib::Request&, httplib::Response& res) {
     res.set_content(kind_json, "application/json");
   });
+  // Who may look: a viewer, as the service itself says (WhoAmI of a rig, ListRigs of a lab).
+  Authorize authorize;
   if (kind == Kind::kLab) {
     std::shared_ptr<v1::LabService::Stub> stub = v1::LabService::NewStub(channel);
     LabRoutes(http, stub);
-    if (options.live != nullptr) {
-      LiveRoute(http, options.live, [stub](grpc::ClientContext* c) {
-        v1::ListRigsResponse ignored;
-        return stub->ListRigs(c, v1::ListRigsRequest(), &ignored);
-      }, g->stopping_);
-    }
+    authorize = [stub](grpc::ClientContext* c) {
+      v1::ListRigsResponse ignored;
+      return stub->ListRigs(c, v1::ListRigsRequest(), &ignored);
+    };
   } else {
     std::shared_ptr<v1::RigService::Stub> stub = v1::RigService::NewStub(channel);
     RigRoutes(http, stub);
-    if (options.live != nullptr) {
-      LiveRoute(http, options.live, [stub](grpc::ClientContext* c) {
-        v1::WhoAmIResponse ignored;
-        return stub->WhoAmI(c, v1::WhoAmIRequest(), &ignored);
-      }, g->stopping_);
-    }
-    if (!db_path.empty()) {
-      StatusOr<std::unique_ptr<storage::Database>> db = storage::Database::OpenReadOnly(db_path);
-      if (!db.ok()) return db.status();
-      ViewRoutes(http, stub, std::make_shared<Views>(*std::move(db)));
-    }
+    authorize = [stub](grpc::ClientContext* c) {
+      v1::WhoAmIResponse ignored;
+      return stub->WhoAmI(c, v1::WhoAmIRequest(), &ignored);
+    };
+  }
+  if (options.live != nullptr) LiveRoute(http, options.live, authorize, g->stopping_);
+  if (!db_path.empty()) {
+    StatusOr<std::unique_ptr<storage::Database>> db = storage::Database::OpenReadOnly(db_path);
+    if (!db.ok()) return db.status();
+    ViewRoutes(http, authorize, std::make_shared<Views>(*std::move(db)));
   }
   http.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty()) return;

@@ -11,9 +11,9 @@
 //      GET  /api/campaigns/ID           GetCampaign
 //      GET  /api/campaigns/ID/results   GetCampaignResults
 //      POST /api/campaigns/ID/cancel    CancelCampaign (operator)
-//      GET  /api/campaigns/ID/figures   the view point_figures of the campaign   (after WhoAmI:
-//      GET  /api/devices                device_trends' devices                    any role may
-//      GET  /api/trends?device_serial=S[&quantity=Q]  device_trends of one device  look)
+// both: GET  /api/campaigns/ID/figures   the view point_figures of the campaign   (viewer, as
+//      GET  /api/devices                device_trends' devices                    the service
+//      GET  /api/trends?device_serial=S[&quantity=Q]  device_trends of one device  says)
 // both: GET  /api/live?rig_id=R&max_hz=N  server-sent events: each rig's latest pose, legs and
 //                                          tilt from the DDS streams, at most N (1-20, default
 //                                          10) a second (viewer; at most 4 at once)
@@ -50,8 +50,8 @@ class HttpGateway {
   enum class Kind { kRig, kLab };
   struct Options {
     Kind kind = Kind::kRig;
-    // A rig: its store's SQLite file, whose public views (docs/sql.md) the figures, devices and
-    // trends routes read; empty: no such routes.
+    // The server's SQLite file (a rig's store, a lab's), whose public views (docs/sql.md) the
+    // figures, devices and trends routes read; empty: no such routes.
     std::string db_path;
     // The DDS streams for /api/live (server/live_feed.h); null: no live view.
     LiveFeed* live = nullptr;

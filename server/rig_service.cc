@@ -169,6 +169,11 @@ grpc::Status RigServiceImpl::ListCampaigns(grpc::ServerContext* context,
   storage::CampaignQuery query;
   query.states.assign(request->states().begin(), request->states().end());
   query.name_contains = request->name_contains();
+  query.submitter = request->submitter();
+  query.device_serial = request->device_serial();
+  query.device = request->device();
+  query.submitted_after_unix_s = request->submitted_after_unix_s();
+  query.submitted_before_unix_s = request->submitted_before_unix_s();
   query.page_size = request->page_size();
   query.page_token = request->page_token();
   query.max_page_bytes = static_cast<size_t>(limits_.max_page_bytes);

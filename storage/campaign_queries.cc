@@ -1,5 +1,6 @@
 // The store's reads, on the reader connection (storage/campaign_store.h).
 #include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "core/common/format.h"
@@ -75,7 +76,24 @@ StatusOr<CampaignPage> CampaignStore::ListCampaigns(const CampaignQuery& r) {
     return InvalidArgument("name_contains must be at most 256 bytes, got " +
                            std::to_string(r.name_contains.size()));
   }
+  for (const auto& [name, text] : {std::pair<const char*, const std::string&>{"submitter", r.submitter},
+                                   {"device_serial", r.device_serial}, {"device", r.device}}) {
+    if (text.size() > 256) {
+      return InvalidArgument(std::string(name) + " must be at most 256 bytes, got " + std::to_string(text.size()));
+    }
+  }
+  for (const auto& [name, t] : {std::pair<const char*, double>{"submitted_after_unix_s", r.submitted_after_unix_s},
+                                {"submitted_before_unix_s", r.submitted_before_unix_s}}) {
+    if (!std::isfinite(t) || t < 0.0) {
+      return InvalidArgument(std::string(name) + " must be a finite time >= 0 (0: unbounded), got " + FormatNumber(t));
+    }
+  }
   std::string sql = std::string("SELECT ") + kCampaignColumns + " FROM campaigns WHERE 1";
+  if (!r.submitter.empty()) sql += " AND submitter = ?";
+  if (!r.device_serial.empty()) sql += " AND device_serial = ?";
+  if (!r.device.empty()) sql += " AND COALESCE(NULLIF(json_extract(spec_json, '$.device'), ''), 'bw-vg500') = ?";
+  if (r.submitted_after_unix_s > 0.0) sql += " AND submitted_unix_s >= ?";
+  if (r.submitted_before_unix_s > 0.0) sql += " AND submitted_unix_s < ?";
   if (!r.states.empty()) {
     sql += " AND state IN (";
     for (size_t i = 0; i < r.states.size(); ++i) sql += i ? ", ?" : "?";
@@ -87,6 +105,11 @@ StatusOr<CampaignPage> CampaignStore::ListCampaigns(const CampaignQuery& r) {
   StatusOr<Statement> s = reader_db_->Prepare(sql);
   if (!s.ok()) return s.status();
   int k = 1;
+  if (!r.submitter.empty()) s->Bind(k++, r.submitter);
+  if (!r.device_serial.empty()) s->Bind(k++, r.device_serial);
+  if (!r.device.empty()) s->Bind(k++, r.device);
+  if (r.submitted_after_unix_s > 0.0) s->Bind(k++, r.submitted_after_unix_s);
+  if (r.submitted_before_unix_s > 0.0) s->Bind(k++, r.submitted_before_unix_s);
   for (const int state : r.states) s->Bind(k++, StateName(static_cast<v1::CampaignState>(state)));
   if (!r.name_contains.empty()) s->Bind(k++, r.name_contains);
   s->Bind(k, page + 1);

@@ -64,6 +64,11 @@ struct RunRecord {
 struct CampaignQuery {
   std::vector<int> states;  // v1::CampaignState values; empty: every state
   std::string name_contains;
+  std::string submitter;      // empty: anybody's
+  std::string device_serial;  // empty: any
+  std::string device;         // the spec's device profile (empty in a spec: bw-vg500); empty: any
+  double submitted_after_unix_s = 0.0;   // 0: unbounded
+  double submitted_before_unix_s = 0.0;  // 0: unbounded
   int page_size = 0;  // 0: 50; at most 1000
   std::string page_token;  // "" or a next_page_token this store returned
   size_t max_page_bytes = 1 << 20;

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "storage/campaign_store.h"
+#include "storage/public_views.h"
 
 namespace conelab::storage {
 namespace {
@@ -249,36 +250,7 @@ SELECT c.campaign_id, c.rig_id, c.name AS campaign_name, c.state AS campaign_sta
 FROM replicate_stats s
 JOIN points p USING (campaign_id, point_index)
 JOIN campaigns c USING (campaign_id);
-CREATE VIEW point_figures AS
-SELECT campaign_id, rig_id, campaign_name, campaign_state, device, device_serial, finished_unix_s,
-       point_index, motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg, axis, axis_freq_hz,
-       replicates, 'sensitivity' AS quantity, 'dB' AS unit, sensitivity_db AS value,
-       sensitivity_u_db AS u, sensitivity_expanded_u_db AS expanded_u, sensitivity_k AS k
-FROM point_summary
-UNION ALL
-SELECT campaign_id, rig_id, campaign_name, campaign_state, device, device_serial, finished_unix_s,
-       point_index, motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg, axis, axis_freq_hz,
-       replicates, 'phase', 'deg', phase_deg, phase_u_deg, phase_expanded_u_deg, phase_k
-FROM point_summary
-UNION ALL
-SELECT campaign_id, rig_id, campaign_name, campaign_state, device, device_serial, finished_unix_s,
-       point_index, motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg, axis, axis_freq_hz,
-       replicates, 'relative_drift', '%/s', relative_drift_pct_s, relative_drift_u_pct_s,
-       relative_drift_expanded_u_pct_s, relative_drift_k
-FROM point_summary
-UNION ALL
-SELECT campaign_id, rig_id, campaign_name, campaign_state, device, device_serial, finished_unix_s,
-       point_index, motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg, axis, axis_freq_hz,
-       replicates, 'tilt_offset', 'deg', tilt_offset_deg, tilt_offset_u_deg, tilt_offset_expanded_u_deg,
-       tilt_offset_k
-FROM point_summary;
-CREATE VIEW device_trends AS
-SELECT device_serial, device, finished_unix_s, campaign_id, rig_id, campaign_name, point_index,
-       motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg, axis, axis_freq_hz, replicates,
-       quantity, unit, value, u, expanded_u, k
-FROM point_figures
-WHERE campaign_state = 'CAMPAIGN_STATE_FINISHED' AND device_serial IS NOT NULL;
-)sql",
+)sql" CONELAB_POINT_FIGURES_VIEW CONELAB_DEVICE_TRENDS_VIEW("'CAMPAIGN_STATE_FINISHED'"),
 };
 
 }  // namespace

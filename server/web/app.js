@@ -76,8 +76,12 @@ async function labCampaignsPage() {
   const params = new URLSearchParams(location.search);
   document.title = "conelab lab campaigns";
   const r = await api("/campaigns");
-  const want = params.get("state") || "", name = params.get("name") || "";
-  const shown = (r.campaigns || []).filter(c => (!want || stateName(c.state) === want) && (!name || c.name.includes(name)));
+  const f = filtersOf(params);
+  const deviceOf = c => ((c.spec || {}).device) || "bw-vg500";
+  const shown = (r.campaigns || []).filter(c =>
+    (!f.state || stateName(c.state) === f.state) && (!f.name || c.name.includes(f.name)) &&
+    (!f.submitter || c.submitter === f.submitter) && (!f.device || deviceOf(c) === f.device) &&
+    (!f.after || (c.created_unix_s || 0) >= f.after) && (!f.before || (c.created_unix_s || 0) < f.before));
   main.replaceChildren(el("h1", {}, "Lab campaigns"), filterForm(params),
     table(["campaign", "name", "state", "points", "rig", "submitter", "eta [s]"],
           shown.map(c => [el("a", {href: "/campaigns/" + c.campaign_id}, c.campaign_id), c.name, stateName(c.state),
@@ -85,7 +89,19 @@ async function labCampaignsPage() {
                           stateName(c.state) === "queued" || stateName(c.state) === "running" ? c.eta_s : ""])));
 }
 
+// The campaigns filters: state, name, submitter, device profile and serial, submission dates
+// (from and to, UTC days: the API takes seconds since 1970).
+const dayStart = d => d ? Date.parse(d + "T00:00:00Z") / 1000 : 0;
+function filtersOf(params) {
+  return {state: params.get("state") || "", name: params.get("name") || "", submitter: params.get("submitter") || "",
+          device: params.get("device") || "", device_serial: params.get("device_serial") || "",
+          after: dayStart(params.get("from")), before: params.get("to") ? dayStart(params.get("to")) + 86400 : 0};
+}
+
 function filterForm(params) {
+  const text = (name, label, size = 12) =>
+    el("label", {}, label + " ", el("input", {name, size, value: params.get(name) || ""}));
+  const day = (name, label) => el("label", {}, label + " ", el("input", {name, type: "date", value: params.get(name) || ""}));
   return el("form", {class: "filters", method: "get", action: "/campaigns"},
     el("label", {}, "state ", (() => {
       const s = el("select", {name: "state"});
@@ -96,7 +112,8 @@ function filterForm(params) {
       }
       return s;
     })()),
-    el("label", {}, "name contains ", el("input", {name: "name", value: params.get("name") || ""})),
+    text("name", "name contains"), text("submitter", "submitter", 10), text("device", "device", 10),
+    text("device_serial", "serial", 12), day("from", "from"), day("to", "to"),
     el("button", {type: "submit"}, "filter"));
 }
 
@@ -123,16 +140,21 @@ async function campaignsPage() {
   const params = new URLSearchParams(location.search);
   document.title = "conelab campaigns";
   const query = new URLSearchParams();
-  for (const k of ["state", "name", "page_token"]) if (params.get(k)) query.set(k, params.get(k));
+  for (const k of ["state", "name", "submitter", "device", "device_serial", "page_token"]) {
+    if (params.get(k)) query.set(k, params.get(k));
+  }
+  const f = filtersOf(params);
+  if (f.after) query.set("submitted_after_unix_s", String(f.after));
+  if (f.before) query.set("submitted_before_unix_s", String(f.before));
   query.set("page_size", params.get("page_size") || "20");
   const r = await api("/campaigns?" + query);
   const form = filterForm(params);
   const rows = (r.campaigns || []).map(c => [
     el("a", {href: "/campaigns/" + c.campaign_id}, c.campaign_id), c.name, c.state.replace("CAMPAIGN_STATE_", "").toLowerCase(),
-    `${c.runs_done || 0}/${c.runs_total || 0}`, c.submitter || "",
+    `${c.runs_done || 0}/${c.runs_total || 0}`, c.submitter || "", c.device_serial || "",
     c.submitted_unix_s ? new Date(c.submitted_unix_s * 1000).toISOString().replace(".000", "") : ""]);
   const children = [el("h1", {}, "Campaigns"), form,
-                    table(["campaign", "name", "state", "runs", "submitter", "submitted (UTC)"], rows)];
+                    table(["campaign", "name", "state", "runs", "submitter", "device serial", "submitted (UTC)"], rows)];
   if (r.next_page_token) {
     const next = new URLSearchParams(params);
     next.set("page_token", r.next_page_token);
@@ -141,35 +163,13 @@ async function campaignsPage() {
   main.replaceChildren(...children);
 }
 
-// The rows every plot draws: one per point, axis and quantity, in the shape of the SQL view
-// point_figures (docs/sql.md). A rig's pages read that view (/api/campaigns/ID/figures); a lab's
-// build the same rows from the LabService's results.
+// The rows every plot draws: one per point, axis and quantity, the SQL view point_figures
+// (docs/sql.md) of the rig's or the lab's database (/api/campaigns/ID/figures).
 const QUANTITIES = [
   {quantity: "sensitivity", key: "sensitivity_db", title: "tilt sensitivity S", unit: "dB"},
   {quantity: "phase", key: "phase_deg", title: "phase", unit: "deg"},
   {quantity: "relative_drift", key: "relative_drift_pct_s", title: "relative drift V_p", unit: "%/s"},
 ];
-
-function rowsOfResults(points) {
-  const rows = [];
-  for (const p of points) {
-    for (const s of p.stats || []) {
-      const u = s.uncertainty || {};
-      for (const [quantity, key, ukey] of [["sensitivity", "sensitivity_db", "sensitivity_u_db"],
-                                            ["phase", "phase_deg", "phase_u_deg"],
-                                            ["relative_drift", "relative_drift_pct_s", "relative_drift_u_pct_s"],
-                                            ["tilt_offset", "tilt_offset_deg", "tilt_offset_u_deg"]]) {
-        const b = u[key] || {};
-        rows.push({point_index: p.point_index || 0, motion: p.motion, freq_hz: p.freq_hz || 0,
-                   freq_x_hz: p.freq_x_hz || 0, freq_y_hz: p.freq_y_hz || 0, cone_angle_deg: p.cone_angle_deg || 0,
-                   axis: s.axis, axis_freq_hz: s.freq_hz || 0, replicates: s.replicates || 0, quantity,
-                   value: s[key] === undefined ? 0 : s[key], u: s[ukey] || 0, expanded_u: b.expanded || 0,
-                   k: b.coverage_factor || 0});
-      }
-    }
-  }
-  return rows;
-}
 
 // The curve a point belongs to: a dual cone's Y frequency, the motion otherwise.
 function familyOf(r) {
@@ -268,14 +268,12 @@ function replicateTable(points) {
 
 let refresh = null;
 
-async function figuresOf(id, results) {
-  if ((await kind()) === "lab") return rowsOfResults(results.points || []);
+async function figuresOf(id) {
   return (await api("/campaigns/" + id + "/figures")).figures;
 }
 
 async function campaignPage(id) {
-  const [c, r] = await Promise.all([api("/campaigns/" + id), api("/campaigns/" + id + "/results")]);
-  const rows = await figuresOf(id, r);
+  const [c, r, rows] = await Promise.all([api("/campaigns/" + id), api("/campaigns/" + id + "/results"), figuresOf(id)]);
   const state = stateName(c.state);
   // A lab campaign counts points (and names its rigs), a rig's campaign runs.
   const progress = c.runs_total !== undefined ? `${c.runs_done || 0} of ${c.runs_total || 0} runs`
@@ -325,8 +323,8 @@ async function comparePage() {
   if (ids.length === 0) return main.replaceChildren(el("h1", {}, "Compare campaigns"), form);
   const rows = [];
   for (const id of ids) {
-    const [c, r] = await Promise.all([api("/campaigns/" + id), api("/campaigns/" + id + "/results")]);
-    for (const row of await figuresOf(id, r)) rows.push({...row, series: `${c.name} (${id.slice(0, 12)}…), ${familyOf(row)}`});
+    const [c, figures] = await Promise.all([api("/campaigns/" + id), figuresOf(id)]);
+    for (const row of figures) rows.push({...row, series: `${c.name} (${id.slice(0, 12)}…), ${familyOf(row)}`});
   }
   const plots = el("div", {class: "plots"});
   for (const q of QUANTITIES) for (const axis of ["roll", "pitch"]) plots.append(bodePlot(q, axis, rows, r => r.series));
@@ -336,10 +334,6 @@ async function comparePage() {
 // One device over time, from the view device_trends: /trend?device_serial=S[&freq=F]
 async function trendPage() {
   document.title = "conelab trend";
-  if ((await kind()) === "lab") {
-    return main.replaceChildren(el("h1", {}, "Device trend"),
-      el("p", {}, "Trends read a rig's SQL view device_trends: open the dashboard of the rig the device is mounted on."));
-  }
   const params = new URLSearchParams(location.search);
   const serial = params.get("device_serial") || "";
   const devices = (await api("/devices")).devices;

@@ -14,6 +14,7 @@ import tempfile
 import time
 import unittest
 import urllib.error
+import urllib.parse
 import urllib.request
 
 from harness import BIN, RIGD, DOMAIN, new_token  # noqa: E402
@@ -314,6 +315,35 @@ class DashboardTest(unittest.TestCase):
         self.assertEqual(server.api("/campaigns/" + cid + "/figures")[0], 401)
         self.assertEqual(server.api("/devices", token="not-a-token")[0], 401)
         self.assertEqual(server.api("/campaigns/" + cid + "/figures", token=viewer)[0], 200)
+        # The campaigns filters: by submitter (the token's name), device profile and serial, time
+        rig.wait(cid)
+        other = RigClient(server.target, token=operator).submit(preset="paper-classical", freqs=[0.5],
+                                                                replicates=1, device="lowpass:fc=2")
+        RigClient(server.target, token=operator).wait(other)
+        ids = lambda q: [c["campaign_id"] for c in server.api("/campaigns?" + q, token=viewer)[1]["campaigns"]]
+        self.assertEqual(ids("submitter=otto"), [other, cid])
+        self.assertEqual(ids("submitter=vera"), [])
+        self.assertEqual(ids("device=" + urllib.parse.quote("lowpass:fc=2", safe="")), [other])
+        self.assertEqual(ids("device=bw-vg500"), [cid])
+        self.assertEqual(ids("device_serial=twin-rig-web"), [other, cid])
+        self.assertEqual(ids("device_serial=SN-other"), [])
+        shown = server.api("/campaigns/" + other, token=viewer)[1]
+        self.assertEqual(ids(f"submitted_after_unix_s={shown['submitted_unix_s']}"), [other])
+        self.assertEqual(ids(f"submitted_before_unix_s={shown['submitted_unix_s']}"), [cid])
+        self.assertEqual(ids("submitted_after_unix_s=1&submitted_before_unix_s=2"), [])
+        status, bad = server.api("/campaigns?submitted_after_unix_s=soon", token=viewer)
+        self.assertEqual((status, bad["error"]), (400, "INVALID_ARGUMENT"))
+        self.assertEqual([c["campaign_id"] for c in RigClient(server.target, token=viewer).list(device="lowpass:fc=2")],
+                         [other])
+        listed = json.loads(subprocess.run(
+            [BIN, "campaign", "list", "--server", server.target, "--submitter", "otto", "--device", "bw-vg500",
+             "--before", "2100-01-01T00:00:00Z", "--json"],
+            capture_output=True, text=True, check=True, env={**os.environ, "CONELAB_TOKEN": viewer}).stdout)
+        self.assertEqual([c["campaign_id"] for c in listed["campaigns"]], [cid])
+        bad = subprocess.run([BIN, "campaign", "list", "--server", server.target, "--after", "tomorrow"],
+                             capture_output=True, text=True, env={**os.environ, "CONELAB_TOKEN": viewer})
+        self.assertEqual(bad.returncode, 2)
+        self.assertIn("--after: a UTC time", bad.stderr)
         # The pages themselves carry no data: they load without a token
         self.assertEqual(server.get("/")[0], 200)
 
@@ -355,6 +385,25 @@ class DashboardTest(unittest.TestCase):
                 for s in api_point["stats"]:
                     self.assertEqual(s["sensitivity_db"], cli_point["axes"][s["axis"]]["sensitivity_db"])
             self.assertEqual(lab.get("/campaigns/" + cid)[0], 200)
+            # The lab's pages read its own SQL views: point_figures equals the lab's results
+            conn = sqlite3.connect(f"file:{os.path.join(self.dir.name, 'lab.db')}?mode=ro", uri=True)
+            conn.row_factory = sqlite3.Row
+            sql_rows = [dict(r) for r in conn.execute(
+                "SELECT * FROM point_figures WHERE campaign_id = ? ORDER BY point_index, axis DESC, quantity", (cid,))]
+            trends = [dict(r) for r in conn.execute("SELECT * FROM device_trends WHERE campaign_id = ?", (cid,))]
+            conn.close()
+            self.assertEqual(lab.api("/campaigns/" + cid + "/figures")[1]["figures"], sql_rows)
+            by_key = {(r["point_index"], r["axis"], r["quantity"]): r for r in sql_rows}
+            for p in mine["points"]:
+                for axis, st in p["axes"].items():
+                    row = by_key[(p["point_index"], axis, "sensitivity")]
+                    self.assertEqual(row["value"], st["sensitivity_db"])
+                    self.assertEqual(row["expanded_u"], st["uncertainty"]["sensitivity_db"]["expanded"])
+                    self.assertEqual(row["device_serial"], "twin-rig-web")
+                    self.assertEqual(row["campaign_state"], "finished")
+                    self.assertEqual(by_key[(p["point_index"], axis, "phase")]["value"], st["phase_deg"])
+            self.assertEqual(len(trends), len(sql_rows))
+            self.assertEqual([d["device_serial"] for d in lab.api("/devices")[1]["devices"]], ["twin-rig-web"])
             self.assertEqual(lab.api("/rig")[0], 404)  # a rig server's route, not the lab's
             self.assertEqual(rig.api("/server"), (200, {"kind": "rig"}))
         finally:

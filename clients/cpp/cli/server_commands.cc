@@ -11,6 +11,7 @@
 #include "clients/cpp/cli/server_connection.h"
 #include "clients/cpp/client/lab_client.h"
 #include "clients/cpp/client/rig_client.h"
+#include "clients/cpp/report/calibration_report.h"
 #include "core/common/format.h"
 #include "core/math/units.h"
 #include "proto/convert/json_message.h"
@@ -203,6 +204,19 @@ JsonValue List(const ParsedArgs& args) {
     request.add_states(state);
   }
   if (args.Has("name")) request.set_name_contains(*args.Optional("name"));
+  if (args.Has("submitter")) request.set_submitter(*args.Optional("submitter"));
+  if (args.Has("device")) request.set_device(*args.Optional("device"));
+  if (args.Has("device-serial")) request.set_device_serial(*args.Optional("device-serial"));
+  for (const char* bound : {"after", "before"}) {
+    if (!args.Has(bound)) continue;
+    StatusOr<int64_t> t = report::ParseIsoUtc(*args.Optional(bound));
+    if (!t.ok()) throw UsageError("--" + std::string(bound) + ": " + t.status().message());
+    if (std::string(bound) == "after") {
+      request.set_submitted_after_unix_s(static_cast<double>(*t));
+    } else {
+      request.set_submitted_before_unix_s(static_cast<double>(*t));
+    }
+  }
   if (args.Has("limit")) {
     request.set_page_size(static_cast<int>(args.WholeNumber("limit", Range{1, 1000, false, false, ""}, "campaigns")));
   }
@@ -903,6 +917,11 @@ std::vector<CommandSpec> ServerCommands() {
   c.push_back({"campaign list", "campaigns on the rig server, newest first",
                {{"state", "STATE", "queued | running | finished | cancelled | failed | interrupted"},
                 {"name", "TEXT", "only campaigns whose name contains TEXT"},
+                {"submitter", "NAME", "only this submitter's campaigns"},
+                {"device", "PROFILE", "only campaigns of this device profile (bw-vg500, ...)"},
+                {"device-serial", "S", "only campaigns run with this inclinometer mounted"},
+                {"after", "TIME", "only campaigns submitted at or after TIME, YYYY-MM-DDTHH:MM:SSZ"},
+                {"before", "TIME", "only campaigns submitted before TIME, YYYY-MM-DDTHH:MM:SSZ"},
                 {"limit", "N", "campaigns per page, in [1, 1000] (default 50)"},
                 {"page-token", "TOKEN", "the next page, as a previous list printed"}, server, json},
                List, "", ListTable});

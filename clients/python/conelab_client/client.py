@@ -206,8 +206,13 @@ class RigClient(_Connected):
         return _campaign(self._call(self._stub.GetCampaign,
                                     rig_service_pb2.GetCampaignRequest(campaign_id=campaign_id)))
 
-    def list(self, state=None, page_size=50):
-        request = rig_service_pb2.ListCampaignsRequest(page_size=page_size)
+    def list(self, state=None, page_size=50, submitter="", device="", device_serial="",
+             submitted_after_unix_s=0.0, submitted_before_unix_s=0.0):
+        """The newest campaigns first, filtered by state, submitter, device profile and serial
+        and submission time ([after, before), seconds since 1970; 0: unbounded)."""
+        request = rig_service_pb2.ListCampaignsRequest(
+            page_size=page_size, submitter=submitter, device=device, device_serial=device_serial,
+            submitted_after_unix_s=submitted_after_unix_s, submitted_before_unix_s=submitted_before_unix_s)
         if state:
             request.states.append(rig_service_pb2.CampaignState.Value(_STATE_PREFIX + state.upper()))
         return [_campaign(c) for c in self._call(self._stub.ListCampaigns, request).campaigns]
