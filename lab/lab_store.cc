@@ -119,7 +119,7 @@ FROM lab_point_stats s
 JOIN lab_campaign_names c USING (campaign_id)
 LEFT JOIN lab_campaign_times t USING (campaign_id)
 WHERE s.campaign_id NOT LIKE 'chk-%';
-)sql" CONELAB_POINT_FIGURES_VIEW CONELAB_DEVICE_TRENDS_VIEW("'finished'");
+)sql" CONELAB_POINT_FIGURES_VIEW CONELAB_DEVICE_TRENDS_VIEW("'finished'", "");
 
 std::string StateName(v1::CampaignState state) {
   switch (state) {
@@ -297,7 +297,6 @@ Status LabStore::PutStats(const std::string& campaign_id, const v1::PointResult&
   // The device as the lab sent it and the serial of the rig that ran the point's first runs.
   const v1::Provenance* source = result.provenance_size() > 0 ? &result.provenance(0) : nullptr;
   for (const v1::AxisStatistics& a : result.stats()) {
-    const v1::UncertaintyBudget& b = a.uncertainty();
     put->Reset();
     put->Bind(1, campaign_id).Bind(2, result.point_index()).Bind(3, a.axis()).Bind(4, result.rig_id())
         .Bind(5, source != nullptr && !source->device().empty() ? source->device() : "bw-vg500");
@@ -309,13 +308,9 @@ Status LabStore::PutStats(const std::string& campaign_id, const v1::PointResult&
     put->Bind(7, result.motion()).Bind(8, result.freq_hz()).Bind(9, result.freq_x_hz()).Bind(10, result.freq_y_hz())
         .Bind(11, result.cone_angle_deg()).Bind(12, result.settle_s()).Bind(13, result.window_s())
         .Bind(14, a.replicates());
-    const double figures[] = {
-        a.sensitivity_db(), a.sensitivity_db_std(), a.sensitivity_u_db(), b.sensitivity_db().expanded(),
-        b.sensitivity_db().coverage_factor(), a.phase_deg(), a.phase_u_deg(), b.phase_deg().expanded(),
-        b.phase_deg().coverage_factor(), a.relative_drift_pct_s(), a.relative_drift_u_pct_s(),
-        b.relative_drift_pct_s().expanded(), b.relative_drift_pct_s().coverage_factor(), a.tilt_offset_deg(),
-        a.tilt_offset_u_deg(), b.tilt_offset_deg().expanded(), b.tilt_offset_deg().coverage_factor(), a.freq_hz()};
-    for (int k = 0; k < static_cast<int>(std::size(figures)); ++k) put->Bind(15 + k, figures[k]);
+    // The table's columns after replicates are storage::kStatsColumns, in their order.
+    const std::array<double, storage::kStatsColumnCount> figures = storage::StatsFigures(a);
+    for (int k = 0; k < storage::kStatsColumnCount; ++k) put->Bind(15 + k, figures[static_cast<size_t>(k)]);
     CONELAB_RETURN_IF_ERROR(put->Run());
   }
   return Status::Ok();

@@ -12,6 +12,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include "conelab/v1/lab_service.grpc.pb.h"
+#include "core/common/format.h"
 #include "conelab/v1/rig_service.grpc.pb.h"
 #include "server/config.h"
 #include "server/live_feed.h"
@@ -251,10 +252,19 @@ void ViewAnswer(const httplib::Request& req, httplib::Response& res, const Autho
   res.set_content(*json, "application/json");
 }
 
-void ViewRoutes(httplib::Server& http, Authorize stub, std::shared_ptr<Views> views) {
-  // A campaign's figures (point_figures), in the order the pages draw them.
-  http.Get(R"(/api/campaigns/([^/]+)/figures)", [stub, views](const httplib::Request& req, httplib::Response& res) {
+void ViewRoutes(httplib::Server& http, Authorize stub, std::shared_ptr<Views> views, HttpGateway::Kind kind) {
+  // A campaign's figures (point_figures), in the order the pages draw them; an unknown campaign
+  // is a 404 as its /results are.
+  const std::string campaigns = kind == HttpGateway::Kind::kLab ? "lab_campaigns" : "campaigns";
+  http.Get(R"(/api/campaigns/([^/]+)/figures)", [stub, views, campaigns](const httplib::Request& req,
+                                                                         httplib::Response& res) {
     const std::string id = req.matches[1];
+    if (!Allowed(req, res, stub)) return;
+    StatusOr<std::string> known =
+        views->Rows("known", "SELECT 1 AS one FROM " + campaigns + " WHERE campaign_id = ?", {id});
+    if (known.ok() && *known == "{\"known\": []}") {
+      return Error(res, 404, "NOT_FOUND", "campaign " + QuoteForMessage(id) + " not found");
+    }
     ViewAnswer(req, res, stub, [&] {
       return views->Rows("figures",
                          "SELECT * FROM point_figures WHERE campaign_id = ? ORDER BY point_index, axis DESC, quantity",
@@ -321,12 +331,24 @@ void LabRoutes(httplib::Server& http, std::shared_ptr<v1::LabService::Stub> stub
 std::string LiveJson(const LiveSnapshot& l, double now_s) {
   std::string j = "{\"rig_id\": " + JsonString(l.rig_id) + ", \"campaign_id\": " + JsonString(l.campaign_id) +
                   ", \"point_index\": " + std::to_string(l.point_index);
-  const auto number = [&](const char* key, double v) {
+  // Legs and tilt samples of another run than the pose's (the previous campaign's last, before
+  // this run's first arrives) are null, not mixed in.
+  const bool legs = l.legs_campaign_id == l.campaign_id && l.legs_point_index == l.point_index;
+  const bool tilt = l.tilt_campaign_id == l.campaign_id && l.tilt_point_index == l.point_index;
+  const auto number = [&](const char* key, double v, bool present = true) {
     char text[64];
-    std::snprintf(text, sizeof text, ", \"%s\": %.9g", key, std::isfinite(v) ? v : 0.0);
+    if (present) {
+      std::snprintf(text, sizeof text, ", \"%s\": %.9g", key, std::isfinite(v) ? v : 0.0);
+    } else {
+      std::snprintf(text, sizeof text, ", \"%s\": null", key);
+    }
     j += text;
   };
-  const auto array = [&](const char* key, const double* v, int n) {
+  const auto array = [&](const char* key, const double* v, int n, bool present = true) {
+    if (!present) {
+      j += std::string(", \"") + key + "\": null";
+      return;
+    }
     j += std::string(", \"") + key + "\": [";
     for (int i = 0; i < n; ++i) {
       char text[32];
@@ -340,14 +362,14 @@ std::string LiveJson(const LiveSnapshot& l, double now_s) {
   array("actual_rpy_deg", l.actual_rpy_deg, 3);
   array("commanded_position_m", l.commanded_position_m, 3);
   array("actual_position_m", l.actual_position_m, 3);
-  number("legs_t_s", l.legs_t_s);
-  array("legs_commanded_m", l.legs_commanded_m, 6);
-  array("legs_measured_m", l.legs_measured_m, 6);
-  number("tilt_t_s", l.tilt_t_s);
-  number("tilt_roll_deg", l.tilt_roll_deg);
-  number("tilt_pitch_deg", l.tilt_pitch_deg);
-  number("true_roll_deg", l.true_roll_deg);
-  number("true_pitch_deg", l.true_pitch_deg);
+  number("legs_t_s", l.legs_t_s, legs);
+  array("legs_commanded_m", l.legs_commanded_m, 6, legs);
+  array("legs_measured_m", l.legs_measured_m, 6, legs);
+  number("tilt_t_s", l.tilt_t_s, tilt);
+  number("tilt_roll_deg", l.tilt_roll_deg, tilt);
+  number("tilt_pitch_deg", l.tilt_pitch_deg, tilt);
+  number("true_roll_deg", l.true_roll_deg, tilt);
+  number("true_pitch_deg", l.true_pitch_deg, tilt);
   number("pose_samples", static_cast<double>(l.pose_samples));
   number("legs_samples", static_cast<double>(l.legs_samples));
   number("tilt_samples", static_cast<double>(l.tilt_samples));
@@ -357,7 +379,8 @@ std::string LiveJson(const LiveSnapshot& l, double now_s) {
 
 // /api/live: server-sent events of the rigs' latest state, decimated for the browser. Each
 // stream holds one of the server's HTTP threads, so at most kMaxLive run at once.
-void LiveRoute(httplib::Server& http, LiveFeed* feed, Authorize authorize, std::shared_ptr<std::atomic<bool>> stopping) {
+void LiveRoute(httplib::Server& http, LiveFeed* feed, Authorize authorize, std::shared_ptr<std::atomic<bool>> stopping,
+               const std::string& default_rig_id) {
   constexpr int kMaxLive = 4;
   auto streams = std::make_shared<std::atomic<int>>(0);
   http.Get("/api/live", [=](const httplib::Request& req, httplib::Response& res) {
@@ -376,7 +399,7 @@ void LiveRoute(httplib::Server& http, LiveFeed* feed, Authorize authorize, std::
       streams->fetch_sub(1);
       return Error(res, 429, "RESOURCE_EXHAUSTED", "at most " + std::to_string(kMaxLive) + " live views at once");
     }
-    const std::string rig_id = req.get_param_value("rig_id");
+    const std::string rig_id = req.has_param("rig_id") ? req.get_param_value("rig_id") : default_rig_id;
     const double period_s = 1.0 / max_hz;
     res.set_header("Cache-Control", "no-store");
     res.set_header("X-Accel-Buffering", "no");
@@ -492,11 +515,11 @@ StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(const std::string& lis
       return stub->WhoAmI(c, v1::WhoAmIRequest(), &ignored);
     };
   }
-  if (options.live != nullptr) LiveRoute(http, options.live, authorize, g->stopping_);
+  if (options.live != nullptr) LiveRoute(http, options.live, authorize, g->stopping_, options.live_rig_id);
   if (!db_path.empty()) {
     StatusOr<std::unique_ptr<storage::Database>> db = storage::Database::OpenReadOnly(db_path);
     if (!db.ok()) return db.status();
-    ViewRoutes(http, authorize, std::make_shared<Views>(*std::move(db)));
+    ViewRoutes(http, authorize, std::make_shared<Views>(*std::move(db)), kind);
   }
   http.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty()) return;

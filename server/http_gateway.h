@@ -55,6 +55,8 @@ class HttpGateway {
     std::string db_path;
     // The DDS streams for /api/live (server/live_feed.h); null: no live view.
     LiveFeed* live = nullptr;
+    // The rig /api/live shows without a rig_id parameter (a rig server: itself); empty: every rig.
+    std::string live_rig_id;
     // The server's TLS (cert_file, key_file, client_ca_file): HTTPS on any address, with client
     // certificates when it has a client CA. Null or no certificate: plain HTTP, loopback only.
     const v1::TlsConfig* tls = nullptr;

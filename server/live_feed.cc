@@ -105,6 +105,8 @@ void LiveFeed::Loop() {
               const auto* s = static_cast<const conelab_dds_LegSample*>(samples[i]);
               LiveSnapshot& l = latest_[s->rig_id];
               l.rig_id = s->rig_id;
+              l.legs_campaign_id = s->campaign_id;
+              l.legs_point_index = s->point_index;
               l.legs_t_s = static_cast<double>(s->t_ns) * 1e-9;
               for (int k = 0; k < 6; ++k) {
                 l.legs_commanded_m[k] = s->commanded_m[k];
@@ -116,6 +118,8 @@ void LiveFeed::Loop() {
               const auto* s = static_cast<const conelab_dds_TiltSample*>(samples[i]);
               LiveSnapshot& l = latest_[s->rig_id];
               l.rig_id = s->rig_id;
+              l.tilt_campaign_id = s->campaign_id;
+              l.tilt_point_index = s->point_index;
               l.tilt_t_s = static_cast<double>(s->t_ns) * 1e-9;
               l.tilt_roll_deg = RadToDeg(s->roll_rad);
               l.tilt_pitch_deg = RadToDeg(s->pitch_rad);

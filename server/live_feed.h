@@ -29,6 +29,10 @@ struct LiveSnapshot {
   double actual_rpy_deg[3] = {0, 0, 0};
   double commanded_position_m[3] = {0, 0, 0};
   double actual_position_m[3] = {0, 0, 0};
+  // The legs and tilt as their last samples told them, and the campaign and point those came
+  // from: a new run's first pose may arrive before its first tilt.
+  std::string legs_campaign_id, tilt_campaign_id;
+  int legs_point_index = -1, tilt_point_index = -1;
   double legs_t_s = 0.0;
   double legs_commanded_m[6] = {0, 0, 0, 0, 0, 0};
   double legs_measured_m[6] = {0, 0, 0, 0, 0, 0};

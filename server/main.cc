@@ -378,6 +378,7 @@ int Run(int argc, char** argv) {
     HttpGateway::Options http_options;
     http_options.db_path = config.db_path();
     http_options.live = live.get();
+    http_options.live_rig_id = config.rig_id();
     if (!config.plaintext()) http_options.tls = &config.tls();
     StatusOr<std::unique_ptr<HttpGateway>> gateway =
         HttpGateway::Start(config.http_listen(), server->InProcessChannel(grpc::ChannelArguments()), http_options);

@@ -106,6 +106,7 @@ grpc::Status RigServiceImpl::GetRigInfo(grpc::ServerContext* context, const v1::
   *response = info_;
   response->set_queued(scheduler_->queued());
   response->set_running_campaign_id(scheduler_->running_campaign());
+  response->set_running_point_index(response->running_campaign_id().empty() ? -1 : scheduler_->running_point());
   response->set_fault(scheduler_->fault());
   response->set_storage_error(scheduler_->storage_error());
   const Scheduler::Timing timing = scheduler_->realtime_timing();

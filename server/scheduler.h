@@ -90,6 +90,8 @@ class Scheduler {
 
   const SchedulerOptions& options() const { return options_; }
   std::string running_campaign() const;
+  // The index of the point running (-1: none).
+  int running_point() const { return point_index_.load(); }
   int queued() const;
 
  private:

@@ -11,6 +11,7 @@
 
 #include "core/common/format.h"
 #include "storage/campaign_rows.h"
+#include "storage/public_views.h"
 #include "storage/trace_codec.h"
 
 namespace conelab::storage {
@@ -22,25 +23,13 @@ namespace {
 
 constexpr int kChunkSamples = kTraceChunkSamples;
 
-// The figures of replicate_stats a query reads without the blob (schema 6): each quantity with
-// its standard uncertainty, expanded U and coverage factor.
-constexpr const char* kStatsColumns =
-    "sensitivity_db, sensitivity_db_std, sensitivity_u_db, sensitivity_expanded_u_db, sensitivity_k, "
-    "phase_deg, phase_u_deg, phase_expanded_u_deg, phase_k, "
-    "relative_drift_pct_s, relative_drift_u_pct_s, relative_drift_expanded_u_pct_s, relative_drift_k, "
-    "tilt_offset_deg, tilt_offset_u_deg, tilt_offset_expanded_u_deg, tilt_offset_k, axis_freq_hz";
+// The figures of replicate_stats a query reads without the blob (schema 6), bound from `first`.
 constexpr const char* kStatsPlaceholders = ", ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?";
+static_assert(kStatsColumnCount == 18, "kStatsPlaceholders has a ? for each column");
 
-// Binds kStatsColumns from `first`.
 void BindStatsColumns(Statement* s, int first, const v1::AxisStatistics& a) {
-  const v1::UncertaintyBudget& b = a.uncertainty();
-  const double values[] = {
-      a.sensitivity_db(), a.sensitivity_db_std(), a.sensitivity_u_db(), b.sensitivity_db().expanded(),
-      b.sensitivity_db().coverage_factor(), a.phase_deg(), a.phase_u_deg(), b.phase_deg().expanded(),
-      b.phase_deg().coverage_factor(), a.relative_drift_pct_s(), a.relative_drift_u_pct_s(),
-      b.relative_drift_pct_s().expanded(), b.relative_drift_pct_s().coverage_factor(), a.tilt_offset_deg(),
-      a.tilt_offset_u_deg(), b.tilt_offset_deg().expanded(), b.tilt_offset_deg().coverage_factor(), a.freq_hz()};
-  for (int k = 0; k < static_cast<int>(std::size(values)); ++k) s->Bind(first + k, values[k]);
+  const std::array<double, kStatsColumnCount> figures = StatsFigures(a);
+  for (int k = 0; k < kStatsColumnCount; ++k) s->Bind(first + k, figures[static_cast<size_t>(k)]);
 }
 
 // Statistics stored before schema 6 have their figures only in the blob: copied into the columns

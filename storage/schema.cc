@@ -239,7 +239,8 @@ ALTER TABLE replicate_stats ADD COLUMN axis_freq_hz REAL;
 CREATE INDEX campaigns_by_device ON campaigns (device_serial, finished_unix_s);
 CREATE VIEW point_summary AS
 SELECT c.campaign_id, c.rig_id, c.name AS campaign_name, c.state AS campaign_state,
-       COALESCE(NULLIF(json_extract(c.spec_json, '$.device'), ''), 'bw-vg500') AS device,
+       COALESCE(NULLIF(json_extract(c.spec_json, '$.points[' || p.point_index || '].device'), ''),
+                NULLIF(json_extract(c.spec_json, '$.device'), ''), 'bw-vg500') AS device,
        c.device_serial, c.submitted_unix_s, c.finished_unix_s,
        p.point_index, p.motion, p.freq_hz, p.freq_x_hz, p.freq_y_hz, p.cone_angle_deg,
        p.settle_s, p.window_s, s.axis, s.axis_freq_hz, s.replicates,
@@ -250,7 +251,10 @@ SELECT c.campaign_id, c.rig_id, c.name AS campaign_name, c.state AS campaign_sta
 FROM replicate_stats s
 JOIN points p USING (campaign_id, point_index)
 JOIN campaigns c USING (campaign_id);
-)sql" CONELAB_POINT_FIGURES_VIEW CONELAB_DEVICE_TRENDS_VIEW("'CAMPAIGN_STATE_FINISHED'"),
+)sql" CONELAB_POINT_FIGURES_VIEW CONELAB_DEVICE_TRENDS_VIEW(
+        "'CAMPAIGN_STATE_FINISHED'",
+        // A lab's health checks (its request ids chk-…) check the rig, not the device mounted.
+        " AND campaign_id NOT IN (SELECT campaign_id FROM campaigns WHERE request_id LIKE 'chk-%')"),
 };
 
 }  // namespace

@@ -19,6 +19,7 @@ async function api(path) {
   if (token) headers["Authorization"] = "Bearer " + token;
   const r = await fetch("/api" + path, {headers});
   const body = await r.json();
+  if (r.status === 401) throw new Error(`401 ${body.error}: ${body.message} — give a bearer token in the token field above`);
   if (!r.ok) throw new Error(`${r.status} ${body.error}: ${body.message}`);
   return body;
 }
@@ -82,7 +83,7 @@ async function labCampaignsPage() {
     (!f.state || stateName(c.state) === f.state) && (!f.name || c.name.includes(f.name)) &&
     (!f.submitter || c.submitter === f.submitter) && (!f.device || deviceOf(c) === f.device) &&
     (!f.after || (c.created_unix_s || 0) >= f.after) && (!f.before || (c.created_unix_s || 0) < f.before));
-  main.replaceChildren(el("h1", {}, "Lab campaigns"), filterForm(params),
+  main.replaceChildren(el("h1", {}, "Lab campaigns"), filterForm(params, true),
     table(["campaign", "name", "state", "points", "rig", "submitter", "eta [s]"],
           shown.map(c => [el("a", {href: "/campaigns/" + c.campaign_id}, c.campaign_id), c.name, stateName(c.state),
                           `${c.points_done || 0}/${c.points || 0}`, c.rig_id || "", c.submitter || "",
@@ -98,7 +99,7 @@ function filtersOf(params) {
           after: dayStart(params.get("from")), before: params.get("to") ? dayStart(params.get("to")) + 86400 : 0};
 }
 
-function filterForm(params) {
+function filterForm(params, lab = false) {
   const text = (name, label, size = 12) =>
     el("label", {}, label + " ", el("input", {name, size, value: params.get(name) || ""}));
   const day = (name, label) => el("label", {}, label + " ", el("input", {name, type: "date", value: params.get(name) || ""}));
@@ -113,7 +114,7 @@ function filterForm(params) {
       return s;
     })()),
     text("name", "name contains"), text("submitter", "submitter", 10), text("device", "device", 10),
-    text("device_serial", "serial", 12), day("from", "from"), day("to", "to"),
+    lab ? "" : text("device_serial", "serial", 12), day("from", "from"), day("to", "to"),
     el("button", {type: "submit"}, "filter"));
 }
 
@@ -126,7 +127,11 @@ async function rigPage() {
     table(["field", "value"], [
       ["backend", r.backend], ["version", r.version], ["device serial", r.device_serial || ""],
       ["stages", (r.no_hexapod ? "" : "hexapod ") + (r.has_turntable ? "turntable" : "")],
-      ["servo rate [Hz]", r.servo_rate_hz], ["running campaign", r.running_campaign_id || "none"],
+      ["servo rate [Hz]", r.servo_rate_hz],
+      ["running campaign", r.running_campaign_id
+        ? el("span", {}, el("a", {href: "/campaigns/" + r.running_campaign_id}, r.running_campaign_id),
+             r.running_point_index >= 0 ? `, point ${r.running_point_index} (` : " (", el("a", {href: "/live"}, "live"), ")")
+        : "none"],
       ["queued campaigns", r.queued || 0], ["latched fault", r.fault || "none"],
       ["storage error", r.storage_error || "none"],
       ["realtime cycles / late", `${c.realtime_cycles || 0} / ${c.realtime_late_cycles || 0}`],
@@ -183,8 +188,33 @@ const PALETTE = ["#1f5fa8", "#c0392b", "#2e8b57", "#8e44ad", "#d35400", "#16a085
 
 // The legend names the curves, not their +U and -U edges (every curve is followed by its two).
 function legendOfCurvesOnly(box) {
-  box.querySelectorAll(".u-legend .u-series").forEach((row, i) => { if (i > 0 && (i - 1) % 3 !== 0) row.style.display = "none"; });
+  // uPlot's legend leaves out the x series here: row i is series i + 1.
+  box.querySelectorAll(".u-legend .u-series").forEach((row, i) => { if (i % 3 !== 0) row.style.display = "none"; });
 }
+
+// Error bars (±U) at every point of every curve, drawn over the plot: a band needs two points,
+// a bar shows one too.
+function errorBars(u) {
+  const ctx = u.ctx;
+  ctx.save();
+  for (let s = 1; s + 2 < u.series.length; s += 3) {
+    ctx.strokeStyle = u.series[s]._stroke || "#000";
+    ctx.lineWidth = 1;
+    const [xs, hi, lo] = [u.data[0], u.data[s + 1], u.data[s + 2]];
+    for (let i = 0; i < xs.length; ++i) {
+      if (hi[i] === null || lo[i] === null) continue;
+      const x = u.valToPos(xs[i], "x", true);
+      ctx.beginPath();
+      ctx.moveTo(x, u.valToPos(hi[i], "y", true));
+      ctx.lineTo(x, u.valToPos(lo[i], "y", true));
+      ctx.stroke();
+    }
+  }
+  ctx.restore();
+}
+
+// A log-frequency axis over whole decades around the data, the same for roll and pitch.
+const decades = (min, max) => [10 ** Math.floor(Math.log10(min) + 1e-9), 10 ** Math.ceil(Math.log10(max) - 1e-9)];
 
 // One quantity of one axis against frequency (log), one curve per series (`seriesOf` names a
 // row's), each with its expanded uncertainty U as a band. data-values holds the first curve's
@@ -216,9 +246,12 @@ function bodePlot(q, axis, rows, seriesOf = familyOf) {
     bands.push({series: [base + 1, base + 2], fill: color + "1f"});
   });
   box.dataset.series = JSON.stringify(names);
+  const allX = rows.filter(r => r.value !== null).map(xOf).filter(x => x > 0);
+  const [xmin, xmax] = decades(Math.min(...allX), Math.max(...allX));
   new uPlot({
     width: 600, height: 300, title: "",
-    scales: {x: {time: false, distr: 3}},
+    scales: {x: {time: false, distr: 3, range: () => [xmin, xmax === xmin ? xmin * 10 : xmax]}},
+    hooks: {draw: [errorBars]},
     axes: [{label: "frequency [Hz]" + (mine.some(r => r.motion === "dual") ? " (dual cones: f_x)" : "")},
            {label: `${q.title} [${q.unit}]`, size: 70}],
     series, bands,
@@ -335,20 +368,35 @@ async function comparePage() {
 async function trendPage() {
   document.title = "conelab trend";
   const params = new URLSearchParams(location.search);
-  const serial = params.get("device_serial") || "";
   const devices = (await api("/devices")).devices;
-  const pick = el("select", {name: "device_serial"});
+  const serial = params.get("device_serial") || "";
+  // One trend per serial and profile: the same inclinometer under another profile is another series.
+  const profile = params.get("device") || ((devices.find(d => d.device_serial === serial) || {}).device || "");
+  const pick = el("select", {name: "pick"});
   for (const d of devices) {
-    const o = el("option", {value: d.device_serial}, `${d.device_serial} (${d.device}, ${d.campaigns} campaigns)`);
-    if (d.device_serial === serial) o.selected = true;
+    const o = el("option", {value: JSON.stringify([d.device_serial, d.device])},
+                 `${d.device_serial} (${d.device}, ${d.campaigns} campaign${d.campaigns === 1 ? "" : "s"})`);
+    if (d.device_serial === serial && d.device === profile) o.selected = true;
     pick.append(o);
   }
   const form = el("form", {class: "filters", method: "get", action: "/trend"}, el("label", {}, "device ", pick),
                   el("button", {type: "submit"}, "show"));
+  form.addEventListener("submit", e => {
+    e.preventDefault();
+    const [ds, dp] = JSON.parse(pick.value);
+    const next = new URLSearchParams({device_serial: ds, device: dp});
+    const f = form.querySelector("select[name=freq]");
+    if (f && ds === serial && dp === profile) next.set("freq", f.value);
+    location.search = next.toString();
+  });
   if (!serial) return main.replaceChildren(el("h1", {}, "Device trend"), form,
                                           devices.length ? "" : el("p", {}, "No finished campaign has a device serial yet."));
   const trends = (await api("/trends?device_serial=" + encodeURIComponent(serial) + "&quantity=sensitivity")).trends
-    .filter(r => r.motion === "classical" && r.value !== null);
+    .filter(r => r.motion === "classical" && r.value !== null && r.device === profile);
+  if (trends.length === 0) {
+    return main.replaceChildren(el("h1", {}, `Trend of ${serial}`), form,
+      el("p", {}, `No finished classical-cone campaign of ${serial}${profile ? " (" + profile + ")" : ""}.`));
+  }
   const freqs = [...new Set(trends.map(r => r.axis_freq_hz))].sort((a, b) => a - b);
   const freq = params.has("freq") ? Number(params.get("freq")) : freqs[freqs.length - 1];
   const fpick = el("select", {name: "freq"});
@@ -374,12 +422,12 @@ async function trendPage() {
     bands.push({series: [base + 1, base + 2], fill: color + "1f"});
   });
   const box = el("div", {class: "plot", id: "trend", "data-values": JSON.stringify(data[1].filter(v => v !== null))});
-  box.append(el("h3", {}, `tilt sensitivity S at ${freq} Hz (classical cone), ${serial}, over time`));
+  box.append(el("h3", {}, `tilt sensitivity S at ${freq} Hz (classical cone), ${serial} (${profile}), over time`));
   new uPlot({width: 1000, height: 320, title: "", scales: {x: {time: true}},
              axes: [{label: "campaign finished (local time)"}, {label: "S [dB]", size: 70}],
              series, bands, legend: {live: false}}, data, box);
   legendOfCurvesOnly(box);
-  main.replaceChildren(el("h1", {}, `Trend of ${serial}`), form, box,
+  main.replaceChildren(el("h1", {}, `Trend of ${serial} (${profile})`), form, box,
     table(["finished (UTC)", "campaign", "axis", "S [dB]", "U [dB]", "n"],
           at.map(r => [new Date(r.finished_unix_s * 1000).toISOString().replace(".000", ""),
                        el("a", {href: "/campaigns/" + r.campaign_id}, r.campaign_id), r.axis, r.value, r.expanded_u,
@@ -442,11 +490,12 @@ async function livePage() {
       const rigs = JSON.parse(block.slice(6)).rigs;
       events += 1;
       main.dataset.events = String(events);
-      const rate = events / ((performance.now() - started) / 1000);
-      status.textContent = `${events} updates, ${rate.toFixed(1)} a second` +
-        (rigs.length === 0 ? "; no rig has published yet" : "");
-      if (rigs.length === 0) continue;
+      const elapsed = (performance.now() - started) / 1000;
       const live = rigs.find(g => !want || g.rig_id === want) || rigs[0];
+      status.textContent = `${events} updates` + (elapsed > 1 ? `, ${(events / elapsed).toFixed(1)} a second` : "") +
+        (rigs.length === 0 ? "; no rig has published yet" : "") +
+        (live && live.age_s > 2 ? `; nothing running: the last sample is ${live.age_s.toFixed(0)} s old` : "");
+      if (rigs.length === 0) continue;
       main.dataset.last = JSON.stringify(live);
       info.replaceChildren(
         table(["rig", "campaign", "point", "rig time [s]", "age [s]", "pose samples", "tilt samples"],
@@ -456,7 +505,8 @@ async function livePage() {
               [["commanded", ...live.commanded_rpy_deg, ...live.commanded_position_m.map(v => v * 1000)],
                ["actual", ...live.actual_rpy_deg, ...live.actual_position_m.map(v => v * 1000)],
                ["device", live.tilt_roll_deg, live.tilt_pitch_deg, "", "", "", ""]]),
-        table(["leg", "1", "2", "3", "4", "5", "6"],
+        live.legs_measured_m === null ? el("p", {}, "legs: no sample of this point yet")
+        : table(["leg", "1", "2", "3", "4", "5", "6"],
               [["commanded [mm]", ...live.legs_commanded_m.map(v => v * 1000)],
                ["measured [mm]", ...live.legs_measured_m.map(v => v * 1000)],
                ["measured − commanded [µm]", ...live.legs_measured_m.map((v, i) => (v - live.legs_commanded_m[i]) * 1e6)]]));

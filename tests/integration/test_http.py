@@ -138,7 +138,9 @@ class DashboardTest(unittest.TestCase):
         spec = {"name": "views", "replicates": 2, "points": [
             {"motion": "MOTION_CLASSICAL", "freq_hz": 1.0, "cone_angle_deg": 3, "periods": 2, "settle_s": 1},
             {"motion": "MOTION_TURNTABLE", "axis": "SWING_AXIS_ROLL", "freq_hz": 1.0, "cone_angle_deg": 3,
-             "periods": 2, "settle_s": 1}]}
+             "periods": 2, "settle_s": 1},
+            {"motion": "MOTION_CLASSICAL", "freq_hz": 2.0, "cone_angle_deg": 3, "periods": 2, "settle_s": 1,
+             "device": "ideal"}]}
         path = os.path.join(self.dir.name, "views.json")
         with open(path, "w") as f:
             json.dump(spec, f)
@@ -160,7 +162,8 @@ class DashboardTest(unittest.TestCase):
         for key, st in expected.items():
             row = summary[key]
             self.assertEqual(row["device_serial"], "SN-0042")
-            self.assertEqual(row["device"], "bw-vg500")
+            # Each point's own device profile, else the campaign's (the default here)
+            self.assertEqual(row["device"], "ideal" if key[0] == 2 else "bw-vg500", key)
             self.assertEqual(row["replicates"], 2)
             for column, value in (("sensitivity_db", st["sensitivity_db"]),
                                   ("sensitivity_u_db", st["sensitivity_u_db"]),
@@ -188,14 +191,16 @@ class DashboardTest(unittest.TestCase):
         self.assertEqual(len(trend_rows), len(expected))
         self.assertEqual(server.api("/trends?device_serial=SN-0042&quantity=sensitivity")[1]["trends"], trend_rows)
         devices = server.api("/devices")[1]["devices"]
-        self.assertEqual([(d["device_serial"], d["campaigns"]) for d in devices], [("SN-0042", 1)])
+        self.assertEqual([(d["device_serial"], d["device"], d["campaigns"]) for d in devices],
+                         [("SN-0042", "bw-vg500", 1), ("SN-0042", "ideal", 1)])
         self.assertEqual(server.api("/trends?device_serial=nobody")[1]["trends"], [])
         status, bad = server.api("/trends")
         self.assertEqual((status, bad["error"]), (400, "INVALID_ARGUMENT"))
         status, bad = server.api("/trends?device_serial=SN-0042&quantity=mass")
         self.assertEqual(status, 400)
         self.assertIn("got 'mass'", bad["message"])
-        self.assertEqual(server.api("/campaigns/cmp-nope/figures")[1], {"figures": []})
+        self.assertEqual(server.api("/campaigns/cmp-nope/figures"), (404, {
+            "error": "NOT_FOUND", "message": "campaign 'cmp-nope' not found"}))
         for page in ("/compare", "/trend"):
             self.assertEqual(server.get(page)[0], 200, page)
 
@@ -404,6 +409,18 @@ class DashboardTest(unittest.TestCase):
                     self.assertEqual(by_key[(p["point_index"], axis, "phase")]["value"], st["phase_deg"])
             self.assertEqual(len(trends), len(sql_rows))
             self.assertEqual([d["device_serial"] for d in lab.api("/devices")[1]["devices"]], ["twin-rig-web"])
+            # The rig's own trends leave out the lab's health checks of it (request ids chk-…)
+            conn = sqlite3.connect(f"file:{os.path.join(self.dir.name, 'rig.db')}?mode=ro", uri=True)
+            checks = conn.execute("SELECT COUNT(*) FROM campaigns WHERE request_id LIKE 'chk-%' AND "
+                                  "state = 'CAMPAIGN_STATE_FINISHED'").fetchone()[0]
+            in_trends = conn.execute("SELECT COUNT(*) FROM device_trends WHERE campaign_id IN (SELECT campaign_id "
+                                     "FROM campaigns WHERE request_id LIKE 'chk-%')").fetchone()[0]
+            figures = conn.execute("SELECT COUNT(*) FROM point_figures WHERE campaign_id IN (SELECT campaign_id "
+                                   "FROM campaigns WHERE request_id LIKE 'chk-%')").fetchone()[0]
+            conn.close()
+            self.assertGreaterEqual(checks, 1)
+            self.assertGreater(figures, 0)  # its figures are the rig's, in point_figures
+            self.assertEqual(in_trends, 0)
             self.assertEqual(lab.api("/rig")[0], 404)  # a rig server's route, not the lab's
             self.assertEqual(rig.api("/server"), (200, {"kind": "rig"}))
         finally:

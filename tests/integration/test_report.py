@@ -32,7 +32,7 @@ SPEC = {"name": "report-check", "device": "bw-vg500", "replicates": 2, "seed": 7
     {"motion": "MOTION_TURNTABLE", "axis": "SWING_AXIS_ROLL", "freq_hz": 2.0, "cone_angle_deg": 3,
      "periods": 4, "settle_s": 1}]}
 
-ISSUED = "2026-12-23T10:00:00Z"
+ISSUED = "2100-01-01T10:00:00Z"  # after any campaign a test runs: an issue time is not before it
 TRACEABILITY = "Leg encoders: certificate LAB-ENC-0042 (test statement)"
 
 
@@ -66,10 +66,15 @@ class ResultsTable(html.parser.HTMLParser):
 
 
 def value_and_u(cell):
-    """('-5.9412 ± 0.0021') -> (value, U, decimals printed)."""
-    value, u = cell.split(" ± ")
+    """('-5.9412 ± 0.0021 k 2.87') -> (value, U, decimals printed); the k is optional."""
+    value, rest = cell.split(" ± ")
+    u = rest.split(" k ")[0]
     decimals = len(value.split(".")[1]) if "." in value else 0
     return float(value), float(u), decimals
+
+
+def k_of(cell):
+    return float(cell.split(" k ")[1])
 
 
 class ReportTest(unittest.TestCase):
@@ -128,15 +133,15 @@ class ReportTest(unittest.TestCase):
             point, axis = int(row[0]), row[3]
             stats = expected[(point, axis)]
             self.assertEqual(int(row[4]), stats["replicates"])
-            for cell, key in ((row[5], "sensitivity_db"), (row[7], "phase_deg"),
-                              (row[8], "relative_drift_pct_s"), (row[9], "tilt_offset_deg")):
+            for cell, key in ((row[5], "sensitivity_db"), (row[6], "phase_deg"),
+                              (row[7], "relative_drift_pct_s"), (row[8], "tilt_offset_deg")):
                 value, u, decimals = value_and_u(cell)
                 half = 0.5 * 10 ** -decimals + 1e-12
                 self.assertLessEqual(abs(value - stats[key]), half, (point, axis, key, cell))
                 self.assertLessEqual(abs(u - stats["uncertainty"][key]["expanded"]), half,
                                      (point, axis, key, cell))
-            self.assertAlmostEqual(float(row[6]),
-                                   stats["uncertainty"]["sensitivity_db"]["coverage_factor"], places=2)
+                # each U with its own coverage factor
+                self.assertAlmostEqual(k_of(cell), stats["uncertainty"][key]["coverage_factor"], places=2)
             seen.add((point, axis))
         self.assertEqual(seen, set(expected))
 
@@ -195,25 +200,38 @@ class ReportTest(unittest.TestCase):
         # Another issue time changes the issue time and nothing else.
         later = self.report(cid, self.path("c.html"), "--authorized-by", "A. Metrologist",
                             "--lab-name", "Test Lab", "--customer", "ACME Sensors",
-                            issued="2027-01-05T08:30:00Z")
-        self.assertEqual(later["report_id"], j["report_id"])
+                            issued="2100-06-01T08:30:00Z")
+        self.assertNotEqual(later["report_id"], j["report_id"])  # a re-issue is another report (§7.8.8)
         with open(self.path("c.html"), encoding="utf-8") as f:
-            self.assertEqual(f.read().replace("2027-01-05T08:30:00Z", ISSUED), text)
-        # SOURCE_DATE_EPOCH pins it too (1766484000 = 2025-12-23T10:00:00Z).
+            self.assertEqual(f.read().replace("2100-06-01T08:30:00Z", ISSUED).replace(later["report_id"], j["report_id"]),
+                             text)
+        # SOURCE_DATE_EPOCH pins it too (4102480800 = 2100-01-01T10:00:00Z); an issue time before
+        # the measurements is refused
         proc = self.run_cli("report", cid, "--server", self.rig.target, "--out", self.path("d.html"),
-                            "--json", env={"SOURCE_DATE_EPOCH": "1766484000"})
-        self.assertEqual(json.loads(proc.stdout)["issued_utc"], "2025-12-23T10:00:00Z")
+                            "--json", env={"SOURCE_DATE_EPOCH": "4102480800"})
+        self.assertEqual(json.loads(proc.stdout)["issued_utc"], "2100-01-01T10:00:00Z")
+        proc = self.run_cli("report", cid, "--server", self.rig.target, "--out", self.path("d.html"),
+                            "--issued-at", "2020-01-01T00:00:00Z")
+        self.assertEqual(proc.returncode, 2)
+        self.assertIn("is before the campaign's end", proc.stderr)
         # Another signer is another report.
         other = self.report(cid, self.path("e.html"), "--authorized-by", "B. Checker")
         self.assertNotEqual(other["report_id"], j["report_id"])
         with open(self.path("e.html"), encoding="utf-8") as f:
             draft = f.read()
         self.assertIn("B. Checker", draft)
-        self.assertIn("not stated (--lab-name)", draft)
+        self.assertIn("<th>laboratory</th><td><span class=\"missing\">not stated</span>", draft)
+        self.assertNotIn("DRAFT", draft)
         unsigned = self.report(cid, self.path("f.html"))
         with open(self.path("f.html"), encoding="utf-8") as f:
-            self.assertIn("not authorised: a draft", f.read())
+            unsigned_text = f.read()
+        self.assertIn("not authorised: a draft", unsigned_text)
+        self.assertIn('@top-center { content: "DRAFT: not authorised"', unsigned_text)  # on every page
+        self.assertIn("Draft: not authorised", unsigned_text)
         self.assertEqual(unsigned["authorized_by"], "")
+        # The points' short drift protocol (settle 1 s < 5 filter time constants) is a deviation
+        self.assertIn("A drift protocol shorter than the method's", text)
+        self.assertIn("<th>pacing</th><td>fast", text)
 
     def test_pdf_report_pages_and_fields(self):
         cid, results = self.finished_campaign()
@@ -227,7 +245,7 @@ class ReportTest(unittest.TestCase):
         self.report(cid, self.path("r2.pdf"), "--authorized-by", "A. Metrologist", "--lab-name", "Test Lab")
         with open(self.path("r2.pdf"), "rb") as f:
             self.assertEqual(f.read(), pdf)
-        self.assertIn(b"/CreationDate (D:20261223100000+00'00')", pdf)
+        self.assertIn(b"/CreationDate (D:21000101100000+00'00')", pdf)
         info = subprocess.run(["pdfinfo", out], capture_output=True, text=True, check=True).stdout
         pages = int(re.search(r"^Pages:\s+(\d+)", info, re.M).group(1))
         self.assertGreaterEqual(pages, 2)
@@ -249,6 +267,17 @@ class ReportTest(unittest.TestCase):
         self.assertEqual(len(rendered), pages, rendered)
         for name in rendered:
             self.assertGreater(os.path.getsize(os.path.join(png_dir, name)), 5000, name)
+
+    def test_a_campaign_without_results_cannot_be_authorised(self):
+        proc = self.run_cli("campaign", "submit", "--preset", "paper-classical", "--pacing", "realtime",
+                            "--server", self.rig.target, "--json")
+        cid = json.loads(proc.stdout)["campaign_id"]
+        self.run_cli("campaign", "cancel", cid, "--server", self.rig.target)
+        proc = self.run_cli("report", cid, "--server", self.rig.target, "--out", self.path("none.html"),
+                            "--authorized-by", "A. Metrologist", "--issued-at", "2100-01-01T00:00:00Z")
+        self.assertEqual(proc.returncode, 2, proc.stderr)
+        self.assertIn("nothing to authorise", proc.stderr)
+        self.assertFalse(os.path.exists(self.path("none.html")))
 
     def test_an_unfinished_campaign_says_so(self):
         # Realtime pacing: the report is made while it runs.
@@ -273,6 +302,7 @@ class ReportTest(unittest.TestCase):
             (["--out", self.path("x.html"), "--lab-name", "a\tb"], "--lab-name: no control characters"),
             (["--out", self.path("x.html"), "--customer", "c" * 600], "--customer: at most 512 bytes"),
             (["--out", self.path("no/such/dir/x.html")], "cannot write"),
+            (["--out", self.path("x.html"), "--authorized-by", "   "], "--authorized-by: a name"),
         ]
         for extra, message in cases:
             proc = self.run_cli("report", cid, "--server", self.rig.target, *extra)
@@ -284,7 +314,7 @@ class ReportTest(unittest.TestCase):
         proc = self.run_cli("report", cid, "--server", self.rig.target, "--out", self.path("x.pdf"),
                             env={"CONELAB_CHROMIUM": "/nonexistent/chromium"})
         self.assertEqual(proc.returncode, 1, proc.stderr)
-        self.assertIn("did not print the report", proc.stderr)
+        self.assertIn("cannot run /nonexistent/chromium ($CONELAB_CHROMIUM): not an executable file", proc.stderr)
         proc = self.run_cli("report", cid, "--server", self.rig.target, "--out", self.path("x.html"),
                             env={"SOURCE_DATE_EPOCH": "soon"})
         self.assertEqual(proc.returncode, 2)

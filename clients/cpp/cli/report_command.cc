@@ -1,7 +1,10 @@
 // `conelab report ID --out FILE.html|FILE.pdf` (from a rig server) and `conelab lab report`
 // (from a lab server): a campaign's calibration report (clients/cpp/report/).
 #include <algorithm>
+#include <cctype>
 #include <chrono>
+#include <cmath>
+#include <map>
 #include <cstdlib>
 #include <ctime>
 
@@ -46,8 +49,10 @@ struct Target {
 
 Target OutFile(const ParsedArgs& args) {
   const std::string path = args.Required("out", "the report file, FILE.html or FILE.pdf");
+  std::string lower = path;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   const auto ends = [&](const std::string& suffix) {
-    return path.size() > suffix.size() && path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
+    return lower.size() > suffix.size() && lower.compare(lower.size() - suffix.size(), suffix.size(), suffix) == 0;
   };
   if (ends(".pdf")) return {path, true};
   if (ends(".html") || ends(".htm")) return {path, false};
@@ -77,10 +82,28 @@ void FillOperatorFields(const ParsedArgs& args, report::ReportInput* in) {
   in->lab_address = OperatorField(args, "lab-address");
   in->customer = OperatorField(args, "customer");
   in->authorized_by = OperatorField(args, "authorized-by");
+  if (args.Has("authorized-by") && in->authorized_by.find_first_not_of(' ') == std::string::npos) {
+    throw UsageError("--authorized-by: a name (and function), not blank");
+  }
+}
+
+// What the operator may not sign, and an issue time before the measurements.
+void CheckIssuable(const report::ReportInput& in, int64_t issued) {
+  if (!in.authorized_by.empty() && !report::HasResults(in)) {
+    throw UsageError("--authorized-by: campaign " + in.campaign_id + " (" + in.state +
+                     ") has no point with all its replicates: nothing to authorise");
+  }
+  const double last = std::max({in.submitted_unix_s, in.started_unix_s, in.finished_unix_s});
+  if (static_cast<double>(issued) + 1.0 <= std::floor(last)) {
+    throw UsageError("the issue time " + report::IsoUtc(static_cast<double>(issued)) + " is before the campaign's " +
+                     (in.finished_unix_s > 0.0 ? "end" : "last event") + " (" + report::IsoUtc(last) +
+                     "): give --issued-at (or SOURCE_DATE_EPOCH) at or after it");
+  }
 }
 
 // Writes the report and says where.
 JsonValue Write(const Target& target, int64_t issued, report::ReportInput in) {
+  CheckIssuable(in, issued);
   const auto start = std::chrono::steady_clock::now();
   in.issued_utc = report::IsoUtc(static_cast<double>(issued));
   const report::Report r = report::RenderReport(in);
@@ -110,7 +133,11 @@ std::string WroteText(const JsonValue& j) {
 
 report::RigDescription Describe(const v1::RigInfo& info) {
   return {info.rig_id(), info.version(), info.backend(), info.device_serial(), GeometryDigest(info.geometry()),
-          info.traceability(), info.servo_rate_hz()};
+          info.traceability(), info.servo_rate_hz(), !info.no_hexapod(), info.has_turntable()};
+}
+
+std::string PacingText(v1::Pacing p) {
+  return p == v1::PACING_FAST ? "fast" : p == v1::PACING_REALTIME ? "realtime" : "";
 }
 
 JsonValue RigReport(const ParsedArgs& args) {
@@ -134,8 +161,11 @@ JsonValue RigReport(const ParsedArgs& args) {
   in.finished_unix_s = c.finished_unix_s();
   in.progress = std::to_string(c.runs_done()) + " of " + std::to_string(c.runs_total()) + " runs";
   in.spec = c.spec();
+  in.pacing = PacingText(c.pacing());
   in.points.assign(results.points().begin(), results.points().end());
   for (int i = 0; i < c.spec().points_size(); ++i) in.point_seeds.push_back(PointSeed(c.spec(), i));
+  // The serial recorded with the campaign (when it was admitted), else the rig's now.
+  if (!c.device_serial().empty()) in.point_serials.assign(static_cast<size_t>(c.spec().points_size()), c.device_serial());
   in.rigs.push_back(Describe(info));
   return Write(target, issued, std::move(in));
 }
@@ -160,18 +190,29 @@ JsonValue LabReport(const ParsedArgs& args) {
   in.finished_unix_s = c.finished_unix_s();
   in.progress = std::to_string(c.points_done()) + " of " + std::to_string(c.points()) + " points";
   in.spec = c.spec();
+  in.pacing = PacingText(c.spec().pacing());
   in.points.assign(results.points().begin(), results.points().end());
-  // The rigs and seeds as the lab recorded them with each point (where its runs come from).
-  in.point_seeds.assign(static_cast<size_t>(std::max(c.spec().points_size(), c.points())), 0);
+  // The rigs' stages as the lab knows them (a turntable rig has no platform geometry to name).
+  std::map<std::string, std::pair<bool, bool>> stages;
+  if (StatusOr<v1::ListRigsResponse> rigs = lab.Rigs(); rigs.ok()) {
+    for (const v1::LabRig& r : rigs->rigs()) stages[r.rig_id()] = {r.has_hexapod(), r.has_turntable()};
+  }
+  // The rigs, seeds and serials as the lab recorded them with each point (where its runs come from).
+  const size_t n = static_cast<size_t>(std::max(c.spec().points_size(), c.points()));
+  in.point_seeds.assign(n, 0);
+  in.point_serials.assign(n, "");
   for (const v1::PointResult& p : results.points()) {
     for (const v1::Provenance& source : p.provenance()) {
       const size_t i = static_cast<size_t>(p.point_index());
-      if (i < in.point_seeds.size() && in.point_seeds[i] == 0) in.point_seeds[i] = source.seed();
+      if (i < n && in.point_seeds[i] == 0) in.point_seeds[i] = source.seed();
+      if (i < n && in.point_serials[i].empty()) in.point_serials[i] = source.device_serial();
       const bool known = std::any_of(in.rigs.begin(), in.rigs.end(),
                                      [&](const report::RigDescription& r) { return r.rig_id == source.rig_id(); });
       if (!known) {
+        const auto it = stages.find(source.rig_id());
         in.rigs.push_back({source.rig_id(), source.version(), source.backend(), source.device_serial(),
-                           source.geometry_digest(), source.traceability(), source.servo_rate_hz()});
+                           source.geometry_digest(), source.traceability(), source.servo_rate_hz(),
+                           it == stages.end() || it->second.first, it != stages.end() && it->second.second});
       }
     }
   }

@@ -57,6 +57,11 @@ bool IsInputError(const Status& s) {
 // A server error: bad input is exit 2, the rest (named by its status code) exit 1.
 [[noreturn]] void Throw(const Status& s) {
   if (IsInputError(s)) throw UsageError(s.message());
+  if (s.code() == StatusCode::kUnimplemented) {
+    throw ServerRefusal("UNIMPLEMENTED: the server does not offer this call (a rig server's command sent to a lab "
+                        "server, or a lab command (conelab lab ...) to a rig server?)" +
+                        (s.message().empty() ? std::string() : ": " + s.message()));
+  }
   throw ServerRefusal(std::string(StatusCodeName(s.code())) + ": " + s.message());
 }
 
@@ -134,6 +139,8 @@ JsonValue InfoJson(const v1::RigInfo& info) {
   j["default_pacing"] = PacingName(info.default_pacing());
   j["queued"] = info.queued();
   j["running_campaign_id"] = info.running_campaign_id();
+  j["running_point_index"] = info.running_point_index();
+  j["traceability"] = info.traceability();
   j["fault"] = info.fault();
   j["storage_error"] = info.storage_error();
   j["backend"] = info.backend();
@@ -216,6 +223,11 @@ JsonValue List(const ParsedArgs& args) {
     } else {
       request.set_submitted_before_unix_s(static_cast<double>(*t));
     }
+  }
+  if (request.submitted_after_unix_s() > 0.0 && request.submitted_before_unix_s() > 0.0 &&
+      request.submitted_after_unix_s() >= request.submitted_before_unix_s()) {
+    throw UsageError("--after must be before --before: nothing is submitted in [" + *args.Optional("after") + ", " +
+                     *args.Optional("before") + ")");
   }
   if (args.Has("limit")) {
     request.set_page_size(static_cast<int>(args.WholeNumber("limit", Range{1, 1000, false, false, ""}, "campaigns")));

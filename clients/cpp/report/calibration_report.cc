@@ -59,7 +59,10 @@ std::string Number(double v) {
 std::string WithU(double value, double expanded) {
   if (!std::isfinite(value)) return "—";
   if (!(expanded > 0.0) || !std::isfinite(expanded)) return Fixed(value, 4) + " ± —";
-  const int decimals = std::max(0, 1 - static_cast<int>(std::floor(std::log10(expanded))));
+  int decimals = 1 - static_cast<int>(std::floor(std::log10(expanded)));
+  // 0.0996 rounds to 0.100 at three decimals: two significant digits are 0.10.
+  if (std::round(expanded * std::pow(10.0, decimals)) >= 100.0) decimals -= 1;
+  decimals = std::max(0, decimals);
   return Fixed(value, decimals) + " ± " + Fixed(expanded, decimals);
 }
 
@@ -115,6 +118,26 @@ std::string FamilyOf(const v1::PointResult& p) {
   }
   if (p.reversed()) family += ", reversed";
   return family;
+}
+
+// The device profile point `index` ran: its own, else the campaign's, else the default.
+std::string DeviceOf(const v1::CampaignSpec& spec, int index) {
+  if (index >= 0 && index < spec.points_size() && !spec.points(index).device().empty()) {
+    return spec.points(index).device();
+  }
+  return spec.device().empty() ? "bw-vg500" : spec.device();
+}
+
+// Every profile the campaign's points ran, in order of first use.
+std::string DevicesOf(const ReportInput& in) {
+  std::vector<std::string> devices;
+  for (int i = 0; i < std::max(1, in.spec.points_size()); ++i) {
+    const std::string d = DeviceOf(in.spec, i);
+    if (std::find(devices.begin(), devices.end(), d) == devices.end()) devices.push_back(d);
+  }
+  std::string out;
+  for (const std::string& d : devices) out += (out.empty() ? "" : ", ") + d;
+  return out;
 }
 
 struct Quantity {
@@ -185,16 +208,20 @@ std::string MethodSection(const ReportInput& in) {
     for (const v1::AxisStatistics& s : p.stats()) n = std::max(n, s.replicates());
     const size_t i = static_cast<size_t>(p.point_index());
     const uint64_t seed = i < in.point_seeds.size() ? in.point_seeds[i] : 0;
+    const std::string serial = i < in.point_serials.size() && !in.point_serials[i].empty()
+                                   ? in.point_serials[i]
+                                   : in.rigs.size() == 1 ? in.rigs[0].device_serial : "";
     rows.push_back({std::to_string(p.point_index()), H(what), freq, Fixed(p.cone_angle_deg(), 4),
                     Fixed(p.settle_s(), 3), Fixed(p.window_s(), 3), std::to_string(n),
+                    H(DeviceOf(in.spec, p.point_index())), serial.empty() ? "—" : H(serial),
                     seed != 0 ? std::to_string(seed) : "—"});
   }
-  std::string device = in.spec.device().empty() ? "bw-vg500" : in.spec.device();
   std::string out = "<h2>5. Method</h2>\n";
   out += "<p>Dynamic tilt test with conical motions on a six-degree-of-freedom Stewart platform "
          "(conelab, the method of docs/analysis.md). The device under test rides the platform while "
          "it draws each motion below; the reference is the platform's <em>actual</em> tilt, from the "
-         "forward kinematics of its measured leg lengths. After a settling time the platform's and the "
+         "forward kinematics of its measured leg lengths (turntable swings: the turntable's measured "
+         "axis angle). After a settling time the platform's and the "
          "device's roll and pitch are fitted over the analysis window with every sinusoid the motion "
          "contains and a linear drift. Tilt sensitivity S = 20·lg(A<sub>device</sub>/A<sub>platform</sub>) "
          "[dB]; phase: the device relative to the platform (negative: the device lags) [deg]; relative "
@@ -202,16 +229,18 @@ std::string MethodSection(const ReportInput& in) {
          "Each point runs its replicates with their own seeds; the figures are replicate means.</p>\n";
   out += "<table class=\"fields\">\n";
   out += Field("campaign", H(in.campaign_name) + " (" + H(in.campaign_id) + ")");
-  out += Field("device profile", H(device));
+  out += Field("device profile", H(DevicesOf(in)));
   out += Field("replicates per point", std::to_string(in.spec.replicates() > 0 ? in.spec.replicates() : 1));
+  out += Field("pacing", in.pacing.empty() ? "the rig's default" : H(in.pacing) +
+                                                 (in.pacing == "fast" ? " (simulation faster than real time)" : ""));
   out += Field("campaign seed", in.spec.seed() != 0 ? std::to_string(in.spec.seed()) : "1 (default)");
   out += Field("sensor offset from the apex [m]", Number(in.spec.sensor_offset_m().x_m()) + ", " +
                                                     Number(in.spec.sensor_offset_m().y_m()) + ", " +
                                                     Number(in.spec.sensor_offset_m().z_m()));
   out += "</table>\n";
   out += Table({"point", "motion", "f [Hz] (dual: x / y)", "cone angle [deg]", "settle [s]", "window [s]",
-                "replicates", "seed"},
-               rows);
+                "replicates", "device", "serial", "seed"},
+               rows, "method");
   return out;
 }
 
@@ -221,17 +250,20 @@ std::string ResultsSection(const ReportInput& in) {
     for (const v1::AxisStatistics& s : p.stats()) {
       if (!std::isfinite(s.sensitivity_db())) continue;
       const v1::UncertaintyBudget& b = s.uncertainty();
+      // Each U with its own coverage factor: the quantities' degrees of freedom differ.
+      const auto cell = [](double value, const v1::Uncertainty& u) {
+        return WithU(value, u.expanded()) + " <span class=\"k\">k " + Fixed(u.coverage_factor(), 2) + "</span>";
+      };
       rows.push_back({std::to_string(p.point_index()), H(FamilyOf(p)), Number(s.freq_hz()), H(s.axis()),
-                      std::to_string(s.replicates()), WithU(s.sensitivity_db(), b.sensitivity_db().expanded()),
-                      Fixed(b.sensitivity_db().coverage_factor(), 2), WithU(s.phase_deg(), b.phase_deg().expanded()),
-                      WithU(s.relative_drift_pct_s(), b.relative_drift_pct_s().expanded()),
-                      WithU(s.tilt_offset_deg(), b.tilt_offset_deg().expanded())});
+                      std::to_string(s.replicates()), cell(s.sensitivity_db(), b.sensitivity_db()),
+                      cell(s.phase_deg(), b.phase_deg()), cell(s.relative_drift_pct_s(), b.relative_drift_pct_s()),
+                      cell(s.tilt_offset_deg(), b.tilt_offset_deg())});
     }
   }
   std::string out = "<h2>8. Results</h2>\n";
   if (rows.empty()) out += "<p class=\"missing\">No point has all its replicates: there are no results to report.</p>\n";
-  out += Table({"point", "motion", "f [Hz] (the axis's)", "axis", "n", "S [dB] ± U", "k (S)", "phase [deg] ± U",
-                "V_p [%/s] ± U", "tilt offset [deg] ± U"},
+  out += Table({"point", "motion", "f [Hz] (the axis's)", "axis", "n", "S [dB] ± U (k)", "phase [deg] ± U (k)",
+                "V_p [%/s] ± U (k)", "tilt offset [deg] ± U (k)"},
                rows, "results");
   out += Plots(in);
 
@@ -280,11 +312,11 @@ table { border-collapse: collapse; margin: 1mm 0 3mm; font-size: 8.5pt; }
 th, td { border: 1px solid #bbb; padding: 0.6mm 1.6mm; text-align: left; vertical-align: top; }
 th { background: #f1f3f6; font-weight: 600; }
 table.fields th { width: 52mm; }
-table.results { font-size: 7.5pt; } table.results td { font-variant-numeric: tabular-nums; white-space: nowrap; padding: 0.4mm 1.2mm; }
+table.results, table.method { font-size: 7.5pt; } table.method td { white-space: nowrap; } table.results td { font-variant-numeric: tabular-nums; white-space: nowrap; padding: 0.4mm 1.2mm; }
 .plots { display: grid; grid-template-columns: 1fr 1fr; gap: 2mm; }
 figure { margin: 0; break-inside: avoid; } figure svg { width: 100%; height: auto; }
 .missing { color: #a40; } .warning { border: 2px solid #a40; padding: 2mm; color: #a40; font-weight: bold; }
-.note { font-size: 8.5pt; color: #444; } .id { font-family: monospace; }
+.note { font-size: 8.5pt; color: #444; } .id { font-family: monospace; } .k { color: #555; font-size: 6.5pt; }
 .sign { margin-top: 6mm; } .end { text-align: center; margin-top: 6mm; font-weight: bold; }
 @media screen { body { padding: 8mm; } }
 </style>
@@ -326,19 +358,60 @@ StatusOr<int64_t> ParseIsoUtc(const std::string& text) {
   return t;
 }
 
+// Points whose drift protocol is shorter than the method's (docs/analysis.md): a settle of five
+// filter time constants and a window covering 10 s. Their drifts and offsets still carry the
+// filter's transient.
+std::string ProtocolDeviations(const ReportInput& in) {
+  std::string points;
+  for (const v1::PointResult& p : in.points) {
+    const double settle_min = std::max(1.0, 5.0 * p.filter_time_constant_s());
+    const bool short_settle = p.filter_time_constant_s() > 0.0 && p.settle_s() + 1e-6 < settle_min;
+    const bool short_window = p.window_s() > 0.0 && p.window_s() + 1e-6 < 10.0;
+    if (!short_settle && !short_window) continue;
+    points += (points.empty() ? "" : "; ") + std::string("point ") + std::to_string(p.point_index()) + " (settle " +
+              Fixed(p.settle_s(), 1) + " s" + (short_settle ? " < " + Fixed(settle_min, 1) + " s" : "") + ", window " +
+              Fixed(p.window_s(), 1) + " s" + (short_window ? " < 10 s" : "") + ")";
+  }
+  return points;
+}
+
 Report RenderReport(const ReportInput& in) {
   const bool complete = in.state == "finished";
+  const bool draft = in.authorized_by.empty();
   bool simulated = in.rigs.empty();
   for (const RigDescription& r : in.rigs) simulated = simulated || r.backend == "twin";
+  // The items (serials) the results are of: one per rig, or each point's own.
+  std::vector<std::string> serials;
+  const auto add_serial = [&](const std::string& serial) {
+    if (!serial.empty() && std::find(serials.begin(), serials.end(), serial) == serials.end()) serials.push_back(serial);
+  };
+  for (const std::string& serial : in.point_serials) add_serial(serial);
+  if (serials.empty()) {
+    for (const RigDescription& r : in.rigs) add_serial(r.device_serial);
+  }
+  std::string serial_text;
+  for (const std::string& serial : serials) serial_text += (serial_text.empty() ? "" : ", ") + serial;
+  const std::string deviations = ProtocolDeviations(in);
 
+  std::string css = Css();
+  if (draft) {
+    // A draft says so on every page, not only in its last section.
+    css.replace(css.find("@page { size: A4;"), std::string("@page { size: A4;").size(),
+                "@page { size: A4;\n  @top-center { content: \"DRAFT: not authorised\"; font: bold 9pt sans-serif; color: #a40; }");
+  }
   std::string h = "<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Calibration report " +
-                  std::string(kIdMark) + "</title>\n" + Css() + "</head>\n<body>\n";
+                  std::string(kIdMark) + "</title>\n" + css + "</head>\n<body>\n";
   h += "<h1>Calibration report</h1>\n<p>Report <span class=\"id\">" + std::string(kIdMark) + "</span>, issued " +
        kIssuedMark + ". Tilt sensitivity, phase and relative drift of an inclinometer under conical motion.</p>\n";
+  if (draft) h += "<p class=\"warning\">Draft: not authorised. Nobody has signed this report.</p>\n";
   if (!complete) {
     h += "<p class=\"warning\">Incomplete: the campaign is " + H(in.state) + " (" + H(in.progress) + ")" +
          (in.message.empty() ? std::string() : ": " + H(in.message)) +
          ". Points without all their replicates are not reported.</p>\n";
+  }
+  if (serials.size() > 1) {
+    h += "<p class=\"warning\">More than one item: the points ran with different inclinometers mounted (" +
+         H(serial_text) + "); each result is of the item of its point (section 5).</p>\n";
   }
   if (simulated) {
     h += "<p class=\"warning\">Simulation: these results come from conelab's digital twin of the rig and the "
@@ -346,32 +419,33 @@ Report RenderReport(const ReportInput& in) {
   }
 
   h += "<h2>1. Laboratory</h2>\n<table class=\"fields\">\n";
-  h += Field("laboratory", OrNotStated(in.lab_name, "--lab-name"));
-  h += Field("address", OrNotStated(in.lab_address, "--lab-address"));
-  h += Field("results from", H(in.server));
+  h += Field("laboratory", OrNotStated(in.lab_name, ""));
+  h += Field("address", OrNotStated(in.lab_address, ""));
+  std::string rig_ids;
+  for (const RigDescription& r : in.rigs) rig_ids += (rig_ids.empty() ? "" : ", ") + r.rig_id;
+  h += Field("location of the measurements", rig_ids.empty() ? "—" : "the rigs " + H(rig_ids) + " of the laboratory");
+  h += Field("data from", H(in.server));
   for (const RigDescription& r : in.rigs) {
+    std::string stages = r.has_hexapod ? "Stewart platform" : "";
+    if (r.has_turntable) stages += std::string(stages.empty() ? "" : " and ") + "two-axis turntable";
     h += Field("rig " + r.rig_id, H(r.backend == "twin" ? "digital twin (simulation)" : r.backend) +
-                                      ", servo rate " + Number(r.servo_rate_hz) + " Hz, platform geometry " +
-                                      "<span class=\"id\">" + H(r.geometry_digest) + "</span>");
+                                      (stages.empty() ? "" : ", " + stages) + ", servo rate " + Number(r.servo_rate_hz) +
+                                      " Hz" +
+                                      (r.has_hexapod ? ", platform geometry <span class=\"id\">" + H(r.geometry_digest) +
+                                                           "</span>"
+                                                     : ""));
   }
   h += "</table>\n<h2>2. Customer</h2>\n<table class=\"fields\">\n";
-  h += Field("customer", OrNotStated(in.customer, "--customer"));
+  h += Field("customer", OrNotStated(in.customer, ""));
   h += Field("requested by", OrNotStated(in.submitter, ""));
   h += "</table>\n<h2>3. Item calibrated</h2>\n<table class=\"fields\">\n";
-  std::vector<std::string> serials;
-  for (const RigDescription& r : in.rigs) {
-    if (!r.device_serial.empty() && std::find(serials.begin(), serials.end(), r.device_serial) == serials.end()) {
-      serials.push_back(r.device_serial);
-    }
-  }
-  std::string serial_text;
-  for (const std::string& s : serials) serial_text += (serial_text.empty() ? "" : ", ") + s;
   h += Field("item", "MEMS inclinometer (tri-axis accelerometer, gyroscope, fusion filter), profile " +
-                         H(in.spec.device().empty() ? "bw-vg500" : in.spec.device()));
-  h += Field("serial number", OrNotStated(serial_text, "RigConfig.device_serial"));
+                         H(DevicesOf(in)) + (DevicesOf(in).find(',') != std::string::npos ? " (per point: section 5)" : ""));
+  h += Field(serials.size() > 1 ? "serial numbers (per point: section 5)" : "serial number", OrNotStated(serial_text, ""));
   h += Field("condition", simulated ? "simulated device (docs/device.md): no physical item was received"
                                     : "as mounted on the rig; no condition recorded by the rig");
   h += "</table>\n<h2>4. Dates</h2>\n<table class=\"fields\">\n";
+  h += Field("item received", "not recorded by the rig (the item is mounted on it)");
   h += Field("campaign submitted", DateOr(in.submitted_unix_s));
   h += Field("measurements", DateOr(in.started_unix_s) + " to " + DateOr(in.finished_unix_s));
   h += Field("report issued", kIssuedMark);
@@ -380,16 +454,20 @@ Report RenderReport(const ReportInput& in) {
 
   h += "<h2>6. Conditions</h2>\n<p>";
   h += simulated ? "Simulated: the twin's platform, servo loop and device model; no environmental conditions "
-                   "(temperature, vibration) apply. Pacing and servo rates are those of the rigs above."
+                   "(temperature, vibration) apply. Servo rates are those of the rigs above, the pacing that of "
+                   "section 5."
                  : "Environmental conditions are not recorded by the rig; the laboratory records them separately.";
-  h += "</p>\n<h2>7. Reference and traceability</h2>\n<p>The reference is the platform's tilt from the forward "
-       "kinematics of its measured leg lengths, at the rig's servo rate; its uncertainty (encoder "
-       "resolution through the kinematics) and the time skew between pose and device samples are "
-       "terms of the budget below.</p>\n<table class=\"fields\">\n";
+  h += "</p>\n<h2>7. Reference and traceability</h2>\n<p>The reference of a cone is the platform's tilt from "
+       "the forward kinematics of its measured leg lengths, of a turntable swing the turntable's measured axis "
+       "angle, each at the rig's servo rate; the reference's uncertainty (encoder resolution through the "
+       "kinematics) and the time skew between reference and device samples are terms of the budget below.</p>\n"
+       "<table class=\"fields\">\n";
   for (const RigDescription& r : in.rigs) {
     h += Field("traceability, rig " + r.rig_id,
                r.backend == "twin" ? "none: the rig is a simulation" +
-                                         (r.traceability.empty() ? std::string() : " (" + H(r.traceability) + ")")
+                                         (r.traceability.empty() ? std::string()
+                                                                 : " (its configuration states, for the rig it stands "
+                                                                   "for: " + H(r.traceability) + ")")
                                    : OrNotStated(r.traceability, "RigConfig.traceability"));
   }
   h += "</table>\n";
@@ -398,31 +476,43 @@ Report RenderReport(const ReportInput& in) {
        "the fit's covariance (or the repeatability over replicates, whichever is larger), the reference "
        "pose and the time skew between pose and device samples (JCGM 100, docs/analysis.md). The expanded "
        "uncertainty U = k·u, k from Student's t for the Welch–Satterthwaite effective degrees of freedom "
-       "at a coverage probability of about 95 %. Drifts and offsets are stated from replicated points.</p>\n";
-  h += "<h2>10. Statements</h2>\n<p>The results relate only to the item calibrated, under the conditions "
-       "stated. This report shall not be reproduced except in full. Deviations from the method: " +
-       (complete ? std::string("none recorded.") : "the campaign did not finish (see above).") + "</p>\n";
+       "at a coverage probability of about 95 %, given with each figure. The drift and offset intervals of a "
+       "point of one replicate (n = 1) are understated (its own filter state and gyro bias are not in them, "
+       "docs/analysis.md): state drifts and offsets from replicated points.</p>\n";
+  std::string deviation_text;
+  if (!complete) deviation_text += "the campaign did not finish (see above). ";
+  if (!deviations.empty()) {
+    deviation_text += "A drift protocol shorter than the method's (a settle of five filter time constants, a window "
+                      "covering 10 s): " + H(deviations) + "; their drifts and offsets include the filter's transient. ";
+  }
+  h += "<h2>10. Statements</h2>\n<p>The results relate only to the item" + std::string(serials.size() > 1 ? "s" : "") +
+       " calibrated, under the conditions stated. This report shall not be reproduced except in full. Deviations "
+       "from the method: " + (deviation_text.empty() ? std::string("none recorded.") : deviation_text) + "</p>\n";
   h += "<h2>11. Software</h2>\n<table class=\"fields\">\n";
-  h += Field("report", "conelab " + std::string(CONELAB_VERSION));
+  h += Field("method and report", "conelab " + std::string(CONELAB_VERSION) + " (docs/analysis.md of that version)");
   for (const RigDescription& r : in.rigs) h += Field("rig " + r.rig_id, "conelab " + H(r.version));
   h += "</table>\n<h2>12. Authorisation</h2>\n<table class=\"fields sign\">\n";
-  h += Field("authorised by", in.authorized_by.empty()
-                                  ? "<span class=\"missing\">not authorised: a draft (--authorized-by NAME)</span>"
-                                  : H(in.authorized_by));
+  h += Field("authorised by (name, function)",
+             draft ? "<span class=\"missing\">not authorised: a draft</span>" : H(in.authorized_by));
   h += Field("signature", "&nbsp;");
   h += "</table>\n<p class=\"end\">End of report <span class=\"id\">" + std::string(kIdMark) + "</span></p>\n";
   h += "</body>\n</html>\n";
 
+  // The id digests everything the report says, its issue time included.
+  for (size_t at = h.find(kIssuedMark); at != std::string::npos; at = h.find(kIssuedMark, at + in.issued_utc.size())) {
+    h.replace(at, std::string(kIssuedMark).size(), H(in.issued_utc));
+  }
   Report report;
   report.id = "CR-" + in.campaign_id + "-" + Fnv1a64Hex(h).substr(0, 8);
-  for (const auto& [mark, value] : {std::pair<std::string, std::string>{kIdMark, H(report.id)},
-                                    std::pair<std::string, std::string>{kIssuedMark, H(in.issued_utc)}}) {
-    for (size_t at = h.find(mark); at != std::string::npos; at = h.find(mark, at + value.size())) {
-      h.replace(at, mark.size(), value);
-    }
+  for (size_t at = h.find(kIdMark); at != std::string::npos; at = h.find(kIdMark, at + report.id.size())) {
+    h.replace(at, std::string(kIdMark).size(), H(report.id));
   }
   report.html = std::move(h);
   return report;
+}
+
+bool HasResults(const ReportInput& in) {
+  return std::any_of(in.points.begin(), in.points.end(), [](const v1::PointResult& p) { return p.stats_size() > 0; });
 }
 
 Status WriteFileAtomically(const std::string& path, const std::string& text) {
@@ -481,6 +571,9 @@ void PinDates(std::string* pdf, const std::string& date) {
 
 Status PrintPdf(const std::string& html, const std::string& pdf_path, int64_t issued_unix_s) {
   const std::string chromium = FindChromium();
+  if (!chromium.empty() && ::access(chromium.c_str(), X_OK) != 0) {
+    return Unavailable("cannot run " + chromium + " ($CONELAB_CHROMIUM): not an executable file");
+  }
   if (chromium.empty()) {
     return Unavailable("a PDF is printed by headless Chromium, and none is installed (deploy/setup.sh installs "
                        "Debian's chromium; or set CONELAB_CHROMIUM); --out FILE.html needs none");

@@ -25,6 +25,8 @@ struct RigDescription {
   std::string geometry_digest;  // FNV-1a 64 of its StewartGeometry
   std::string traceability;     // RigConfig.traceability; empty: not stated
   double servo_rate_hz = 0.0;
+  bool has_hexapod = true;      // a turntable rig has none: no platform geometry to name
+  bool has_turntable = false;
 };
 
 struct ReportInput {
@@ -41,6 +43,10 @@ struct ReportInput {
   v1::CampaignSpec spec;        // as run
   std::vector<v1::PointResult> points;
   std::vector<uint64_t> point_seeds;  // by point index (0: not known)
+  // The inclinometer each point ran with, by point index (a lab's campaign may run on rigs with
+  // different devices mounted); empty entries: the only rig's.
+  std::vector<std::string> point_serials;
+  std::string pacing;           // "realtime", "fast"
   std::vector<RigDescription> rigs;
   // Filled in by the operator.
   std::string lab_name;
@@ -55,9 +61,12 @@ struct Report {
   std::string html;
 };
 
-// The report. Its id is a digest of everything but the issue time: the same campaign and the
-// same operator fields give the same id.
+// The report. Its id is a digest of all it says, the issue time included: the same campaign,
+// fields and issue time give the same id (and the same bytes); a re-issue is another report.
 Report RenderReport(const ReportInput& input);
+
+// Whether any point has its statistics (something to authorise).
+bool HasResults(const ReportInput& in);
 
 // "2026-12-23T10:00:00Z" of a Unix time (whole seconds, UTC).
 std::string IsoUtc(double unix_s);

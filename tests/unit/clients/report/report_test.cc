@@ -93,7 +93,7 @@ TEST(IsoUtc, RoundTripsAndRefusesWhatIsNotADate) {
   }
 }
 
-TEST(CalibrationReport, SameInputSameBytesAndTheIssueTimeIsNotInTheId) {
+TEST(CalibrationReport, SameInputSameBytesAndAReissueIsAnotherReport) {
   ReportInput in;
   in.campaign_id = "cmp-1";
   in.campaign_name = "n";
@@ -112,15 +112,38 @@ TEST(CalibrationReport, SameInputSameBytesAndTheIssueTimeIsNotInTheId) {
   const Report a = RenderReport(in);
   EXPECT_EQ(RenderReport(in).html, a.html);
   // U to two significant digits, the value to the same place (JCGM 100 7.2.6).
-  EXPECT_NE(a.html.find("<td>-0.123 ± 0.012</td>"), std::string::npos);
+  EXPECT_NE(a.html.find("<td>-0.123 ± 0.012 <span class=\"k\">k 0.00</span></td>"), std::string::npos);
+  // Issued again at another time: another report, with another id (ISO/IEC 17025 7.8.8)
   in.issued_utc = "2027-01-01T00:00:00Z";
   const Report b = RenderReport(in);
-  EXPECT_EQ(b.id, a.id);
+  EXPECT_NE(b.id, a.id);
   EXPECT_NE(b.html, a.html);
   in.authorized_by = "A. Metrologist";
   EXPECT_NE(RenderReport(in).id, a.id);
   EXPECT_EQ(a.id.rfind("CR-cmp-1-", 0), 0u);
   EXPECT_EQ(a.id.size(), std::string("CR-cmp-1-").size() + 8);
+}
+
+TEST(CalibrationReport, AnUncertaintyThatRoundsUpKeepsTwoSignificantDigits) {
+  // GIVEN U = 0.0996 (two significant digits: 0.10, not 0.100) and U = 0.00996 (0.010)
+  ReportInput in;
+  in.campaign_id = "cmp-1";
+  in.state = "finished";
+  v1::PointResult p;
+  p.set_motion("classical");
+  p.set_freq_hz(1.0);
+  for (const auto& [axis, u] : {std::pair<const char*, double>{"roll", 0.0996}, {"pitch", 0.00996}}) {
+    v1::AxisStatistics* s = p.add_stats();
+    s->set_axis(axis);
+    s->set_replicates(5);
+    s->set_sensitivity_db(-1.23456);
+    s->mutable_uncertainty()->mutable_sensitivity_db()->set_expanded(u);
+  }
+  in.points.push_back(p);
+  const std::string html = RenderReport(in).html;
+  EXPECT_NE(html.find("<td>-1.23 ± 0.10 <span"), std::string::npos);
+  EXPECT_NE(html.find("<td>-1.235 ± 0.010 <span"), std::string::npos);
+  EXPECT_EQ(html.find("± 0.100 "), std::string::npos);
 }
 
 }  // namespace
