@@ -337,7 +337,9 @@ v1::LabRig Lab::PublicRig(const RigState& rig, double now) const {
     r.set_reserved_by(rig.reserved_by);
     r.set_reservation_id(rig.reservation_id);
   }
+  r.set_running_point_index(-1);
   if (rig.info) {
+    if (!rig.info->running_campaign_id().empty()) r.set_running_point_index(rig.info->running_point_index());
     r.set_kind(rig.info->backend());
     r.set_device_serial(rig.info->device_serial());
     for (const std::string& d : rig.info->device_profiles()) r.add_device(d);

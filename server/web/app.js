@@ -68,7 +68,9 @@ async function labRigsPage() {
   main.replaceChildren(
     el("h1", {}, "Lab rigs"),
     table(["rig", "kind", "health", "state", "lab campaign", "tags", "device serial", "stages", "last check"],
-          (r.rigs || []).map(g => [g.rig_id, g.kind, g.health, g.state, g.campaign_id || "", (g.tags || []).join(","),
+          (r.rigs || []).map(g => [g.rig_id, g.kind, g.health, g.state,
+                                   g.campaign_id ? g.campaign_id + (g.running_point_index >= 0 ? `, point ${g.running_point_index}` : "") : "",
+                                   (g.tags || []).join(","),
                                    g.device_serial || "", (g.has_hexapod ? "hexapod " : "") + (g.has_turntable ? "turntable" : ""),
                                    g.last_check || ""])));
 }
@@ -83,11 +85,18 @@ async function labCampaignsPage() {
     (!f.state || stateName(c.state) === f.state) && (!f.name || c.name.includes(f.name)) &&
     (!f.submitter || c.submitter === f.submitter) && (!f.device || deviceOf(c) === f.device) &&
     (!f.after || (c.created_unix_s || 0) >= f.after) && (!f.before || (c.created_unix_s || 0) < f.before));
+  // Paged here: the LabService answers with every campaign.
+  const pageSize = Math.max(1, Math.min(1000, Number(params.get("page_size")) || 20));
+  const page = Math.max(0, Number(params.get("page")) || 0);
+  const more = shown.length > (page + 1) * pageSize;
+  const next = new URLSearchParams(params);
+  next.set("page", String(page + 1));
   main.replaceChildren(el("h1", {}, "Lab campaigns"), filterForm(params, true),
     table(["campaign", "name", "state", "points", "rig", "submitter", "eta [s]"],
-          shown.map(c => [el("a", {href: "/campaigns/" + c.campaign_id}, c.campaign_id), c.name, stateName(c.state),
+          shown.slice(page * pageSize, (page + 1) * pageSize).map(c => [el("a", {href: "/campaigns/" + c.campaign_id}, c.campaign_id), c.name, stateName(c.state),
                           `${c.points_done || 0}/${c.points || 0}`, c.rig_id || "", c.submitter || "",
-                          stateName(c.state) === "queued" || stateName(c.state) === "running" ? c.eta_s : ""])));
+                          stateName(c.state) === "queued" || stateName(c.state) === "running" ? c.eta_s : ""])),
+    more ? el("a", {id: "next", href: "/campaigns?" + next}, "next page") : "");
 }
 
 // The campaigns filters: state, name, submitter, device profile and serial, submission dates
