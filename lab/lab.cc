@@ -715,6 +715,27 @@ StatusOr<v1::Reservation> Lab::Release(const std::string& reservation_id, const 
   return out;
 }
 
+std::vector<std::string> Lab::SameDeviceRigs(const std::vector<std::string>& rigs) {
+  std::map<std::string, std::vector<std::string>> by_serial;
+  std::vector<std::string> order;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const std::string& id : rigs) {
+      std::string serial;
+      for (const auto& rig : rigs_) {
+        if (rig->entry.id() == id && rig->info) serial = rig->info->device_serial();
+      }
+      if (by_serial.find(serial) == by_serial.end()) order.push_back(serial);
+      by_serial[serial].push_back(id);
+    }
+  }
+  std::vector<std::string> best;
+  for (const std::string& serial : order) {
+    if (by_serial[serial].size() > best.size()) best = by_serial[serial];
+  }
+  return best;
+}
+
 StatusOr<v1::SubmitLabCampaignResponse> Lab::Submit(const v1::SubmitLabCampaignRequest& request,
                                                     const std::string& submitter) {
   // The campaign as it will run: the preset or spec with the overrides, as `conelab sweep`
@@ -894,12 +915,16 @@ StatusOr<v1::SubmitLabCampaignResponse> Lab::Submit(const v1::SubmitLabCampaignR
   std::vector<Shard> shards;
   for (const Group& g : groups) {
     const size_t rigs_n = g.rigs.size(), points_n = g.points.size();
-    if (request.shard() && rigs_n > 1 && points_n < rigs_n && replicates > 1) {
-      const int blocks = std::min(replicates, static_cast<int>((rigs_n + points_n - 1) / points_n));
+    // A point's replicates are pooled into one mean: split only over rigs with the same
+    // inclinometer mounted (the largest such set), never over two items.
+    const std::vector<std::string> pool = SameDeviceRigs(g.rigs);
+    const size_t pool_n = pool.size();
+    if (request.shard() && pool_n > 1 && points_n < pool_n && replicates > 1) {
+      const int blocks = std::min(replicates, static_cast<int>((pool_n + points_n - 1) / points_n));
       for (const int i : g.points) {
         for (int b = 0; b < blocks; ++b) {
           const int first = replicates * b / blocks, next = replicates * (b + 1) / blocks;
-          shards.push_back({{i}, first, next - first, g.rigs});
+          shards.push_back({{i}, first, next - first, pool});
         }
       }
       spec.set_replicates(replicates);  // explicit: the merge needs the whole count
@@ -1151,6 +1176,7 @@ std::map<std::string, double> Lab::Forecast(double now) const {
 v1::LabCampaign Lab::Public(const Entry& e, const std::map<std::string, double>* forecast) const {
   v1::LabCampaign c = e.row.campaign;
   *c.mutable_spec() = e.row.spec;
+  c.set_pacing(e.row.pacing);
   c.set_queue_position(std::max(0, QueuePosition(c.campaign_id())));
   if (!Terminal(c.state())) {
     std::map<std::string, double> own;

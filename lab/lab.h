@@ -58,6 +58,8 @@ class Lab {
   std::vector<v1::LabRig> Rigs();
   // Admission and queueing: the rigs that can run it, or INVALID_ARGUMENT naming the point and
   // the nearest rig's limit; FAILED_PRECONDITION when no rig is known to the lab yet.
+  // Of `rigs`, the largest set with one inclinometer (device serial) mounted, in their order.
+  std::vector<std::string> SameDeviceRigs(const std::vector<std::string>& rigs);
   StatusOr<v1::SubmitLabCampaignResponse> Submit(const v1::SubmitLabCampaignRequest& request,
                                                  const std::string& submitter);
   StatusOr<v1::LabCampaign> Get(const std::string& campaign_id);

@@ -67,12 +67,13 @@ async function labRigsPage() {
   document.title = "conelab lab rigs";
   main.replaceChildren(
     el("h1", {}, "Lab rigs"),
-    table(["rig", "kind", "health", "state", "lab campaign", "tags", "device serial", "stages", "last check"],
+    table(["rig", "kind", "health", "state", "lab campaign", "tags", "device serial", "stages", "last check", "fault / error"],
           (r.rigs || []).map(g => [g.rig_id, g.kind, g.health, g.state,
                                    g.campaign_id ? g.campaign_id + (g.running_point_index >= 0 ? `, point ${g.running_point_index}` : "") : "",
                                    (g.tags || []).join(","),
                                    g.device_serial || "", (g.has_hexapod ? "hexapod " : "") + (g.has_turntable ? "turntable" : ""),
-                                   g.last_check || ""])));
+                                   g.last_check ? `${g.last_check_passed ? "passed" : "FAILED"}: ${g.last_check}` : "",
+                                   g.error || ""])));
 }
 
 async function labCampaignsPage() {
@@ -223,7 +224,19 @@ function errorBars(u) {
 }
 
 // A log-frequency axis over whole decades around the data, the same for roll and pitch.
-const decades = (min, max) => [10 ** Math.floor(Math.log10(min) + 1e-9), 10 ** Math.ceil(Math.log10(max) - 1e-9)];
+// 1-2-5 steps: the one at or below the lowest frequency to the one at or above the highest (one
+// frequency: a step on either side), as the report's plots.
+function decades(min, max) {
+  const below = v => { const d = 10 ** Math.floor(Math.log10(v) + 1e-9); return [5, 2, 1].map(m => m * d).find(x => x <= v * (1 + 1e-9)) || d; };
+  const next = v => { const d = 10 ** Math.floor(Math.log10(v) + 1e-9), m = v / d; return m < 1.5 ? 2 * d : m < 3.5 ? 5 * d : 10 * d; };
+  const prev = v => { const d = 10 ** Math.floor(Math.log10(v) + 1e-9), m = v / d; return m < 1.5 ? d / 2 : m < 3.5 ? d : 2 * d; };
+  let lo = below(min), hi = below(max);
+  if (hi < max * (1 - 1e-9)) hi = next(hi);
+  if (hi <= lo * (1 + 1e-9)) { lo = prev(lo); hi = next(hi); }
+  const splits = [];
+  for (let v = lo; v <= hi * (1 + 1e-9); v = next(v)) splits.push(v);
+  return [lo, hi, splits];
+}
 
 // One quantity of one axis against frequency (log), one curve per series (`seriesOf` names a
 // row's), each with its expanded uncertainty U as a band. data-values holds the first curve's
@@ -256,12 +269,13 @@ function bodePlot(q, axis, rows, seriesOf = familyOf) {
   });
   box.dataset.series = JSON.stringify(names);
   const allX = rows.filter(r => r.value !== null).map(xOf).filter(x => x > 0);
-  const [xmin, xmax] = decades(Math.min(...allX), Math.max(...allX));
+  const [xmin, xmax, xsplits] = decades(Math.min(...allX), Math.max(...allX));
   new uPlot({
     width: 600, height: 300, title: "",
-    scales: {x: {time: false, distr: 3, range: () => [xmin, xmax === xmin ? xmin * 10 : xmax]}},
+    scales: {x: {time: false, distr: 3, range: () => [xmin, xmax]}},
     hooks: {draw: [errorBars]},
-    axes: [{label: "frequency [Hz]" + (mine.some(r => r.motion === "dual") ? " (dual cones: f_x)" : "")},
+    axes: [{label: "frequency [Hz]" + (mine.some(r => r.motion === "dual") ? " (dual cones: f_x)" : ""),
+            splits: () => xsplits, values: (u, vals) => vals.map(v => v === null || v === undefined ? "" : String(+v.toPrecision(3)))},
            {label: `${q.title} [${q.unit}]`, size: 70}],
     series, bands,
     legend: {live: false},
@@ -302,7 +316,7 @@ function replicateTable(points) {
     }
   }
   const details = el("details", {id: "replicates"});
-  details.append(el("summary", {}, `Replicates (${rows.length} runs)`),
+  details.append(el("summary", {}, `Replicates (${rows.length} axis results)`),
                  table(["point", "motion", "axis", "replicate", "f [Hz]", "S [dB]", "phase [deg]", "V_p [%/s]",
                         "tilt offset [deg]", "rig"], rows));
   return details;
@@ -330,10 +344,12 @@ async function campaignPage(id) {
     if (!byPoint.has(key)) byPoint.set(key, {row, q: {}});
     byPoint.get(key).q[row.quantity] = row;
   }
+  const withK = f => f && f.expanded_u !== null && f.expanded_u !== undefined ? `${fmt(f.expanded_u)} (k ${(f.k || 0).toFixed(2)})` : "–";
   const perPoint = [...byPoint.values()].map(({row, q}) => [
     row.point_index, familyOf(row), row.axis_freq_hz, row.cone_angle_deg, row.axis, row.replicates,
-    (q.sensitivity || {}).value, (q.sensitivity || {}).u, (q.sensitivity || {}).expanded_u,
-    (q.phase || {}).value, (q.phase || {}).expanded_u, (q.relative_drift || {}).value, (q.relative_drift || {}).expanded_u]);
+    (q.sensitivity || {}).value, (q.sensitivity || {}).u, withK(q.sensitivity),
+    (q.phase || {}).value, withK(q.phase), (q.relative_drift || {}).value, withK(q.relative_drift),
+    (q.tilt_offset || {}).value, withK(q.tilt_offset)]);
   const csv = URL.createObjectURL(new Blob([toCsv(rows)], {type: "text/csv"}));
   main.replaceChildren(
     el("h1", {}, `Campaign ${c.name}`),
@@ -347,8 +363,8 @@ async function campaignPage(id) {
     el("h2", {}, "Against frequency (one curve per motion family; bands: expanded uncertainty U, about 95 %)"), plots,
     ...deviationTable(rows),
     el("h2", {}, "Per point and axis (replicate means; u: standard uncertainty, U: expanded)"),
-    table(["point", "motion", "f [Hz]", "cone [deg]", "axis", "n", "S [dB]", "u(S)", "U(S)",
-           "phase [deg]", "U(phase)", "V_p [%/s]", "U(V_p)"], perPoint),
+    table(["point", "motion", "f [Hz]", "cone [deg]", "axis", "n", "S [dB]", "u(S) [dB]", "U(S) [dB]",
+           "phase [deg]", "U(phase) [deg]", "V_p [%/s]", "U(V_p) [%/s]", "tilt offset [deg]", "U(offset) [deg]"], perPoint),
     replicateTable(points));
   clearTimeout(refresh);
   if (state === "queued" || state === "running") refresh = setTimeout(show, 2000);
@@ -433,14 +449,16 @@ async function trendPage() {
   const box = el("div", {class: "plot", id: "trend", "data-values": JSON.stringify(data[1].filter(v => v !== null))});
   box.append(el("h3", {}, `tilt sensitivity S at ${freq} Hz (classical cone), ${serial} (${profile}), over time`));
   new uPlot({width: 1000, height: 320, title: "", scales: {x: {time: true}},
-             axes: [{label: "campaign finished (local time)"}, {label: "S [dB]", size: 70}],
+             tzDate: ts => uPlot.tzDate(new Date(ts * 1000), "Etc/UTC"),
+             axes: [{label: "campaign finished (UTC)"}, {label: "S [dB]", size: 70}],
              series, bands, legend: {live: false}}, data, box);
   legendOfCurvesOnly(box);
   main.replaceChildren(el("h1", {}, `Trend of ${serial} (${profile})`), form, box,
-    table(["finished (UTC)", "campaign", "axis", "S [dB]", "U [dB]", "n"],
+    el("p", {class: "note"}, "Each point as its campaign ran it: compare like with like (the cone angle and the drift protocol are in the table)."),
+    table(["finished (UTC)", "campaign", "axis", "cone [deg]", "S [dB]", "U [dB]", "n"],
           at.map(r => [new Date(r.finished_unix_s * 1000).toISOString().replace(".000", ""),
-                       el("a", {href: "/campaigns/" + r.campaign_id}, r.campaign_id), r.axis, r.value, r.expanded_u,
-                       r.replicates])));
+                       el("a", {href: "/campaigns/" + r.campaign_id}, r.campaign_id), r.axis, r.cone_angle_deg, r.value,
+                       r.expanded_u, r.replicates])));
 }
 
 // The running point live, from the rigs' DDS streams: /api/live sends each rig's latest pose,
@@ -500,16 +518,21 @@ async function livePage() {
       events += 1;
       main.dataset.events = String(events);
       const elapsed = (performance.now() - started) / 1000;
-      const live = rigs.find(g => !want || g.rig_id === want) || rigs[0];
+      // The rig asked for, else the one with the freshest samples (the one running).
+      const live = rigs.find(g => want && g.rig_id === want) ||
+                   rigs.slice().sort((a, b) => a.age_s - b.age_s)[0];
       status.textContent = `${events} updates` + (elapsed > 1 ? `, ${(events / elapsed).toFixed(1)} a second` : "") +
         (rigs.length === 0 ? "; no rig has published yet" : "") +
         (live && live.age_s > 2 ? `; nothing running: the last sample is ${live.age_s.toFixed(0)} s old` : "");
       if (rigs.length === 0) continue;
       main.dataset.last = JSON.stringify(live);
+      // A lab's rigs run rig campaigns: their pages are on the rigs' dashboards.
+      const link = id => serverKind === "rig" ? el("a", {href: "/campaigns/" + id}, id) : id;
       info.replaceChildren(
         table(["rig", "campaign", "point", "rig time [s]", "age [s]", "pose samples", "tilt samples"],
-              [[live.rig_id, live.campaign_id ? el("a", {href: "/campaigns/" + live.campaign_id}, live.campaign_id) : "idle",
-                live.point_index, live.pose_t_s, live.age_s, live.pose_samples, live.tilt_samples]]),
+              rigs.map(g => [g.rig_id === live.rig_id ? g.rig_id + " (shown)" : el("a", {href: "/live?rig_id=" + encodeURIComponent(g.rig_id)}, g.rig_id),
+                             g.campaign_id ? link(g.campaign_id) : "idle", g.point_index, g.pose_t_s, g.age_s,
+                             g.pose_samples, g.tilt_samples])),
         table(["", "roll [deg]", "pitch [deg]", "yaw [deg]", "x [mm]", "y [mm]", "z [mm]"],
               [["commanded", ...live.commanded_rpy_deg, ...live.commanded_position_m.map(v => v * 1000)],
                ["actual", ...live.actual_rpy_deg, ...live.actual_position_m.map(v => v * 1000)],
@@ -518,7 +541,7 @@ async function livePage() {
         : table(["leg", "1", "2", "3", "4", "5", "6"],
               [["commanded [mm]", ...live.legs_commanded_m.map(v => v * 1000)],
                ["measured [mm]", ...live.legs_measured_m.map(v => v * 1000)],
-               ["measured − commanded [µm]", ...live.legs_measured_m.map((v, i) => (v - live.legs_commanded_m[i]) * 1e6)]]));
+               ["measured − commanded [µm]", ...live.legs_measured_m.map((v, i) => ((v - live.legs_commanded_m[i]) * 1e6).toFixed(1))]]));
       const t = live.pose_t_s;
       if (data[0].length && t < data[0][data[0].length - 1]) data.forEach(a => a.length = 0);  // a new point
       [t, live.commanded_rpy_deg[0], live.actual_rpy_deg[0], live.tilt_roll_deg,

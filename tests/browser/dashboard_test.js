@@ -136,7 +136,7 @@ async function main() {
                 `deviation at ${f} Hz: ${deviation} against ${expected}`);
     }
     assert.equal(deviationRows.length, 2);
-    assert.match(await page.$eval("#replicates summary", e => e.textContent), /Replicates \([1-9][0-9]* runs\)/);
+    assert.match(await page.$eval("#replicates summary", e => e.textContent), /Replicates \([1-9][0-9]* axis results\)/);
     await visit(`/compare?ids=${first},${third}`, "compare.png", () => document.querySelectorAll(".plot canvas").length >= 6);
     const compared = JSON.parse(await page.$eval('.plot[data-quantity="sensitivity_db"][data-axis="roll"]', e => e.dataset.series));
     assert.equal(compared.length, 3, compared.join("; "));  // the first's cones, the third's cones and swings

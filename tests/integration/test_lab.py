@@ -283,8 +283,31 @@ class LabTest(unittest.TestCase):
         # The shards are not listed on their own.
         self.assertEqual([c["campaign_id"] for c in self.lab.cli_json("list")["campaigns"]], [cid])
 
+    def use_one_device_on_both_rigs(self):
+        """rig-a and rig-b restarted with the same inclinometer's serial (a point's replicates are
+        split only over rigs with one item mounted)."""
+        for rig_id in ("rig-a", "rig-b"):
+            self.rigs[rig_id].stop()
+            self.rigs[rig_id] = Server(os.path.join(self.dir.name, rig_id + ".db"),
+                                       args=("--rig-id", rig_id, "--device-serial", "SN-SHARED"))
+
+    def test_replicates_are_not_pooled_over_two_inclinometers(self):
+        # GIVEN two rigs with different inclinometers (twin-rig-a, twin-rig-b) and one point of
+        # four replicates, sharded
+        lab = self.start_lab()
+        cid = lab.cli_json("submit", "--preset", "paper-classical", "--freqs", "2", "--replicates", "4",
+                           "--pacing", "fast", "--shard")["campaign_id"]
+        ended = lab.cli_json("wait", cid)
+        # THEN it runs whole on one rig: one item's replicates in its mean
+        self.assertEqual(ended["state"], "finished", ended)
+        self.assertEqual(ended["shards"], [])
+        point = lab.cli_json("results", cid)["points"][0]
+        self.assertEqual(len({s["device_serial"] for s in point["provenance"]}), 1, point["provenance"])
+        self.assertEqual(point["axes"]["roll"]["replicates"], 4)
+
     def test_a_point_sharded_by_replicates_gives_the_numbers_of_one_rig(self):
-        # GIVEN one point of six replicates (a Monte Carlo study) and two rigs
+        # GIVEN one point of six replicates (a Monte Carlo study) and two rigs with one device
+        self.use_one_device_on_both_rigs()
         args = ["--preset", "paper-classical", "--freqs", "2", "--replicates", "6"]
         # THEN its replicates run as two shards of three, one per rig, and merge into one point
         # whose statistics are one rig's (the local sweep's) bit for bit

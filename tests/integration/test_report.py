@@ -157,7 +157,7 @@ class ReportTest(unittest.TestCase):
         cid, results = self.finished_campaign()
         out = self.path("a.html")
         j = self.report(cid, out, "--authorized-by", "A. Metrologist", "--lab-name", "Test Lab",
-                        "--customer", "ACME Sensors")
+                        "--lab-address", "1 Test Street", "--customer", "ACME Sensors")
         self.assertTrue(j["report_id"].startswith("CR-" + cid + "-"), j)
         self.assertEqual(j["format"], "html")
         with open(out, encoding="utf-8") as f:
@@ -193,13 +193,13 @@ class ReportTest(unittest.TestCase):
 
         # The same campaign and fields: the same bytes, and the same id.
         again = self.report(cid, self.path("b.html"), "--authorized-by", "A. Metrologist",
-                            "--lab-name", "Test Lab", "--customer", "ACME Sensors")
+                            "--lab-name", "Test Lab", "--lab-address", "1 Test Street", "--customer", "ACME Sensors")
         self.assertEqual(again["report_id"], j["report_id"])
         with open(self.path("b.html"), "rb") as f:
             self.assertEqual(f.read(), text.encode())
         # Another issue time changes the issue time and nothing else.
         later = self.report(cid, self.path("c.html"), "--authorized-by", "A. Metrologist",
-                            "--lab-name", "Test Lab", "--customer", "ACME Sensors",
+                            "--lab-name", "Test Lab", "--lab-address", "1 Test Street", "--customer", "ACME Sensors",
                             issued="2100-06-01T08:30:00Z")
         self.assertNotEqual(later["report_id"], j["report_id"])  # a re-issue is another report (§7.8.8)
         with open(self.path("c.html"), encoding="utf-8") as f:
@@ -215,18 +215,24 @@ class ReportTest(unittest.TestCase):
         self.assertEqual(proc.returncode, 2)
         self.assertIn("is before the campaign's end", proc.stderr)
         # Another signer is another report.
-        other = self.report(cid, self.path("e.html"), "--authorized-by", "B. Checker")
+        other = self.report(cid, self.path("e.html"), "--authorized-by", "B. Checker", "--lab-name", "Test Lab",
+                            "--lab-address", "1 Test Street", "--customer", "ACME Sensors")
         self.assertNotEqual(other["report_id"], j["report_id"])
         with open(self.path("e.html"), encoding="utf-8") as f:
-            draft = f.read()
-        self.assertIn("B. Checker", draft)
-        self.assertIn("<th>laboratory</th><td><span class=\"missing\">not stated</span>", draft)
-        self.assertNotIn("DRAFT", draft)
+            signed = f.read()
+        self.assertIn("B. Checker", signed)
+        self.assertNotIn("DRAFT", signed)
+        # An authorised report names the laboratory and the customer
+        proc = self.run_cli("report", cid, "--server", self.rig.target, "--out", self.path("g.html"),
+                            "--authorized-by", "B. Checker", "--issued-at", ISSUED)
+        self.assertEqual(proc.returncode, 2)
+        self.assertIn("an authorised report names the laboratory", proc.stderr)
         unsigned = self.report(cid, self.path("f.html"))
         with open(self.path("f.html"), encoding="utf-8") as f:
             unsigned_text = f.read()
         self.assertIn("not authorised: a draft", unsigned_text)
-        self.assertIn('@top-center { content: "DRAFT: not authorised"', unsigned_text)  # on every page
+        self.assertIn('@bottom-right { content: "DRAFT: not authorised"', unsigned_text)  # on every page
+        self.assertIn("<th>laboratory</th><td><span class=\"missing\">not stated</span>", unsigned_text)
         self.assertIn("Draft: not authorised", unsigned_text)
         self.assertEqual(unsigned["authorized_by"], "")
         # The points' short drift protocol (settle 1 s < 5 filter time constants) is a deviation
@@ -236,13 +242,15 @@ class ReportTest(unittest.TestCase):
     def test_pdf_report_pages_and_fields(self):
         cid, results = self.finished_campaign()
         out = self.path("r.pdf")
-        j = self.report(cid, out, "--authorized-by", "A. Metrologist", "--lab-name", "Test Lab")
+        signer = ("--authorized-by", "A. Metrologist", "--lab-name", "Test Lab", "--lab-address", "1 Test Street",
+                  "--customer", "ACME Sensors")
+        j = self.report(cid, out, *signer)
         self.assertEqual(j["format"], "pdf")
         with open(out, "rb") as f:
             pdf = f.read()
         self.assertTrue(pdf.startswith(b"%PDF-"))
         # Byte for byte the same when printed again (Chromium's own dates pinned to the issue time).
-        self.report(cid, self.path("r2.pdf"), "--authorized-by", "A. Metrologist", "--lab-name", "Test Lab")
+        self.report(cid, self.path("r2.pdf"), *signer)
         with open(self.path("r2.pdf"), "rb") as f:
             self.assertEqual(f.read(), pdf)
         self.assertIn(b"/CreationDate (D:21000101100000+00'00')", pdf)
@@ -262,6 +270,9 @@ class ReportTest(unittest.TestCase):
         png_dir = os.environ.get("CONELAB_SCREENSHOTS") or self.path("png")
         os.makedirs(png_dir, exist_ok=True)
         prefix = os.path.join(png_dir, "report-page")
+        for old in os.listdir(png_dir):  # a longer report's pages from an earlier run
+            if old.startswith("report-page"):
+                os.remove(os.path.join(png_dir, old))
         subprocess.run(["pdftoppm", "-r", "60", "-png", out, prefix], check=True, timeout=120)
         rendered = sorted(p for p in os.listdir(png_dir) if p.startswith("report-page"))
         self.assertEqual(len(rendered), pages, rendered)
@@ -274,7 +285,8 @@ class ReportTest(unittest.TestCase):
         cid = json.loads(proc.stdout)["campaign_id"]
         self.run_cli("campaign", "cancel", cid, "--server", self.rig.target)
         proc = self.run_cli("report", cid, "--server", self.rig.target, "--out", self.path("none.html"),
-                            "--authorized-by", "A. Metrologist", "--issued-at", "2100-01-01T00:00:00Z")
+                            "--authorized-by", "A. Metrologist", "--lab-name", "L", "--lab-address", "A",
+                            "--customer", "C", "--issued-at", "2100-01-01T00:00:00Z")
         self.assertEqual(proc.returncode, 2, proc.stderr)
         self.assertIn("nothing to authorise", proc.stderr)
         self.assertFalse(os.path.exists(self.path("none.html")))
@@ -302,7 +314,7 @@ class ReportTest(unittest.TestCase):
             (["--out", self.path("x.html"), "--lab-name", "a\tb"], "--lab-name: no control characters"),
             (["--out", self.path("x.html"), "--customer", "c" * 600], "--customer: at most 512 bytes"),
             (["--out", self.path("no/such/dir/x.html")], "cannot write"),
-            (["--out", self.path("x.html"), "--authorized-by", "   "], "--authorized-by: a name"),
+            (["--out", self.path("x.html"), "--authorized-by", "   ", "--lab-name", "L"], "--authorized-by: a name"),
         ]
         for extra, message in cases:
             proc = self.run_cli("report", cid, "--server", self.rig.target, *extra)
@@ -331,7 +343,8 @@ class ReportTest(unittest.TestCase):
         cid = self.lab.cli_json("submit", "--spec", spec, "--pacing", "fast")["campaign_id"]
         self.lab.cli("wait", cid)
         results = self.lab.cli_json("results", cid)
-        j = self.report(cid, self.path("lab.html"), "--authorized-by", "A. Metrologist", lab=True)
+        j = self.report(cid, self.path("lab.html"), "--authorized-by", "A. Metrologist", "--lab-name", "Test Lab",
+                        "--lab-address", "1 Test Street", "--customer", "ACME Sensors", lab=True)
         self.assertTrue(j["report_id"].startswith("CR-" + cid + "-"))
         with open(self.path("lab.html"), encoding="utf-8") as f:
             text = f.read()

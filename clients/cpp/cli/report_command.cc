@@ -89,6 +89,10 @@ void FillOperatorFields(const ParsedArgs& args, report::ReportInput* in) {
 
 // What the operator may not sign, and an issue time before the measurements.
 void CheckIssuable(const report::ReportInput& in, int64_t issued) {
+  if (!in.authorized_by.empty() && (in.lab_name.empty() || in.lab_address.empty() || in.customer.empty())) {
+    throw UsageError("--authorized-by: an authorised report names the laboratory (--lab-name, --lab-address) and "
+                     "the customer (--customer); without them it is a draft");
+  }
   if (!in.authorized_by.empty() && !report::HasResults(in)) {
     throw UsageError("--authorized-by: campaign " + in.campaign_id + " (" + in.state +
                      ") has no point with all its replicates: nothing to authorise");
@@ -190,7 +194,7 @@ JsonValue LabReport(const ParsedArgs& args) {
   in.finished_unix_s = c.finished_unix_s();
   in.progress = std::to_string(c.points_done()) + " of " + std::to_string(c.points()) + " points";
   in.spec = c.spec();
-  in.pacing = PacingText(c.spec().pacing());
+  in.pacing = PacingText(c.pacing() != v1::PACING_UNSPECIFIED ? c.pacing() : c.spec().pacing());
   in.points.assign(results.points().begin(), results.points().end());
   // The rigs' stages as the lab knows them (a turntable rig has no platform geometry to name).
   std::map<std::string, std::pair<bool, bool>> stages;

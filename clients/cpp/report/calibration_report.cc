@@ -257,22 +257,36 @@ std::string ResultsSection(const ReportInput& in) {
       rows.push_back({std::to_string(p.point_index()), H(FamilyOf(p)), Number(s.freq_hz()), H(s.axis()),
                       std::to_string(s.replicates()), cell(s.sensitivity_db(), b.sensitivity_db()),
                       cell(s.phase_deg(), b.phase_deg()), cell(s.relative_drift_pct_s(), b.relative_drift_pct_s()),
-                      cell(s.tilt_offset_deg(), b.tilt_offset_deg())});
+                      cell(s.tilt_offset_deg(), b.tilt_offset_deg()), Fixed(s.platform_amplitude_deg(), 4)});
     }
   }
-  std::string out = "<h2>8. Results</h2>\n";
+  std::string out = "<h2>8. Results</h2>\n<p class=\"note\">Per point and axis, the replicate means: f the axis's "
+                    "fitted frequency, n the replicates, each figure ± its expanded uncertainty U with its coverage "
+                    "factor k, the offset the device's steady-state tilt offset, A platform the tilt amplitude the "
+                    "platform achieved (the reference's).</p>\n";
   if (rows.empty()) out += "<p class=\"missing\">No point has all its replicates: there are no results to report.</p>\n";
-  out += Table({"point", "motion", "f [Hz] (the axis's)", "axis", "n", "S [dB] ± U (k)", "phase [deg] ± U (k)",
-                "V_p [%/s] ± U (k)", "tilt offset [deg] ± U (k)"},
+  out += Table({"pt", "motion", "f [Hz]", "axis", "n", "S [dB] ± U (k)", "phase [deg] ± U (k)",
+                "V_p [%/s] ± U (k)", "offset [deg] ± U (k)", "A platform [deg]"},
                rows, "results");
   out += Plots(in);
 
   // Cone against turntable at the same frequency and axis (the paper's Table 3).
   std::vector<std::vector<std::string>> deviations;
+  std::string across_items;
+  const auto serial_of = [&](const v1::PointResult& p) {
+    const size_t i = static_cast<size_t>(p.point_index());
+    return i < in.point_serials.size() ? in.point_serials[i] : std::string();
+  };
   for (const v1::PointResult& cone : in.points) {
     if (cone.motion() != "classical" || cone.reversed()) continue;
     for (const v1::PointResult& table : in.points) {
       if (table.motion() != "turntable" || std::fabs(table.freq_hz() - cone.freq_hz()) > 1e-9 * cone.freq_hz()) continue;
+      // A comparison of the two methods needs one item under both: two inclinometers' difference
+      // is not the method's.
+      if (serial_of(cone) != serial_of(table)) {
+        across_items = serial_of(cone) + " (cone) and " + serial_of(table) + " (turntable)";
+        continue;
+      }
       const v1::AxisStatistics* a = StatsOf(cone, table.swing_axis());
       const v1::AxisStatistics* b = StatsOf(table, table.swing_axis());
       if (a == nullptr || b == nullptr) continue;
@@ -291,6 +305,10 @@ std::string ResultsSection(const ReportInput& in) {
                             WithU(a->sensitivity_db() - b->sensitivity_db(), k * u), Fixed(k, 2)});
     }
   }
+  if (!across_items.empty()) {
+    out += "<p class=\"note\">Cone against turntable swing: not compared, the cones and the swings ran with different "
+           "items (" + H(across_items) + ").</p>\n";
+  }
   if (!deviations.empty()) {
     out += "<h3>Cone against turntable swing (same frequency, the swing's axis)</h3>\n";
     out += Table({"f [Hz]", "axis", "S cone [dB] ± U", "S turntable [dB] ± U", "S cone − S turntable [dB] ± U", "k"},
@@ -307,12 +325,12 @@ std::string Css() {
   @bottom-left { content: "Issued @@ISSUED@@"; font: 8pt sans-serif; color: #555; } }
 body { font: 10pt/1.35 sans-serif; color: #111; max-width: 190mm; margin: 0 auto; }
 h1 { font-size: 16pt; margin: 0 0 2mm; } h2 { font-size: 12pt; margin: 5mm 0 1.5mm; border-bottom: 1px solid #999; }
-h3 { font-size: 10.5pt; margin: 3mm 0 1mm; }
+h3 { font-size: 10.5pt; margin: 3mm 0 1mm; } h2, h3 { break-after: avoid; } table.sign, .end { break-inside: avoid; }
 table { border-collapse: collapse; margin: 1mm 0 3mm; font-size: 8.5pt; }
 th, td { border: 1px solid #bbb; padding: 0.6mm 1.6mm; text-align: left; vertical-align: top; }
 th { background: #f1f3f6; font-weight: 600; }
 table.fields th { width: 52mm; }
-table.results, table.method { font-size: 7.5pt; } table.method td { white-space: nowrap; } table.results td { font-variant-numeric: tabular-nums; white-space: nowrap; padding: 0.4mm 1.2mm; }
+table.results, table.method { font-size: 7pt; } table.results td, table.results th { padding: 0.3mm 0.8mm; } table.method td { white-space: nowrap; } table.results td { font-variant-numeric: tabular-nums; white-space: nowrap; padding: 0.4mm 1.2mm; }
 .plots { display: grid; grid-template-columns: 1fr 1fr; gap: 2mm; }
 figure { margin: 0; break-inside: avoid; } figure svg { width: 100%; height: auto; }
 .missing { color: #a40; } .warning { border: 2px solid #a40; padding: 2mm; color: #a40; font-weight: bold; }
@@ -397,7 +415,7 @@ Report RenderReport(const ReportInput& in) {
   if (draft) {
     // A draft says so on every page, not only in its last section.
     css.replace(css.find("@page { size: A4;"), std::string("@page { size: A4;").size(),
-                "@page { size: A4;\n  @top-center { content: \"DRAFT: not authorised\"; font: bold 9pt sans-serif; color: #a40; }");
+                "@page { size: A4;\n  @bottom-right { content: \"DRAFT: not authorised\"; font: bold 9pt sans-serif; color: #a40; }");
   }
   std::string h = "<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Calibration report " +
                   std::string(kIdMark) + "</title>\n" + css + "</head>\n<body>\n";
@@ -423,8 +441,11 @@ Report RenderReport(const ReportInput& in) {
   h += Field("address", OrNotStated(in.lab_address, ""));
   std::string rig_ids;
   for (const RigDescription& r : in.rigs) rig_ids += (rig_ids.empty() ? "" : ", ") + r.rig_id;
-  h += Field("location of the measurements", rig_ids.empty() ? "—" : "the rigs " + H(rig_ids) + " of the laboratory");
-  h += Field("data from", H(in.server));
+  h += Field("location of the measurements",
+             rig_ids.empty() ? "—" : std::string(in.rigs.size() == 1 ? "the rig " : "the rigs ") + H(rig_ids) +
+                                         " of the laboratory");
+  h += Field("data source", H(in.server));
+  h += Field("campaign submitted by (account)", OrNotStated(in.submitter, ""));
   for (const RigDescription& r : in.rigs) {
     std::string stages = r.has_hexapod ? "Stewart platform" : "";
     if (r.has_turntable) stages += std::string(stages.empty() ? "" : " and ") + "two-axis turntable";
@@ -436,8 +457,7 @@ Report RenderReport(const ReportInput& in) {
                                                      : ""));
   }
   h += "</table>\n<h2>2. Customer</h2>\n<table class=\"fields\">\n";
-  h += Field("customer", OrNotStated(in.customer, ""));
-  h += Field("requested by", OrNotStated(in.submitter, ""));
+  h += Field("customer (name, contact)", OrNotStated(in.customer, ""));
   h += "</table>\n<h2>3. Item calibrated</h2>\n<table class=\"fields\">\n";
   h += Field("item", "MEMS inclinometer (tri-axis accelerometer, gyroscope, fusion filter), profile " +
                          H(DevicesOf(in)) + (DevicesOf(in).find(',') != std::string::npos ? " (per point: section 5)" : ""));
@@ -487,7 +507,9 @@ Report RenderReport(const ReportInput& in) {
   }
   h += "<h2>10. Statements</h2>\n<p>The results relate only to the item" + std::string(serials.size() > 1 ? "s" : "") +
        " calibrated, under the conditions stated. This report shall not be reproduced except in full. Deviations "
-       "from the method: " + (deviation_text.empty() ? std::string("none recorded.") : deviation_text) + "</p>\n";
+       "from the method: " + (deviation_text.empty() ? std::string("none recorded.") : deviation_text) +
+       " Adjustment or repair of the item: none made by the laboratory. Statement of conformity: none requested, "
+       "none made.</p>\n";
   h += "<h2>11. Software</h2>\n<table class=\"fields\">\n";
   h += Field("method and report", "conelab " + std::string(CONELAB_VERSION) + " (docs/analysis.md of that version)");
   for (const RigDescription& r : in.rigs) h += Field("rig " + r.rig_id, "conelab " + H(r.version));

@@ -72,21 +72,42 @@ Ticks LinearTicks(double* lo, double* hi) {
   return t;
 }
 
-Ticks LogTicks(double* lo, double* hi) {
-  *lo = std::pow(10.0, std::floor(std::log10(*lo) + 1e-9));
-  *hi = std::pow(10.0, std::ceil(std::log10(*hi) - 1e-9));
-  if (*hi <= *lo) *hi = *lo * 10.0;
-  Ticks t;
-  for (double decade = *lo; decade < *hi * 0.999; decade *= 10.0) {
-    for (const double m : {1.0, 2.0, 5.0}) {
-      const double v = m * decade;
-      if (v > *hi * 1.0001) break;
-      t.at.push_back(v);
-      t.labels.push_back(Format("%g", v));
-    }
+// The 1-2-5 steps of a log axis: ..., 0.5, 1, 2, 5, 10, ...
+double StepAtOrBelow(double v) {
+  const double decade = std::pow(10.0, std::floor(std::log10(v) + 1e-9));
+  for (const double m : {5.0, 2.0, 1.0}) {
+    if (m * decade <= v * (1.0 + 1e-9)) return m * decade;
   }
-  t.at.push_back(*hi);
-  t.labels.push_back(Format("%g", *hi));
+  return decade;
+}
+double NextStep(double step) {
+  const double decade = std::pow(10.0, std::floor(std::log10(step) + 1e-9));
+  const double m = step / decade;
+  return m < 1.5 ? 2.0 * decade : m < 3.5 ? 5.0 * decade : 10.0 * decade;
+}
+double PreviousStep(double step) {
+  const double decade = std::pow(10.0, std::floor(std::log10(step) + 1e-9));
+  const double m = step / decade;
+  return m < 1.5 ? 0.5 * decade : m < 3.5 ? decade : 2.0 * decade;
+}
+
+// From the 1-2-5 step at or below the data to the one at or above it (a single frequency gets a
+// step on either side), every step labelled.
+Ticks LogTicks(double* lo, double* hi) {
+  const double data_hi = *hi;
+  *lo = StepAtOrBelow(*lo);
+  double top = StepAtOrBelow(data_hi);
+  if (top < data_hi * (1.0 - 1e-9)) top = NextStep(top);
+  *hi = top;
+  if (*hi <= *lo * (1.0 + 1e-9)) {
+    *lo = PreviousStep(*lo);
+    *hi = NextStep(*hi);
+  }
+  Ticks t;
+  for (double v = *lo; v <= *hi * (1.0 + 1e-9); v = NextStep(v)) {
+    t.at.push_back(v);
+    t.labels.push_back(Format("%g", v));
+  }
   return t;
 }
 

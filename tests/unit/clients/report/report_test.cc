@@ -38,10 +38,20 @@ TEST(SvgPlot, TicksAreRoundNumbersThatCoverTheDataAndItsBand) {
   EXPECT_EQ(y, (std::vector<std::string>{"-125", "-100", "-75", "-50", "-25", "0"}));
   const std::vector<std::string> x = TickLabels(svg, "middle");
   // (the title and axis labels are centred too: the first is the title, the rest after it)
-  EXPECT_NE(std::find(x.begin(), x.end(), "0.1"), x.end());
-  EXPECT_NE(std::find(x.begin(), x.end(), "0.2"), x.end());
-  EXPECT_NE(std::find(x.begin(), x.end(), "10"), x.end());
-  EXPECT_EQ(std::find(x.begin(), x.end(), "20"), x.end());
+  // 1-2-5 steps from the one at or below 0.1 Hz to the one at or above 4 Hz: 0.1 ... 5
+  for (const char* label : {"0.1", "0.2", "0.5", "1", "2", "5"}) {
+    EXPECT_NE(std::find(x.begin(), x.end(), label), x.end()) << label;
+  }
+  EXPECT_EQ(std::find(x.begin(), x.end(), "10"), x.end());
+}
+
+TEST(SvgPlot, OneFrequencyGetsAStepOnEitherSide) {
+  PlotSpec spec = Phase();
+  spec.series[0].x = {1.0};
+  spec.series[0].y = {-10.0};
+  spec.series[0].u = {0.5};
+  const std::vector<std::string> x = TickLabels(RenderSvg(spec), "middle");
+  for (const char* label : {"0.5", "1", "2"}) EXPECT_NE(std::find(x.begin(), x.end(), label), x.end()) << label;
 }
 
 TEST(SvgPlot, SameInputSameBytes) {
