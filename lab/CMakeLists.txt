@@ -12,3 +12,4 @@ target_link_libraries(conelab_lab PUBLIC conelab::lab_config conelab::server con
 
 add_executable(conelab-labd labd_main.cc)
 target_link_libraries(conelab-labd PRIVATE conelab_lab conelab::http conelab::warnings)
+target_compile_definitions(conelab-labd PRIVATE CONELAB_VERSION="${PROJECT_VERSION}")

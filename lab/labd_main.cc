@@ -30,6 +30,10 @@
 #include "server/live_feed.h"
 #include "server/serving.h"
 
+#ifndef CONELAB_VERSION
+#define CONELAB_VERSION "0.0.0"
+#endif
+
 namespace conelab::lab {
 namespace {
 
@@ -71,6 +75,7 @@ std::string ApplyFlags(int argc, char** argv, v1::LabConfig* config) {
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") return "help";
+    if (arg == "--version") return "version";
     if (arg.rfind("--", 0) != 0) return "unexpected argument '" + arg + "'";
     static const std::set<std::string> kValued = {"--config", "--listen", "--db", "--rig", "--poll-interval",
                                                   "--rig-timeout", "--dds-domain", "--dds-config",
@@ -154,6 +159,10 @@ int Run(int argc, char** argv) {
   const std::string flag_error = ApplyFlags(argc, argv, &config);
   if (flag_error == "help") {
     std::fputs(kUsage, stdout);
+    return 0;
+  }
+  if (flag_error == "version") {
+    std::printf("%s %s\n", "conelab-labd", CONELAB_VERSION);
     return 0;
   }
   if (!flag_error.empty()) return Fail(2, flag_error);

@@ -99,6 +99,7 @@ std::string ParseFlags(int argc, char** argv, std::map<std::string, std::string>
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") return "help";
+    if (arg == "--version") return "version";
     if (arg.rfind("--", 0) != 0) return "unexpected argument '" + arg + "'";
     if (arg == "--plaintext") {  // the one flag without a value
       flags["plaintext"] = "on";
@@ -310,6 +311,10 @@ int Run(int argc, char** argv) {
   const std::string flag_error = ApplyFlags(argc, argv, &config, &config_file, &hooks);
   if (flag_error == "help") {
     std::fputs(kUsage, stdout);
+    return 0;
+  }
+  if (flag_error == "version") {
+    std::printf("%s %s\n", "conelab-rigd", CONELAB_VERSION);
     return 0;
   }
   if (!flag_error.empty()) return Fail(2, flag_error);

@@ -28,3 +28,4 @@ target_link_libraries(conelab_cli_lib PUBLIC nlohmann_json::nlohmann_json conela
 
 add_executable(conelab cli/main.cc)
 target_link_libraries(conelab PRIVATE conelab_cli_lib conelab::warnings)
+target_compile_definitions(conelab PRIVATE CONELAB_VERSION="${PROJECT_VERSION}")

@@ -157,6 +157,36 @@ class KinematicsTest(unittest.TestCase):
             self.assertEqual(code, 1, (args, err))
             self.assertIn("UNAVAILABLE", err)
 
+    def test_version_and_the_server_address(self):
+        # conelab --version prints NAME VERSION and exits 0 (the servers': test_server)
+        code, out, err = run("--version")
+        self.assertEqual(code, 0, err)
+        self.assertRegex(out, r"^conelab \d+\.\d+\.\d+\n$")
+        # --server is HOST:PORT with a port in [1, 65535]: anything else is exit 2, never a wrapped
+        # port or a name lookup of a URL
+        for bad in ("127.0.0.1:99999", "127.0.0.1:0", "http://127.0.0.1:50051", "127.0.0.1", ":50051",
+                    "host:50051x", "a b:1"):
+            code, out, err = run("campaign", "list", "--server", bad)
+            self.assertEqual(code, 2, (bad, err))
+            self.assertIn("--server must be HOST:PORT with a port in [1, 65535]", err)
+        # $CONELAB_SERVER is the default server (and checked the same way); --server wins
+        env = {**os.environ, "CONELAB_SERVER": "127.0.0.1:2"}
+        proc = subprocess.run([BIN, "campaign", "list"], capture_output=True, text=True, env=env)
+        self.assertEqual(proc.returncode, 1, proc.stderr)
+        self.assertIn("cannot reach the server at 127.0.0.1:2", proc.stderr)
+        proc = subprocess.run([BIN, "campaign", "list", "--server", "127.0.0.1:3"], capture_output=True,
+                              text=True, env=env)
+        self.assertIn("cannot reach the server at 127.0.0.1:3", proc.stderr)
+        proc = subprocess.run([BIN, "campaign", "list"], capture_output=True, text=True,
+                              env={**os.environ, "CONELAB_SERVER": "nonsense"})
+        self.assertEqual(proc.returncode, 2)
+        self.assertIn("$CONELAB_SERVER must be HOST:PORT", proc.stderr)
+        # ... and $CONELAB_LAB_SERVER the lab's
+        proc = subprocess.run([BIN, "lab", "list"], capture_output=True, text=True,
+                              env={**os.environ, "CONELAB_LAB_SERVER": "127.0.0.1:4"})
+        self.assertEqual(proc.returncode, 1, proc.stderr)
+        self.assertIn("cannot reach the server at 127.0.0.1:4", proc.stderr)
+
     def test_global_options_may_come_between_the_group_and_the_command(self):
         after = run_json("kinematics", "envelope", "--motion", "classical", "--freq", "1")
         code, out, err = run("kinematics", "--json", "envelope", "--motion", "classical",

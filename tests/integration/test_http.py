@@ -428,6 +428,12 @@ class DashboardTest(unittest.TestCase):
             labd.wait(timeout=30)
             labd.stdout.close()
 
+    def test_the_servers_print_their_version(self):
+        for binary, name in ((RIGD, "conelab-rigd"), (LABD, "conelab-labd")):
+            proc = subprocess.run([binary, "--version"], capture_output=True, text=True, timeout=30)
+            self.assertEqual(proc.returncode, 0, proc.stderr)
+            self.assertRegex(proc.stdout, r"^%s \d+\.\d+\.\d+\n$" % name)
+
     def test_a_dashboard_off_loopback_is_refused_at_start(self):
         proc = subprocess.run([RIGD, "--plaintext", "--listen", "127.0.0.1:0", "--db",
                                os.path.join(self.dir.name, "x.db"), "--http", "0.0.0.0:0"],

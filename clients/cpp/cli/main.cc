@@ -11,6 +11,10 @@
 
 #include "clients/cpp/cli/commands.h"
 
+#ifndef CONELAB_VERSION
+#define CONELAB_VERSION "0.0.0"
+#endif
+
 namespace conelab::cli {
 namespace {
 
@@ -61,7 +65,7 @@ std::vector<char*> CommandFirst(int argc, char** argv) {
       }
       continue;
     }
-    if (arg.rfind("--", 0) == 0 && words == 0 && arg != "--help") {
+    if (arg.rfind("--", 0) == 0 && words == 0 && arg != "--help" && arg != "--version") {
       throw UsageError("unknown option " + name + " before the command (options there: --server, "
                        "--json, --token-file, --ca, --cert, --key; see conelab --help)");
     }
@@ -79,6 +83,10 @@ int Run(int argc_in, char** argv_in) {
   std::vector<char*> reordered = CommandFirst(argc_in, argv_in);
   const int argc = static_cast<int>(reordered.size());
   char** argv = reordered.data();
+  if (argc >= 2 && std::string(argv[1]) == "--version") {
+    std::printf("conelab %s\n", CONELAB_VERSION);
+    return 0;
+  }
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
       std::string(argv[1]) == "help") {
     std::fputs(TopHelp(commands).c_str(), stdout);

@@ -154,7 +154,7 @@ JsonValue RigReport(const ParsedArgs& args) {
   const v1::Campaign c = Check(rig.Get(id));
   const v1::CampaignResults results = Check(rig.Results(id));
   const v1::RigInfo info = Check(rig.Info());
-  in.server = "rig server " + args.Optional("server").value_or("127.0.0.1:50051");
+  in.server = "rig server " + rig.target();
   in.campaign_id = c.campaign_id();
   in.campaign_name = c.name();
   in.state = StateName(c.state());
@@ -183,7 +183,7 @@ JsonValue LabReport(const ParsedArgs& args) {
   client::LabClient lab = Lab(args);
   const v1::LabCampaign c = Check(lab.Get(id));
   const v1::LabCampaignResults results = Check(lab.Results(id));
-  in.server = "lab server " + args.Optional("server").value_or("127.0.0.1:50061");
+  in.server = "lab server " + lab.target();
   in.campaign_id = c.campaign_id();
   in.campaign_name = c.name();
   in.state = StateName(c.state());
@@ -229,9 +229,9 @@ std::vector<CommandSpec> ReportCommands() {
   return {
       {"report", "a campaign's calibration report (ISO/IEC 17025 §7.8 fields, plots, uncertainties) as "
                  "self-contained HTML or PDF",
-       ReportOptions("the rig server (default 127.0.0.1:50051)"), RigReport, "ID", WroteText},
+       ReportOptions("the rig server (default $CONELAB_SERVER, else 127.0.0.1:50051)"), RigReport, "ID", WroteText},
       {"lab report", "the calibration report of a lab campaign, as `report` prints it from a rig server",
-       ReportOptions("the lab server (default 127.0.0.1:50061)"), LabReport, "ID", WroteText},
+       ReportOptions("the lab server (default $CONELAB_LAB_SERVER, else 127.0.0.1:50061)"), LabReport, "ID", WroteText},
   };
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <ctime>
 #include <cstdio>
+#include <cstdlib>
 #include <thread>
 
 #include "clients/cpp/cli/commands.h"
@@ -31,20 +32,46 @@ std::vector<OptionSpec> ConnectionOptions() {
           {"key", "FILE", "PEM key of the client certificate (or $CONELAB_KEY)"}};
 }
 
+std::string ServerAddress(const ParsedArgs& args, const char* env, const char* fallback) {
+  std::string address = args.Optional("server").value_or("");
+  std::string from = "--server";
+  if (address.empty()) {
+    const char* value = std::getenv(env);
+    address = value != nullptr && *value != '\0' ? value : fallback;
+    from = value != nullptr && *value != '\0' ? std::string("$") + env : "the default";
+  }
+  // HOST:PORT (a name, an IPv4 address or [IPv6]), the port in [1, 65535]: nothing else reaches
+  // gRPC, where "http://..." is a name lookup and a port of 99999 wraps.
+  const size_t colon = address.rfind(':');
+  const std::string host = colon == std::string::npos ? "" : address.substr(0, colon);
+  const std::string port = colon == std::string::npos ? "" : address.substr(colon + 1);
+  const bool digits = !port.empty() && port.size() <= 5 && port.find_first_not_of("0123456789") == std::string::npos;
+  const long number = digits ? std::strtol(port.c_str(), nullptr, 10) : 0;
+  const bool bracketed = host.size() > 2 && host.front() == '[' && host.back() == ']';
+  const bool plain_host = !host.empty() && host.find_first_of(":/[] ") == std::string::npos;
+  if (!digits || number < 1 || number > 65535 || !(bracketed || plain_host)) {
+    throw UsageError(from + " must be HOST:PORT with a port in [1, 65535] (e.g. 127.0.0.1:50051, [::1]:50051), got '" +
+                     address + "'");
+  }
+  return address;
+}
+
 client::RigClient Client(const ParsedArgs& args) {
+  const std::string address = ServerAddress(args, "CONELAB_SERVER", kDefaultServer);
   StatusOr<client::Connection> connection =
       client::LoadConnection(args.Optional("token-file").value_or(""), args.Optional("ca").value_or(""),
                              args.Optional("cert").value_or(""), args.Optional("key").value_or(""));
   if (!connection.ok()) throw UsageError(connection.status().message());
-  return client::RigClient(args.Optional("server").value_or(kDefaultServer), *std::move(connection));
+  return client::RigClient(address, *std::move(connection));
 }
 
 client::LabClient Lab(const ParsedArgs& args) {
+  const std::string address = ServerAddress(args, "CONELAB_LAB_SERVER", kDefaultLab);
   StatusOr<client::Connection> connection =
       client::LoadConnection(args.Optional("token-file").value_or(""), args.Optional("ca").value_or(""),
                              args.Optional("cert").value_or(""), args.Optional("key").value_or(""));
   if (!connection.ok()) throw UsageError(connection.status().message());
-  return client::LabClient(args.Optional("server").value_or(kDefaultLab), *connection);
+  return client::LabClient(address, *connection);
 }
 
 // Bad input the server refused (it names the field): exit 2.
@@ -76,7 +103,7 @@ std::string StateName(v1::CampaignState s) {
 namespace {
 
 OptionSpec ServerOption() {
-  return {"server", "HOST:PORT", "the rig server (default 127.0.0.1:50051)"};
+  return {"server", "HOST:PORT", "the rig server (default $CONELAB_SERVER, else 127.0.0.1:50051)"};
 }
 
 std::string PacingName(v1::Pacing p) {
@@ -677,7 +704,7 @@ JsonValue LabWatch(const ParsedArgs& args) {
 }
 
 std::vector<CommandSpec> LabCommands() {
-  const OptionSpec server{"server", "HOST:PORT", "the lab server (default 127.0.0.1:50061)"};
+  const OptionSpec server{"server", "HOST:PORT", "the lab server (default $CONELAB_LAB_SERVER, else 127.0.0.1:50061)"};
   const OptionSpec json = JsonOption();
   std::vector<CommandSpec> c;
   c.push_back({"lab rigs", "the lab's rigs: kind, health, what they run, tags", {server, json},

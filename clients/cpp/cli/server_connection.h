@@ -15,7 +15,8 @@ namespace conelab::cli {
 
 // --token-file, --ca, --cert, --key.
 std::vector<OptionSpec> ConnectionOptions();
-// The rig server of --server (default 127.0.0.1:50051), the lab server's (127.0.0.1:50061).
+// The rig server of --server (else $CONELAB_SERVER, else 127.0.0.1:50051), the lab server's
+// (else $CONELAB_LAB_SERVER, else 127.0.0.1:50061); a malformed address is a UsageError.
 client::RigClient Client(const ParsedArgs& args);
 client::LabClient Lab(const ParsedArgs& args);
 

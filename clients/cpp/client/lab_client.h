@@ -20,6 +20,7 @@ class LabClient {
   explicit LabClient(const std::string& target, const Connection& connection = {},
                      std::chrono::milliseconds deadline = std::chrono::seconds(30));
 
+  const std::string& target() const { return target_; }
   StatusOr<v1::ListRigsResponse> Rigs();
   StatusOr<v1::SubmitLabCampaignResponse> Submit(const v1::SubmitLabCampaignRequest& request);
   StatusOr<v1::LabCampaign> Get(const std::string& campaign_id);

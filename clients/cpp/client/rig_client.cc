@@ -17,7 +17,7 @@ Status FromGrpc(const grpc::Status& s, const std::string& target) {
   if (s.ok()) return Status::Ok();
   std::string message = s.error_message();
   if (s.error_code() == grpc::StatusCode::UNAVAILABLE) {
-    message = "server " + target + " unavailable: " + message;
+    message = "cannot reach the server at " + target + " (is it running there? TLS needs --ca): " + message;
   } else if (s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) {
     message = "server " + target + " did not answer in time";
   }
