@@ -293,6 +293,33 @@ class DashboardTest(unittest.TestCase):
             time.sleep(0.2)
             status = live_status()
         self.assertEqual(status, 200)
+        # `conelab stream --list` / `--rate` (as ros2 topic list / hz) see the same streams: pose
+        # and legs at the 1 kHz servo rate, tilt at the device's 100 Hz, the 1 Hz heartbeat
+        survey = json.loads(subprocess.run(
+            [BIN, "stream", "--list", "--dds-domain", DOMAIN, "--timeout", "2", "--json"],
+            capture_output=True, text=True, check=True, timeout=60).stdout)
+        rates = {t["topic"]: {r["rig_id"]: r["rate_hz"] for r in t["rigs"]} for t in survey["topics"]}
+        self.assertGreater(rates["conelab_pose"]["rig-web"], 800)
+        self.assertLess(rates["conelab_pose"]["rig-web"], 1200)
+        self.assertGreater(rates["conelab_tilt"]["rig-web"], 80)
+        self.assertLess(rates["conelab_tilt"]["rig-web"], 120)
+        self.assertIn("rig-web", rates["conelab_status"])
+        self.assertEqual(rates["conelab_imu"], {})  # off unless rigd --raw-imu on
+        rate = json.loads(subprocess.run(
+            [BIN, "stream", "--rate", "--topic", "legs", "--dds-domain", DOMAIN, "--timeout", "1", "--json"],
+            capture_output=True, text=True, check=True, timeout=60).stdout)
+        self.assertEqual([t["topic"] for t in rate["topics"]], ["conelab_legs"])
+        self.assertGreater(rate["topics"][0]["rate_hz"], 800)
+        # A stream says why it stopped: its count reached (exit 0), or the timeout first (exit 1)
+        done = subprocess.run([BIN, "stream", "--topic", "tilt", "--count", "5", "--dds-domain", DOMAIN,
+                               "--timeout", "10"], capture_output=True, text=True, timeout=60)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        self.assertEqual(len(done.stdout.splitlines()), 5)
+        self.assertIn("5 samples (--count reached)", done.stderr)
+        short = subprocess.run([BIN, "stream", "--topic", "imu", "--count", "5", "--dds-domain", DOMAIN,
+                                "--timeout", "0.5"], capture_output=True, text=True, timeout=60)
+        self.assertEqual(short.returncode, 1)
+        self.assertIn("0 of 5 samples within the 0.5 s timeout", short.stderr)
         subprocess.run([BIN, "campaign", "cancel", cid, "--server", server.target], capture_output=True)
 
     def test_roles_are_the_grpc_services(self):

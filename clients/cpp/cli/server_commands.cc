@@ -4,6 +4,7 @@
 #include <ctime>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <thread>
 
 #include "clients/cpp/cli/commands.h"
@@ -844,9 +845,139 @@ JsonValue SampleJson(dds::Topic topic, const void* data) {
   return j;
 }
 
+// The rig id of a sample of `topic` (every conelab type leads with it).
+std::string RigOf(dds::Topic topic, const void* data) {
+  switch (topic) {
+    case dds::Topic::kPose: return static_cast<const conelab_dds_PoseSample*>(data)->rig_id;
+    case dds::Topic::kLegs: return static_cast<const conelab_dds_LegSample*>(data)->rig_id;
+    case dds::Topic::kTilt: return static_cast<const conelab_dds_TiltSample*>(data)->rig_id;
+    case dds::Topic::kEvents: return static_cast<const conelab_dds_Event*>(data)->rig_id;
+    case dds::Topic::kStatus: return static_cast<const conelab_dds_RigStatus*>(data)->rig_id;
+    case dds::Topic::kImu: return static_cast<const conelab_dds_ImuSample*>(data)->rig_id;
+  }
+  return "";
+}
+
+// `stream --list` / `stream --rate`: every conelab topic (or --topic's) read for --timeout
+// seconds (default 2), its samples counted per rig: which are live, at what rate (as `ros2
+// topic list` / `ros2 topic hz`). Reliable topics keep history (events, status): their first
+// samples may be older than the window.
+JsonValue StreamSurvey(const ParsedArgs& args, const std::vector<dds::Topic>& topics, uint32_t domain,
+                       const std::string& config) {
+  const double seconds = args.NumberOr("timeout", Range{0, 3600, true, false, "s"}, 2.0);
+  StatusOr<std::unique_ptr<dds::Participant>> participant = dds::Participant::Create(domain, config);
+  if (!participant.ok()) throw std::runtime_error(participant.status().message());
+  std::vector<dds::Entity> readers;
+  for (const dds::Topic t : topics) {
+    StatusOr<dds::Entity> reader = (*participant)->CreateReader(t);
+    if (!reader.ok()) throw std::runtime_error(reader.status().message());
+    readers.push_back(std::move(*reader));
+  }
+  std::vector<std::map<std::string, int64_t>> counts(topics.size());
+  void* samples[64] = {nullptr};
+  dds_sample_info_t infos[64];
+  const auto start = std::chrono::steady_clock::now();
+  double elapsed = 0.0;
+  while ((elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()) < seconds) {
+    bool any = false;
+    for (size_t k = 0; k < topics.size(); ++k) {
+      const int32_t n = dds_take(readers[k].get(), samples, infos, 64, 64);
+      if (n <= 0) continue;
+      any = true;
+      for (int32_t i = 0; i < n; ++i) {
+        if (infos[i].valid_data) ++counts[k][RigOf(topics[k], samples[i])];
+      }
+      dds_return_loan(readers[k].get(), samples, n);
+    }
+    if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  JsonArray out;
+  for (size_t k = 0; k < topics.size(); ++k) {
+    int64_t total = 0;
+    JsonArray rigs;
+    for (const auto& [rig, n] : counts[k]) {
+      JsonValue r;
+      r["rig_id"] = rig;
+      r["samples"] = n;
+      r["rate_hz"] = static_cast<double>(n) / elapsed;
+      rigs.push_back(std::move(r));
+      total += n;
+    }
+    JsonValue t;
+    t["topic"] = std::string(dds::TopicName(topics[k]));
+    t["samples"] = total;
+    t["rate_hz"] = static_cast<double>(total) / elapsed;
+    t["live"] = total > 0;
+    t["rigs"] = std::move(rigs);
+    out.push_back(std::move(t));
+  }
+  JsonValue j;
+  j["seconds"] = elapsed;
+  j["dds_domain"] = static_cast<int>(domain);
+  j["topics"] = std::move(out);
+  return j;
+}
+
+std::string StreamSurveyText(const JsonValue& j) {
+  std::string out;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-16s %9s %10s  %s\n", "topic", "samples", "rate [Hz]", "rigs (rate [Hz])");
+  out += line;
+  for (const JsonValue& t : j.at("topics")) {
+    std::string rigs;
+    for (const JsonValue& r : t.at("rigs")) {
+      char one[128];
+      std::snprintf(one, sizeof one, "%s%s (%.1f)", rigs.empty() ? "" : ", ",
+                    r.at("rig_id").get_ref<const std::string&>().c_str(), r.at("rate_hz").get<double>());
+      rigs += one;
+    }
+    std::snprintf(line, sizeof line, "%-16s %9lld %10.1f  %s\n", t.at("topic").get_ref<const std::string&>().c_str(),
+                  static_cast<long long>(t.at("samples").get<double>()), t.at("rate_hz").get<double>(),
+                  rigs.empty() ? "(silent)" : rigs.c_str());
+    out += line;
+  }
+  char tail[96];
+  std::snprintf(tail, sizeof tail, "(%.1f s on DDS domain %d)\n", j.at("seconds").get<double>(),
+                static_cast<int>(j.at("dds_domain").get<double>()));
+  return out + tail;
+}
+
 JsonValue Stream(const ParsedArgs& args) {
+  const int survey_domain = static_cast<int>(args.NumberOr("dds-domain", Range{0, 232, false, false, ""}, 0));
+  std::string survey_config;
+  if (args.Has("dds-config")) survey_config = "file://" + *args.Optional("dds-config");
+  if (args.Flag("list")) {
+    args.Forbid("topic", "--list surveys every topic");
+    args.Forbid("rate", "--list gives every topic's rate");
+    args.Forbid("count", "--list counts for --timeout seconds");
+    std::vector<dds::Topic> all = {dds::Topic::kPose, dds::Topic::kLegs, dds::Topic::kTilt,
+                                   dds::Topic::kEvents, dds::Topic::kStatus, dds::Topic::kImu};
+    const JsonValue j = StreamSurvey(args, all, static_cast<uint32_t>(survey_domain), survey_config);
+    std::string line, error;
+    if (args.Flag("json")) {
+      (void)ToJson(j, &line, &error);
+      line += "\n";
+    } else {
+      line = StreamSurveyText(j);
+    }
+    std::fputs(line.c_str(), stdout);
+    return JsonValue();
+  }
   StatusOr<dds::Topic> topic = dds::TopicFromShortName(args.Required("topic", "pose|legs|tilt|events|status|imu"));
   if (!topic.ok()) throw UsageError("--topic: " + topic.status().message());
+  if (args.Flag("rate")) {
+    args.Forbid("count", "--rate counts for --timeout seconds");
+    const JsonValue j = StreamSurvey(args, {*topic}, static_cast<uint32_t>(survey_domain), survey_config);
+    std::string line, error;
+    if (args.Flag("json")) {
+      (void)ToJson(j, &line, &error);
+      line += "\n";
+    } else {
+      line = StreamSurveyText(j);
+    }
+    std::fputs(line.c_str(), stdout);
+    return JsonValue();
+  }
   const long count = args.Has("count")
                          ? std::lround(args.Number("count", Range{1, 1e9, false, false, ""}, "samples"))
                          : -1;
@@ -894,6 +1025,8 @@ JsonValue Stream(const ParsedArgs& args) {
     std::fflush(stdout);
     dds_return_loan(reader->get(), samples, n);
   }
+  // Why it stopped, on stderr (stdout holds the samples).
+  if (count >= 0 && seen >= count) std::fprintf(stderr, "conelab: stream: %ld samples (--count reached)\n", seen);
   return JsonValue();  // printed as it went
 }
 
@@ -991,9 +1124,12 @@ std::vector<CommandSpec> ServerCommands() {
                TokenNew, "", TokenNewText});
   c.push_back({"stream", "subscribe to a live DDS stream of the rig and print its samples, one a "
                          "line (one JSON object a line with --json)",
-               {{"topic", "NAME", "pose | legs | tilt | events | status | imu"},
+               {{"topic", "NAME", "pose | legs | tilt | events | status | imu (raw IMU: rigd --raw-imu on)"},
                 {"count", "N", "stop after N samples (default: run until interrupted)"},
-                {"timeout", "S", "stop after S seconds [s]; exit 1 if --count was not reached"},
+                {"timeout", "S", "stop after S seconds [s]; exit 1 if --count was not reached (--list, --rate: "
+                                 "the time they count for, default 2 s)"},
+                {"list", "", "the conelab topics that are live, with their sample rates per rig (as ros2 topic list)"},
+                {"rate", "", "--topic's sample rate per rig over --timeout (as ros2 topic hz)"},
                 {"dds-domain", "N", "DDS domain id, in [0, 232] (default 0)"},
                 {"dds-config", "FILE", "Cyclone DDS XML (default: loopback only)"}, json},
                Stream});
