@@ -236,6 +236,20 @@ class KinematicsTest(unittest.TestCase):
         low = run_json("kinematics", "envelope", "--motion", "classical", "--freq", "0.1")
         self.assertGreaterEqual(low["max_cone_angle_deg"], 10.0)
 
+    def test_envelope_and_simulate_share_the_default_apex(self):
+        # Both say it (pivot_m), both use 0.1 m above the plate, and simulate refuses a cone just
+        # above the envelope's maximum at that apex with the envelope's own figure
+        e = run_json("kinematics", "envelope", "--motion", "classical", "--freq", "4")
+        self.assertEqual(e["pivot_m"], [0, 0, 0.1])
+        self.assertEqual(e, run_json("kinematics", "envelope", "--motion", "classical", "--freq", "4",
+                                     "--pivot", "0,0,0.1"))
+        s = run_json("simulate", "--motion", "classical", "--freq", "1", "--cone-angle", "2", "--device", "ideal")
+        self.assertEqual(s["pivot_m"], [0, 0, 0.1])
+        code, _, err = run("simulate", "--motion", "classical", "--freq", "4", "--cone-angle",
+                           "%.6f" % (e["max_cone_angle_deg"] + 0.05), "--device", "ideal")
+        self.assertEqual(code, 2, err)
+        self.assertIn("at most", err)
+
     def test_geometry_file_is_honoured(self):
         default_file = os.path.join(SOURCE, "deploy", "geometry-default.json")
         self.assertEqual(run_json("kinematics", "geometry", "--geometry", default_file),

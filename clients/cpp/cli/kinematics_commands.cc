@@ -1,6 +1,7 @@
 #include <cmath>
 
 #include "clients/cpp/cli/commands.h"
+#include "rig/point_runner.h"
 #include "core/kinematics/envelope.h"
 #include "core/kinematics/stewart_kinematics.h"
 #include "core/math/rotation.h"
@@ -85,7 +86,9 @@ JsonValue Fk(const ParsedArgs& args) {
 JsonValue Envelope(const ParsedArgs& args) {
   const StewartGeometry g = LoadGeometry(args);
   const MotionSpec spec = ParseMotion(args, /*with_amplitude=*/false);
-  Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
+  // The same default apex as `simulate`, campaigns and the rig's own envelope: 0.1 m above the
+  // plate, where the device sits.
+  Eigen::Vector3d pivot = rig::TestPointSpec().pivot_P;
   if (args.Has("pivot")) {
     const std::vector<double> p =
         args.NumberList("pivot", 3, Range{-10.0, 10.0, false, false, "m"}, "X,Y,Z in m");
@@ -102,6 +105,7 @@ JsonValue Envelope(const ParsedArgs& args) {
   out["stroke_max_deg"] = RadToDeg(r.stroke_max_rad);
   out["leg_speed_max_deg"] = RadToDeg(r.leg_speed_max_rad);
   out["leg_acceleration_max_deg"] = RadToDeg(r.leg_acceleration_max_rad);
+  out["pivot_m"] = NumberArray(pivot.data(), 3);
   return out;
 }
 
@@ -131,8 +135,8 @@ std::vector<CommandSpec> KinematicsCommands() {
        Fk});
   std::vector<OptionSpec> envelope_options = MotionOptions(false);
   envelope_options.push_back(
-      {"pivot", "X,Y,Z", "the cone's apex in the platform frame [m] (default 0,0,0: the centre "
-                         "of the top plate)"});
+      {"pivot", "X,Y,Z", "the cone's apex in the platform frame [m] (default 0,0,0.1, as simulate and "
+                         "campaigns: 0.1 m above the centre of the top plate)"});
   envelope_options.push_back(GeometryOption());
   envelope_options.push_back(JsonOption());
   commands.push_back({"kinematics envelope",

@@ -181,6 +181,7 @@ JsonValue Simulate(const ParsedArgs& args) {
   out["axes"] = AxesJson(*result);
   out["device"] = s.device.name;
   out["seed"] = static_cast<int64_t>(s.seed);
+  out["pivot_m"] = NumberArray(s.point.pivot_P.data(), 3);
   out["simulated_s"] = result->simulated_s;
   // The drift protocol: where the analysis window starts and how long it is.
   const rig::Timeline timeline = rig::TimelineOf(s.point);
