@@ -576,11 +576,18 @@ class SimulationBadInputTest(UsageErrorCase):
 
 class HelpTest(unittest.TestCase):
     def test_help_describes_every_option_with_its_unit(self):
+        # The top-level help: every command on a line of its own, in one screen
         code, out, _ = run("--help")
         self.assertEqual(code, 0)
         for command in ("motion sample", "kinematics geometry", "kinematics ik", "kinematics fk",
-                        "kinematics envelope"):
-            self.assertIn(command, out)
+                        "kinematics envelope", "simulate", "campaign submit", "lab submit", "report",
+                        "lab report", "identify", "stream"):
+            self.assertRegex(out, r"\n  %s  " % command, command)
+        self.assertLess(len(out.splitlines()), 80)
+        self.assertLessEqual(max(len(line) for line in out.splitlines()), 100)
+        # ... each command's own help: every option with its unit
+        code, out, _ = run("simulate", "--help")
+        self.assertEqual(code, 0)
         for text in ("--cone-angle DEG", "[deg]", "[Hz]", "[m]", "--geometry FILE", "--json"):
             self.assertIn(text, out)
         code, out, _ = run("kinematics", "envelope", "--help")

@@ -28,14 +28,30 @@ std::vector<CommandSpec> AllCommands() {
 
 std::string TopHelp(const std::vector<CommandSpec>& commands) {
   std::string out =
-      "conelab — dynamic tilt testing of MEMS inclinometers with conical motions on a 6-DOF "
-      "Stewart platform\n\n"
+      "conelab — dynamic tilt testing of MEMS inclinometers with conical motions\n"
+      "on a 6-DOF Stewart platform\n\n"
       "Usage: conelab [--server ADDR] [--json] [--token-file F] [--ca F] GROUP COMMAND [OPTIONS]\n"
       "       (conelab GROUP COMMAND --help for one command; the options before GROUP may also\n"
       "       come between GROUP and COMMAND or after it; --cert F --key F: a client certificate)\n"
       "Angles in degrees, lengths in metres, time in seconds, frequencies in hertz.\n"
-      "Exit status: 0 success, 2 bad input, 1 internal error.\n";
-  for (const CommandSpec& c : commands) out += "\n" + CommandHelp(c);
+      "Exit status: 0 success, 2 bad input, 1 a server's refusal or an internal error.\n\n"
+      "Commands (conelab COMMAND --help: its options, each with its unit and range):\n";
+  // One line a command, in one screen: its summary up to the first clause.
+  size_t width = 0;
+  for (const CommandSpec& c : commands) width = std::max(width, c.path.size());
+  for (const CommandSpec& c : commands) {
+    std::string summary = c.summary;
+    for (const char* cut : {"; ", " (", ": "}) {
+      const size_t at = summary.find(cut);
+      if (at != std::string::npos && at >= 20) summary = summary.substr(0, at);
+    }
+    if (summary.size() > 78 - width) {
+      size_t at = summary.rfind(' ', 78 - width - 2);
+      summary = summary.substr(0, at == std::string::npos ? 78 - width - 2 : at) + " …";
+    }
+    out += "  " + c.path + std::string(width - c.path.size() + 2, ' ') + summary + "\n";
+  }
+  out += "\nconelab --version: its version.\n";
   return out;
 }
 
