@@ -203,6 +203,23 @@ class DashboardTest(unittest.TestCase):
             "error": "NOT_FOUND", "message": "campaign 'cmp-nope' not found"}))
         for page in ("/compare", "/trend"):
             self.assertEqual(server.get(page)[0], 200, page)
+        # `conelab campaign trace`: a run's stored trace as CSV (names with units) or JSON, the
+        # same numbers as the API's (Python's client), to the last bit
+        for source, stream in (("platform", "platform"), ("device", "tilt")):
+            api_trace = rig.trace(cid, 0, replicate=1, stream=stream)
+            csv_out = subprocess.run([BIN, "campaign", "trace", cid, "--point", "0", "--replicate", "1",
+                                      "--source", source, "--server", server.target],
+                                     capture_output=True, text=True, check=True).stdout.splitlines()
+            self.assertEqual(csv_out[0].split(","), api_trace["columns"])
+            self.assertIn("t_s", api_trace["columns"])
+            self.assertEqual([[float(v) for v in line.split(",")] for line in csv_out[1:]], api_trace["rows"])
+            as_json = json.loads(subprocess.run([BIN, "campaign", "trace", cid, "--point", "0", "--replicate", "1",
+                                                 "--source", source, "--format", "json", "--server", server.target],
+                                                capture_output=True, text=True, check=True).stdout)
+            self.assertEqual((as_json["columns"], as_json["rows"]), (api_trace["columns"], api_trace["rows"]))
+        bad = subprocess.run([BIN, "campaign", "trace", cid, "--point", "9", "--server", server.target],
+                             capture_output=True, text=True)
+        self.assertEqual(bad.returncode, 2, bad.stderr)
 
     def live_events(self, server, seconds, query="", token=None, until=None):
         """The data events of /api/live read for `seconds` (or until `until(event)`), with the

@@ -293,6 +293,55 @@ std::string ListTable(const JsonValue& result) {
 
 JsonValue Show(const ParsedArgs& args) { return CampaignJson(Check(Client(args).Get(*args.Optional("_")))); }
 
+// `campaign trace`: one run's stored trace, the platform's (pose, legs) or the device's (its
+// tilt), as CSV with a header row of names with units, or as JSON {"columns", "rows"}.
+JsonValue Trace(const ParsedArgs& args) {
+  v1::GetPointTraceRequest request;
+  request.set_campaign_id(*args.Optional("_"));
+  request.set_point_index(static_cast<int>(args.WholeNumber("point", Range{0, 1e6, false, false, ""}, "point index")));
+  request.set_replicate(
+      args.Has("replicate") ? static_cast<int>(args.WholeNumber("replicate", Range{0, 1e6, false, false, ""}, "replicate"))
+                            : 0);
+  const std::string source = args.Has("source") ? args.Choice("source", {"platform", "device"}, "trace") : "platform";
+  request.set_stream(source == "device" ? "tilt" : "platform");
+  if (args.Has("decimation")) {
+    request.set_decimation(static_cast<int>(args.WholeNumber("decimation", Range{1, 1e6, false, false, ""}, "every Nth")));
+  }
+  const std::string format = args.Has("format") ? args.Choice("format", {"csv", "json"}, "output format") : "csv";
+  if (args.Flag("json") && format == "csv") throw UsageError("--json with --format csv: give one (--format json)");
+  const v1::PointTrace trace = Check(Client(args).Trace(request));
+  const int columns = trace.columns_size();
+  std::string out;
+  if (format == "csv") {
+    for (int c = 0; c < columns; ++c) out += (c == 0 ? "" : ",") + trace.columns(c);
+    out += "\n";
+    char number[40];
+    for (int r = 0; r < trace.samples(); ++r) {
+      for (int c = 0; c < columns; ++c) {
+        std::snprintf(number, sizeof number, "%.17g", trace.values(r * columns + c));
+        out += (c == 0 ? "" : ",") + std::string(number);
+      }
+      out += "\n";
+    }
+  } else {
+    JsonValue j;
+    JsonArray names, rows;
+    for (const std::string& c : trace.columns()) names.emplace_back(c);
+    for (int r = 0; r < trace.samples(); ++r) rows.push_back(NumberArray(trace.values().data() + r * columns, columns));
+    j["campaign_id"] = request.campaign_id();
+    j["point_index"] = request.point_index();
+    j["replicate"] = request.replicate();
+    j["source"] = source;
+    j["columns"] = std::move(names);
+    j["rows"] = std::move(rows);
+    std::string error;
+    if (!ToJson(j, &out, &error)) throw std::runtime_error(error);
+    out += "\n";
+  }
+  std::fputs(out.c_str(), stdout);
+  return JsonValue();  // printed
+}
+
 JsonValue Cancel(const ParsedArgs& args) {
   return CampaignJson(Check(Client(args).Cancel(*args.Optional("_"))));
 }
@@ -1099,6 +1148,13 @@ std::vector<CommandSpec> ServerCommands() {
                List, "", ListTable});
   c.push_back({"campaign show", "one campaign: state, progress, times, message", {server, json},
                Show, "ID"});
+  c.push_back({"campaign trace", "one run's stored trace as CSV (a header row of names with units) or JSON",
+               {{"point", "N", "the point's index in the campaign"},
+                {"replicate", "R", "the replicate (default 0)"},
+                {"source", "S", "platform (the commanded and actual pose and legs, default) | device (its tilt)"},
+                {"decimation", "N", "every Nth stored sample (default all)"},
+                {"format", "F", "csv (default) | json ({\"columns\", \"rows\"})"}, server, json},
+               Trace, "ID"});
   c.push_back({"campaign watch", "follow a campaign with a progress bar on stderr, then print its "
                                  "results (exit 1 unless it finished)",
                {server, json}, Watch, "ID", ResultsText});
