@@ -217,6 +217,10 @@ class DashboardTest(unittest.TestCase):
                                                  "--source", source, "--format", "json", "--server", server.target],
                                                 capture_output=True, text=True, check=True).stdout)
             self.assertEqual((as_json["columns"], as_json["rows"]), (api_trace["columns"], api_trace["rows"]))
+        as_flag = json.loads(subprocess.run([BIN, "campaign", "trace", cid, "--point", "0", "--json",
+                                             "--server", server.target], capture_output=True, text=True,
+                                            check=True).stdout)
+        self.assertEqual(as_flag["rows"], rig.trace(cid, 0)["rows"])
         bad = subprocess.run([BIN, "campaign", "trace", cid, "--point", "9", "--server", server.target],
                              capture_output=True, text=True)
         self.assertEqual(bad.returncode, 2, bad.stderr)

@@ -307,8 +307,10 @@ JsonValue Trace(const ParsedArgs& args) {
   if (args.Has("decimation")) {
     request.set_decimation(static_cast<int>(args.WholeNumber("decimation", Range{1, 1e6, false, false, ""}, "every Nth")));
   }
-  const std::string format = args.Has("format") ? args.Choice("format", {"csv", "json"}, "output format") : "csv";
-  if (args.Flag("json") && format == "csv") throw UsageError("--json with --format csv: give one (--format json)");
+  // --json is --format json, as for every command.
+  const std::string format = args.Has("format") ? args.Choice("format", {"csv", "json"}, "output format")
+                             : args.Flag("json") ? "json" : "csv";
+  if (args.Flag("json") && format == "csv") throw UsageError("--json with --format csv: one or the other");
   const v1::PointTrace trace = Check(Client(args).Trace(request));
   const int columns = trace.columns_size();
   std::string out;
@@ -991,6 +993,19 @@ std::string StreamSurveyText(const JsonValue& j) {
   return out + tail;
 }
 
+// A survey printed as JSON (--json) or as its table; the command prints nothing more.
+JsonValue PrintSurvey(const ParsedArgs& args, const JsonValue& survey) {
+  std::string line, error;
+  if (args.Flag("json")) {
+    if (!ToJson(survey, &line, &error)) throw std::runtime_error(error);
+    line += "\n";
+  } else {
+    line = StreamSurveyText(survey);
+  }
+  std::fputs(line.c_str(), stdout);
+  return JsonValue();
+}
+
 JsonValue Stream(const ParsedArgs& args) {
   const int survey_domain = static_cast<int>(args.NumberOr("dds-domain", Range{0, 232, false, false, ""}, 0));
   std::string survey_config;
@@ -1001,31 +1016,13 @@ JsonValue Stream(const ParsedArgs& args) {
     args.Forbid("count", "--list counts for --timeout seconds");
     std::vector<dds::Topic> all = {dds::Topic::kPose, dds::Topic::kLegs, dds::Topic::kTilt,
                                    dds::Topic::kEvents, dds::Topic::kStatus, dds::Topic::kImu};
-    const JsonValue j = StreamSurvey(args, all, static_cast<uint32_t>(survey_domain), survey_config);
-    std::string line, error;
-    if (args.Flag("json")) {
-      (void)ToJson(j, &line, &error);
-      line += "\n";
-    } else {
-      line = StreamSurveyText(j);
-    }
-    std::fputs(line.c_str(), stdout);
-    return JsonValue();
+    return PrintSurvey(args, StreamSurvey(args, all, static_cast<uint32_t>(survey_domain), survey_config));
   }
   StatusOr<dds::Topic> topic = dds::TopicFromShortName(args.Required("topic", "pose|legs|tilt|events|status|imu"));
   if (!topic.ok()) throw UsageError("--topic: " + topic.status().message());
   if (args.Flag("rate")) {
     args.Forbid("count", "--rate counts for --timeout seconds");
-    const JsonValue j = StreamSurvey(args, {*topic}, static_cast<uint32_t>(survey_domain), survey_config);
-    std::string line, error;
-    if (args.Flag("json")) {
-      (void)ToJson(j, &line, &error);
-      line += "\n";
-    } else {
-      line = StreamSurveyText(j);
-    }
-    std::fputs(line.c_str(), stdout);
-    return JsonValue();
+    return PrintSurvey(args, StreamSurvey(args, {*topic}, static_cast<uint32_t>(survey_domain), survey_config));
   }
   const long count = args.Has("count")
                          ? std::lround(args.Number("count", Range{1, 1e9, false, false, ""}, "samples"))
