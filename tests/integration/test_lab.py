@@ -198,7 +198,10 @@ class LabTest(unittest.TestCase):
 
     def test_admission_dispatch_and_results_equal_a_local_sweep(self):
         lab = self.start_lab()
-        rigs = lab.cli_json("rigs")["rigs"]
+        # Good once its health check passed; idle once the rig's next poll no longer shows the
+        # check running (a tenth of a second later)
+        rigs = wait_for(lambda: (lambda rs: rs if all(r["state"] == "idle" for r in rs) else None)(
+            lab.cli_json("rigs")["rigs"]), timeout_s=30, what="both rigs idle")
         self.assertEqual([r["rig_id"] for r in rigs], ["rig-a", "rig-b"])
         for r in rigs:
             self.assertEqual((r["kind"], r["health"], r["state"]), ("twin", "good", "idle"))
