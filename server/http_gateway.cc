@@ -80,14 +80,20 @@ void Error(httplib::Response& res, int http, const std::string& code, const std:
                   "application/json");
 }
 
-// One RigService call for an HTTP request: its Authorization header as the call's metadata, the
-// answer as the response message's JSON (proto field names, every field).
+// The context of a service call made for an HTTP request: its deadline, and the request's
+// Authorization header as the call's metadata (so the service checks the caller's role).
+void ForRequest(const httplib::Request& req, grpc::ClientContext* context) {
+  context->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  if (req.has_header("Authorization")) context->AddMetadata("authorization", req.get_header_value("Authorization"));
+}
+
+// One service call for an HTTP request, the answer as the response message's JSON (proto field
+// names, every field).
 template <typename Response>
 void Answer(const httplib::Request& req, httplib::Response& res,
             const std::function<grpc::Status(grpc::ClientContext*, Response*)>& call) {
   grpc::ClientContext context;
-  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
-  if (req.has_header("Authorization")) context.AddMetadata("authorization", req.get_header_value("Authorization"));
+  ForRequest(req, &context);
   Response response;
   const grpc::Status s = call(&context, &response);
   if (!s.ok()) return Error(res, HttpStatusOf(s.error_code()), CodeName(s.error_code()), s.error_message());
@@ -223,6 +229,15 @@ class Views {
     return out + "]}";
   }
 
+  // Whether `sql` (with `params`) gives a row.
+  StatusOr<bool> Any(const std::string& sql, const std::vector<std::string>& params) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    StatusOr<storage::Statement> q = db_->Prepare(sql);
+    if (!q.ok()) return q.status();
+    for (size_t i = 0; i < params.size(); ++i) q->Bind(static_cast<int>(i + 1), params[i]);
+    return q->Step();
+  }
+
  private:
   std::mutex mutex_;
   std::unique_ptr<storage::Database> db_;
@@ -234,22 +249,25 @@ using Authorize = std::function<grpc::Status(grpc::ClientContext*)>;
 // The service's verdict on the request's token; false (and the error answered) when refused.
 bool Allowed(const httplib::Request& req, httplib::Response& res, const Authorize& authorize) {
   grpc::ClientContext context;
-  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
-  if (req.has_header("Authorization")) context.AddMetadata("authorization", req.get_header_value("Authorization"));
+  ForRequest(req, &context);
   const grpc::Status s = authorize(&context);
   if (s.ok()) return true;
   Error(res, HttpStatusOf(s.error_code()), CodeName(s.error_code()), s.error_message());
   return false;
 }
 
+// A view's rows as the answer (the caller already allowed).
+void ViewRows(httplib::Response& res, const StatusOr<std::string>& json) {
+  if (!json.ok()) return Error(res, 503, "UNAVAILABLE", json.status().message());
+  res.set_header("Cache-Control", "no-store");
+  res.set_content(*json, "application/json");
+}
+
 // Answers from a view after the service has accepted the caller's token (any role may look).
 void ViewAnswer(const httplib::Request& req, httplib::Response& res, const Authorize& authorize,
                 const std::function<StatusOr<std::string>()>& query) {
   if (!Allowed(req, res, authorize)) return;
-  StatusOr<std::string> json = query();
-  if (!json.ok()) return Error(res, 503, "UNAVAILABLE", json.status().message());
-  res.set_header("Cache-Control", "no-store");
-  res.set_content(*json, "application/json");
+  ViewRows(res, query());
 }
 
 void ViewRoutes(httplib::Server& http, Authorize stub, std::shared_ptr<Views> views, HttpGateway::Kind kind) {
@@ -260,16 +278,11 @@ void ViewRoutes(httplib::Server& http, Authorize stub, std::shared_ptr<Views> vi
                                                                          httplib::Response& res) {
     const std::string id = req.matches[1];
     if (!Allowed(req, res, stub)) return;
-    StatusOr<std::string> known =
-        views->Rows("known", "SELECT 1 AS one FROM " + campaigns + " WHERE campaign_id = ?", {id});
-    if (known.ok() && *known == "{\"known\": []}") {
-      return Error(res, 404, "NOT_FOUND", "campaign " + QuoteForMessage(id) + " not found");
-    }
-    ViewAnswer(req, res, stub, [&] {
-      return views->Rows("figures",
-                         "SELECT * FROM point_figures WHERE campaign_id = ? ORDER BY point_index, axis DESC, quantity",
-                         {id});
-    });
+    const StatusOr<bool> known = views->Any("SELECT 1 FROM " + campaigns + " WHERE campaign_id = ?", {id});
+    if (known.ok() && !*known) return Error(res, 404, "NOT_FOUND", "campaign " + QuoteForMessage(id) + " not found");
+    ViewRows(res, views->Rows("figures",
+                              "SELECT * FROM point_figures WHERE campaign_id = ? ORDER BY point_index, axis DESC, quantity",
+                              {id}));
   });
   // The devices with finished campaigns (device_trends).
   http.Get("/api/devices", [stub, views](const httplib::Request& req, httplib::Response& res) {

@@ -23,50 +23,51 @@ namespace {
 
 constexpr int kChunkSamples = kTraceChunkSamples;
 
-// The figures of replicate_stats a query reads without the blob (schema 6), bound from `first`.
+// The columns of kStatsColumns, one placeholder each.
 constexpr const char* kStatsPlaceholders = ", ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?";
 static_assert(kStatsColumnCount == 18, "kStatsPlaceholders has a ? for each column");
 
-void BindStatsColumns(Statement* s, int first, const v1::AxisStatistics& a) {
-  const std::array<double, kStatsColumnCount> figures = StatsFigures(a);
-  for (int k = 0; k < kStatsColumnCount; ++k) s->Bind(first + k, figures[static_cast<size_t>(k)]);
+// One replicate_stats row: the statistics as protobuf (`blob`) and every figure as its column.
+StatusOr<Statement> PrepareStatsRow(Database* db) {
+  return db->Prepare(std::string("INSERT OR REPLACE INTO replicate_stats (campaign_id, point_index, axis, "
+                                 "replicates, stats, ") +
+                     kStatsColumns + ") VALUES (?, ?, ?, ?, ?" + kStatsPlaceholders + ")");
 }
 
-// Statistics stored before schema 6 have their figures only in the blob: copied into the columns
-// once, at open.
+Status PutStatsRow(Statement* s, const std::string& campaign_id, int64_t point_index, const v1::AxisStatistics& a,
+                   const std::string& blob) {
+  s->Reset();
+  s->Bind(1, campaign_id).Bind(2, point_index).Bind(3, a.axis()).Bind(4, a.replicates())
+      .BindBlob(5, blob.data(), blob.size());
+  const std::array<double, kStatsColumnCount> figures = StatsFigures(a);
+  for (int k = 0; k < kStatsColumnCount; ++k) s->Bind(6 + k, figures[static_cast<size_t>(k)]);
+  return s->Run();
+}
+
+// Statistics stored before schema 6 have their figures only in the blob: their rows written
+// again with the columns, once, at open.
 Status FillStatsColumns(Database* db) {
-  std::vector<std::tuple<std::string, int64_t, std::string, std::string>> rows;
+  std::vector<std::tuple<std::string, int64_t, std::string>> rows;
   {
-    StatusOr<Statement> q = db->Prepare(
-        "SELECT campaign_id, point_index, axis, stats FROM replicate_stats WHERE phase_deg IS NULL");
+    StatusOr<Statement> q =
+        db->Prepare("SELECT campaign_id, point_index, stats FROM replicate_stats WHERE phase_deg IS NULL");
     if (!q.ok()) return q.status();
     while (true) {
       StatusOr<bool> row = q->Step();
       if (!row.ok()) return row.status();
       if (!*row) break;
-      rows.emplace_back(q->ColumnText(0), q->ColumnInt(1), q->ColumnText(2), q->ColumnBlob(3));
+      rows.emplace_back(q->ColumnText(0), q->ColumnInt(1), q->ColumnBlob(2));
     }
   }
   if (rows.empty()) return Status::Ok();
   Transaction t(db);
   CONELAB_RETURN_IF_ERROR(t.Begin());
-  std::string set;
-  for (const char* c = kStatsColumns; *c != '\0';) {
-    const char* end = c;
-    while (*end != '\0' && *end != ',') ++end;
-    set += (set.empty() ? "" : ", ") + std::string(c, end) + " = ?";
-    c = *end == ',' ? end + 2 : end;
-  }
-  StatusOr<Statement> u = db->Prepare("UPDATE replicate_stats SET " + set +
-                                      " WHERE campaign_id = ? AND point_index = ? AND axis = ?");
-  if (!u.ok()) return u.status();
-  for (const auto& [campaign_id, point_index, axis, blob] : rows) {
+  StatusOr<Statement> put = PrepareStatsRow(db);
+  if (!put.ok()) return put.status();
+  for (const auto& [campaign_id, point_index, blob] : rows) {
     v1::AxisStatistics a;
     if (!a.ParseFromString(blob)) continue;  // left NULL: GetCampaignResults reports the blob itself
-    u->Reset();
-    BindStatsColumns(&*u, 1, a);
-    u->Bind(19, campaign_id).Bind(20, point_index).Bind(21, axis);
-    CONELAB_RETURN_IF_ERROR(u->Run());
+    CONELAB_RETURN_IF_ERROR(PutStatsRow(&*put, campaign_id, point_index, a, blob));
   }
   return t.Commit();
 }
@@ -361,18 +362,10 @@ Status CampaignStore::InsertRun(const RunRecord& run) {
 Status CampaignStore::InsertStatistics(const std::string& campaign_id, int point_index,
                                        const std::vector<v1::AxisStatistics>& stats) {
   return Write([=](Database* db) -> Status {
-    StatusOr<Statement> s = db->Prepare(std::string("INSERT OR REPLACE INTO replicate_stats (campaign_id, "
-                                                    "point_index, axis, replicates, stats, ") +
-                                        kStatsColumns + ") VALUES (?, ?, ?, ?, ?" + kStatsPlaceholders + ")");
+    StatusOr<Statement> s = PrepareStatsRow(db);
     if (!s.ok()) return s.status();
     for (const v1::AxisStatistics& a : stats) {
-      std::string blob;
-      a.SerializeToString(&blob);
-      s->Reset();
-      s->Bind(1, campaign_id).Bind(2, point_index).Bind(3, a.axis()).Bind(4, a.replicates())
-          .BindBlob(5, blob.data(), blob.size());
-      BindStatsColumns(&*s, 6, a);
-      CONELAB_RETURN_IF_ERROR(s->Run());
+      CONELAB_RETURN_IF_ERROR(PutStatsRow(&*s, campaign_id, point_index, a, a.SerializeAsString()));
     }
     return Status::Ok();
   }, /*durable=*/false);  // derived from the runs: recomputable

@@ -38,14 +38,7 @@ constexpr const char* kPalette[] = {"#1f5fa8", "#c0392b", "#2e8b57", "#8e44ad", 
 
 std::string H(const std::string& text) { return EscapeXml(text); }
 
-std::string Fixed(double v, int decimals) {
-  if (!std::isfinite(v)) return "—";
-  char text[64];
-  std::snprintf(text, sizeof text, "%.*f", std::clamp(decimals, 0, 12), v);
-  std::string s = text;
-  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
-  return s;
-}
+std::string Fixed(double v, int decimals) { return std::isfinite(v) ? FixedDecimals(v, decimals) : "—"; }
 
 std::string Number(double v) {
   if (!std::isfinite(v)) return "—";

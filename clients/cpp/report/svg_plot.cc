@@ -60,14 +60,12 @@ Ticks LinearTicks(double* lo, double* hi) {
   // 0.25 needs two decimals, 2.5 one, 25 none.
   const int decimals = std::max(0, -static_cast<int>(std::floor(std::log10(step) + 1e-9)) +
                                        (std::fabs(mantissa - 2.5) < 1e-6 ? 1 : 0));
-  char format[16];
-  std::snprintf(format, sizeof format, "%%.%df", std::min(decimals, 12));
   Ticks t;
   const int n = static_cast<int>(std::lround((*hi - *lo) / step));
   for (int i = 0; i <= n; ++i) {
     const double v = *lo + i * step;
     t.at.push_back(v);
-    t.labels.push_back(Format(format, std::fabs(v) < step * 1e-9 ? 0.0 : v));
+    t.labels.push_back(FixedDecimals(std::fabs(v) < step * 1e-9 ? 0.0 : v, decimals));
   }
   return t;
 }
@@ -129,6 +127,12 @@ std::string EscapeXml(const std::string& text) {
 }
 
 std::string Coord(double v) { return Format("%.2f", v); }
+
+std::string FixedDecimals(double v, int decimals) {
+  char format[16];
+  std::snprintf(format, sizeof format, "%%.%df", std::clamp(decimals, 0, 12));
+  return Format(format, v);
+}
 
 std::string RenderSvg(const PlotSpec& spec) {
   const double w = spec.width_px, h = spec.height_px;
