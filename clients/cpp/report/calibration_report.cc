@@ -148,9 +148,18 @@ const Quantity kQuantities[] = {
 };
 
 std::string Plots(const ReportInput& in) {
+  // With more than one item, a curve is one item's: its serial is in the legend.
+  std::vector<std::string> serials;
+  for (const std::string& serial : in.point_serials) {
+    if (!serial.empty() && std::find(serials.begin(), serials.end(), serial) == serials.end()) serials.push_back(serial);
+  }
+  const auto curve_of = [&](const v1::PointResult& p) {
+    const size_t i = static_cast<size_t>(p.point_index());
+    return FamilyOf(p) + (serials.size() > 1 && i < in.point_serials.size() ? ", " + in.point_serials[i] : "");
+  };
   std::vector<std::string> families;
   for (const v1::PointResult& p : in.points) {
-    const std::string f = FamilyOf(p);
+    const std::string f = curve_of(p);
     if (std::find(families.begin(), families.end(), f) == families.end()) families.push_back(f);
   }
   const bool dual = std::any_of(in.points.begin(), in.points.end(),
@@ -171,7 +180,7 @@ std::string Plots(const ReportInput& in) {
         s.color = kPalette[k % (sizeof kPalette / sizeof kPalette[0])];
         for (const v1::PointResult& p : in.points) {
           const v1::AxisStatistics* st = StatsOf(p, axis);
-          if (st == nullptr || FamilyOf(p) != families[k]) continue;
+          if (st == nullptr || curve_of(p) != families[k]) continue;
           s.x.push_back(AxisFrequency(p));
           s.y.push_back(((*st).*(q.value))());
           s.u.push_back(((st->uncertainty()).*(q.budget))().expanded());
