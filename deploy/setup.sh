@@ -11,8 +11,11 @@ PACKAGES=(
   python3 python3-grpcio python3-protobuf python3-matplotlib
   # math, DDS, storage
   libeigen3-dev cyclonedds-dev cyclonedds-tools libsqlite3-dev sqlite3 zlib1g-dev
-  # the CLI's JSON output
-  nlohmann-json3-dev
+  # the CLI's JSON output; the servers' log (spdlog, journald) and systemd readiness
+  nlohmann-json3-dev libspdlog-dev libsystemd-dev
+  # the Debian packages (cpack's dependency lists: dpkg-shlibdeps) and their install test
+  # (systemd-analyze verify/security of the units, adduser in the maintainer scripts)
+  dpkg-dev systemd adduser
   # TLS and token hashing (OpenSSL), test certificates (openssl)
   libssl-dev openssl
   # tests, fuzzing (clang's libFuzzer) and benchmarks

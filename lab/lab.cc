@@ -9,10 +9,13 @@
 #include <random>
 #include <set>
 
+#include <spdlog/spdlog.h>
+
 #include "core/common/format.h"
 #include "core/math/units.h"
 #include "proto/convert/geometry_convert.h"
 #include "proto/convert/json_message.h"
+#include "proto/convert/results_convert.h"
 #include "rig/plan.h"
 #include "rig/twin/twin_rig.h"
 
@@ -453,6 +456,7 @@ void Lab::ScheduleCheck(RigState* rig, double now) {
   if (!store_->Insert(&e.row, &existing).ok()) return;
   e.queued_since_s = now;
   rig->check_campaign = c.campaign_id();
+  spdlog::info("health check {} of {} queued ({})", c.campaign_id(), rig->entry.id(), c.history(0));
   order_.push_back(c.campaign_id());
   campaigns_.emplace(c.campaign_id(), std::move(e));
 }
@@ -520,8 +524,8 @@ void Lab::Judge(RigState* rig, bool ran, const std::string& why, const std::arra
   rig->checked = true;
   rig->health_ok = row.passed;
   rig->check_campaign.clear();
-  std::fprintf(stderr, "conelab-labd: health check of %s %s%s%s\n", rig->entry.id().c_str(),
-               row.passed ? "passed" : "FAILED", row.note.empty() ? "" : ": ", row.note.c_str());
+  spdlog::log(row.passed ? spdlog::level::info : spdlog::level::warn, "health check of {} {}{}{}",
+              rig->entry.id(), row.passed ? "passed" : "FAILED", row.note.empty() ? "" : ": ", row.note);
 }
 
 StatusOr<v1::ListHealthChecksResponse> Lab::HealthChecks(const std::string& rig_id) {
@@ -1027,6 +1031,10 @@ StatusOr<v1::SubmitLabCampaignResponse> Lab::Submit(const v1::SubmitLabCampaignR
   CONELAB_RETURN_IF_ERROR(inserted);
   const double now = MonotonicS();
   const std::string id = parent.row.campaign.campaign_id();
+  std::string rig_list;
+  for (const std::string& rig : capable) rig_list += (rig_list.empty() ? "" : ",") + rig;
+  spdlog::info("campaign {} queued by {} for rigs [{}]{}", id, parent.row.campaign.submitter(), rig_list,
+               children.empty() ? "" : " in " + std::to_string(children.size()) + " shards");
   for (Entry* e : {&parent}) {
     e->queued_since_s = now;
     order_.push_back(e->row.campaign.campaign_id());
@@ -1040,6 +1048,7 @@ StatusOr<v1::SubmitLabCampaignResponse> Lab::Submit(const v1::SubmitLabCampaignR
   response.set_campaign_id(id);
   response.set_created(true);
   for (const std::string& rig : capable) response.add_rigs(rig);
+
   {
     // Admitted, but none of its rigs would take it now: say so (it waits for one).
     const double t = MonotonicS();
@@ -1227,9 +1236,23 @@ v1::LabCampaign Lab::Public(const Entry& e, const std::map<std::string, double>*
 }
 
 void Lab::Persist(const Entry& e) {
+  // One log line per transition: a new state, rig, rig campaign or attempt.
+  const v1::LabCampaign& c = e.row.campaign;
+  const std::string transition = CampaignStateWord(c.state()) + "|" + c.rig_id() + "|" +
+                                 c.rig_campaign_id() + "|" + std::to_string(c.attempt());
+  if (transition != e.logged) {
+    e.logged = transition;
+    const spdlog::level::level_enum level =
+        c.state() == v1::CAMPAIGN_STATE_FAILED ? spdlog::level::warn : spdlog::level::info;
+    spdlog::log(level, "{} {} {}{}{}{}{}", c.health_check_for().empty() ? "campaign" : "health check",
+                c.campaign_id(), CampaignStateWord(c.state()), c.rig_id().empty() ? "" : " on " + c.rig_id(),
+                c.rig_campaign_id().empty() ? "" : " as " + c.rig_campaign_id(),
+                c.attempt() > 1 ? " (attempt " + std::to_string(c.attempt()) + ")" : "",
+                c.error().empty() ? "" : ": " + c.error());
+  }
   // The dispatcher's writes: a failed one is said and the next change of the entry writes it again.
   const Status s = store_->Update(e.row);
-  if (!s.ok()) std::fprintf(stderr, "conelab-labd: store: %s\n", s.message().c_str());
+  if (!s.ok()) spdlog::error("store: {}", s.message());
 }
 
 StatusOr<std::vector<int>> Lab::Unfinished(const Entry& e) {
@@ -1347,8 +1370,8 @@ void Lab::DispatchOnce() {
       }
       // A lease not renewed lapses: the rig returns to the queue.
       if (rig->reservation_active && now > rig->reservation_expires_s) {
-        std::fprintf(stderr, "conelab-labd: reservation %s of %s by %s lapsed\n",
-                     rig->reservation_id.c_str(), rig->entry.id().c_str(), rig->reserved_by.c_str());
+        spdlog::info("reservation {} of {} by {} lapsed", rig->reservation_id, rig->entry.id(),
+                     rig->reserved_by);
         rig->reservation_id.clear();
         rig->reserved_by.clear();
         rig->reservation_active = false;

@@ -117,6 +117,7 @@ class Lab {
     int64_t runs_total = 0;       // of the rig campaign (points x replicates)
     double dispatched_s = -1.0;   // monotonic, when the current attempt's rig accepted it
     double progress_s = -1.0;     // monotonic, when its runs_done last changed
+    mutable std::string logged;   // the transition last logged (state, rig, rig campaign, attempt)
   };
 
   // What a rig campaign's points are to the lab, copied under the lock: its lab campaign, the

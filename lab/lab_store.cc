@@ -7,6 +7,8 @@
 #include <optional>
 #include <set>
 
+#include <spdlog/spdlog.h>
+
 #include "proto/convert/results_convert.h"
 #include "storage/public_views.h"
 #include "storage/sqlite.h"
@@ -121,7 +123,7 @@ LEFT JOIN lab_campaign_times t USING (campaign_id)
 WHERE s.campaign_id NOT LIKE 'chk-%';
 )sql" CONELAB_POINT_FIGURES_VIEW CONELAB_DEVICE_TRENDS_VIEW("'finished'", "");
 
-std::string StateName(v1::CampaignState state) {
+std::string CampaignStateWord(v1::CampaignState state) {
   switch (state) {
     case v1::CAMPAIGN_STATE_QUEUED: return "queued";
     case v1::CAMPAIGN_STATE_RUNNING: return "running";
@@ -192,8 +194,8 @@ Status LabStore::AddFinishedColumn() {
       if (!*row) break;
       v1::PointResult p;
       if (!p.ParseFromString(open->ColumnBlob(2))) {
-        std::fprintf(stderr, "conelab-labd: store: point %lld of %s does not parse: it runs again\n",
-                     static_cast<long long>(open->ColumnInt(1)), open->ColumnText(0).c_str());
+        spdlog::warn("store: point {} of {} does not parse: it runs again",
+                     static_cast<long long>(open->ColumnInt(1)), open->ColumnText(0));
       } else if (p.stats_size() > 0) {
         finished.emplace_back(open->ColumnText(0), static_cast<int>(open->ColumnInt(1)));
       }
@@ -270,7 +272,7 @@ Status LabStore::Insert(LabCampaignRow* row, std::string* existing_id) {
       "INSERT OR REPLACE INTO lab_campaign_names VALUES (?, ?, ?)");
   if (!name.ok()) return name.status();
   name->Bind(1, row->campaign.campaign_id()).Bind(2, row->campaign.name())
-      .Bind(3, StateName(row->campaign.state()));
+      .Bind(3, CampaignStateWord(row->campaign.state()));
   CONELAB_RETURN_IF_ERROR(name->Run());
   CONELAB_RETURN_IF_ERROR(PutTimes(row->campaign));
   return tx.Commit();
@@ -370,7 +372,7 @@ Status LabStore::Update(const LabCampaignRow& row) {
   StatusOr<storage::Statement> name =
       db_->Prepare("UPDATE lab_campaign_names SET state_name = ? WHERE campaign_id = ?");
   if (!name.ok()) return name.status();
-  name->Bind(1, StateName(row.campaign.state())).Bind(2, row.campaign.campaign_id());
+  name->Bind(1, CampaignStateWord(row.campaign.state())).Bind(2, row.campaign.campaign_id());
   CONELAB_RETURN_IF_ERROR(name->Run());
   CONELAB_RETURN_IF_ERROR(PutTimes(row.campaign));
   return tx.Commit();

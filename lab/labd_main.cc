@@ -3,7 +3,7 @@
 //
 //   conelab-labd [--config FILE] [--listen ADDR] [--db PATH] [--rig ID=HOST:PORT]...
 //                [--poll-interval S] [--rig-timeout S] [--dds-domain N] [--dds-config FILE]
-//                [--no-heartbeats] [--http ADDR] [--plaintext]
+//                [--no-heartbeats] [--http ADDR] [--log-level L] [--plaintext]
 //                [--tls-cert FILE --tls-key FILE [--tls-client-ca FILE]]
 //
 // Flags override the config file (conelab.v1.LabConfig in JSON, deploy/labd.example.json);
@@ -19,15 +19,19 @@
 #include <set>
 #include <string>
 
+#include <spdlog/spdlog.h>
+
 #include "conelab/v1/config.pb.h"
 #include "lab/lab.h"
 #include "lab/lab_config.h"
 #include "lab/lab_service.h"
 #include "lab/lab_store.h"
 #include "proto/convert/json_message.h"
+#include "auth/token.h"
 #include "server/auth.h"
 #include "server/http_gateway.h"
 #include "server/live_feed.h"
+#include "server/service_log.h"
 #include "server/serving.h"
 
 #ifndef CONELAB_VERSION
@@ -54,6 +58,9 @@ const char* kUsage =
     "  --dds-config FILE      Cyclone DDS XML, default the built-in loopback configuration\n"
     "  --no-heartbeats        follow the rigs by gRPC polls alone\n"
     "  --http ADDR            serve the dashboard (pages and /api) on a loopback ADDR (port 0: pick one)\n"
+    "  --log-level L          debug | info (default) | warn | error | off; to stderr, or to the\n"
+    "                         journal under systemd (which is also told when the server is ready)\n"
+    "  --version              print conelab-labd VERSION\n"
     "  --plaintext            serve without TLS (allowed on a loopback --listen address only)\n"
     "  --tls-cert FILE        PEM server certificate chain (TLS)\n"
     "  --tls-key FILE         PEM private key of the certificate\n"
@@ -69,7 +76,7 @@ std::string ParseSeconds(const std::string& flag, const std::string& text, doubl
 }
 
 // The command line over the config; returns an error message, "help" or "".
-std::string ApplyFlags(int argc, char** argv, v1::LabConfig* config) {
+std::string ApplyFlags(int argc, char** argv, v1::LabConfig* config, std::string* log_level) {
   std::string config_file;
   std::vector<std::pair<std::string, std::string>> flags;
   for (int i = 1; i < argc; ++i) {
@@ -79,7 +86,8 @@ std::string ApplyFlags(int argc, char** argv, v1::LabConfig* config) {
     if (arg.rfind("--", 0) != 0) return "unexpected argument '" + arg + "'";
     static const std::set<std::string> kValued = {"--config", "--listen", "--db", "--rig", "--poll-interval",
                                                   "--rig-timeout", "--dds-domain", "--dds-config",
-                                                  "--tls-cert", "--tls-key", "--tls-client-ca", "--http"};
+                                                  "--tls-cert", "--tls-key", "--tls-client-ca", "--http",
+                                                  "--log-level"};
     const std::string name = arg.substr(0, arg.find('='));
     if (name != "--plaintext" && name != "--no-heartbeats" && kValued.count(name) == 0) {
       return "unknown option " + name + " (see --help)";
@@ -99,6 +107,8 @@ std::string ApplyFlags(int argc, char** argv, v1::LabConfig* config) {
     }
     if (arg == "--config") {
       config_file = value;
+    } else if (arg == "--log-level") {
+      *log_level = value;
     } else {
       flags.emplace_back(arg.substr(2), value);
     }
@@ -154,9 +164,26 @@ std::string ApplyFlags(int argc, char** argv, v1::LabConfig* config) {
   return "";
 }
 
+// One line of what the lab server runs with (names of tokens, never a token).
+void LogStartup(const v1::LabConfig& config, int port) {
+  std::string rigs, tokens;
+  for (const v1::LabRigEntry& r : config.rigs()) rigs += (rigs.empty() ? "" : ", ") + r.id() + "=" + r.endpoint();
+  for (const v1::TokenEntry& t : config.tokens()) {
+    tokens += (tokens.empty() ? "" : ", ") + t.name() + " (" + std::string(auth::RoleName(t.role())) + ")";
+  }
+  const std::string host = config.listen().substr(0, config.listen().rfind(':'));
+  spdlog::info("conelab-labd {} on {}:{} ({}), db {}, rigs [{}], poll {:g} s, rig timeout {:g} s, "
+               "heartbeats {}, tokens [{}]",
+               CONELAB_VERSION, host, port,
+               config.plaintext() ? "plaintext" : (config.tls().client_ca_file().empty() ? "tls" : "mutual tls"),
+               config.db_path(), rigs, config.poll_interval_s(), config.rig_timeout_s(),
+               config.no_heartbeats() ? "off" : "dds domain " + std::to_string(config.dds_domain()), tokens);
+}
+
 int Run(int argc, char** argv) {
   v1::LabConfig config;
-  const std::string flag_error = ApplyFlags(argc, argv, &config);
+  std::string log_level = "info";
+  const std::string flag_error = ApplyFlags(argc, argv, &config, &log_level);
   if (flag_error == "help") {
     std::fputs(kUsage, stdout);
     return 0;
@@ -166,13 +193,13 @@ int Run(int argc, char** argv) {
     return 0;
   }
   if (!flag_error.empty()) return Fail(2, flag_error);
+  if (const Status s = server::InitServiceLog("conelab-labd", log_level); !s.ok()) return Fail(2, s.message());
   if (const Status s = ResolveLabConfig(&config); !s.ok()) return Fail(2, s.message());
   StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
       server::ServerCredentials(config.plaintext(), config.tls());
   if (!credentials.ok()) return Fail(2, credentials.status().message());
   if (config.tokens_size() == 0) {
-    std::fprintf(stderr, "conelab-labd: no tokens configured: every local caller is admin "
-                         "(development mode)\n");
+    spdlog::warn("no tokens configured: every local caller is admin (development mode)");
   }
   sigset_t signals;
   sigemptyset(&signals);
@@ -201,6 +228,7 @@ int Run(int argc, char** argv) {
   if (grpc_server == nullptr || port == 0) return Fail(1, "cannot listen on " + config.listen());
   if (const Status s = (*lab)->Start(); !s.ok()) return Fail(1, s.message());
   server::PrintListening(config.listen(), port);
+  LogStartup(config, port);
   // The dashboard calls the LabService through the in-process channel: gRPC's role checks.
   // Its live view reads the rigs' DDS streams on their domain (unless DDS does not reach labd).
   std::unique_ptr<server::LiveFeed> live;
@@ -221,18 +249,23 @@ int Run(int argc, char** argv) {
         config.http_listen(), grpc_server->InProcessChannel(grpc::ChannelArguments()), options);
     if (!gateway.ok()) return Fail(2, gateway.status().message());
     http = *std::move(gateway);
-    std::printf("%s\n", http->ListeningLine(config.http_listen()).c_str());
+    const std::string http_line = http->ListeningLine(config.http_listen());
+    std::printf("%s\n", http_line.c_str());
     std::fflush(stdout);
+    spdlog::info("dashboard: {}", http_line);
   }
+  server::NotifyReady("serving " + std::to_string(config.rigs_size()) + " rigs on port " + std::to_string(port));
 
   int signal_number = 0;
   sigwait(&signals, &signal_number);
-  std::fprintf(stderr, "conelab-labd: %s, stopping\n", strsignal(signal_number));
+  spdlog::info("{}: stopping", strsignal(signal_number));
+  server::NotifyStopping();
   http.reset();
   live.reset();
   (*lab)->Stop();
   grpc_server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   grpc_server->Wait();
+  spdlog::info("stopped");
   return 0;
 }
 

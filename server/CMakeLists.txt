@@ -6,12 +6,21 @@ add_library(conelab::server_config ALIAS conelab_server_config)
 target_link_libraries(conelab_server_config PUBLIC conelab::proto conelab::auth conelab::core
   PRIVATE conelab::warnings)
 
+# The services' log (spdlog; journald under systemd) and systemd readiness (libsystemd).
+find_package(spdlog REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+add_library(conelab_service_log STATIC service_log.cc)
+add_library(conelab::service_log ALIAS conelab_service_log)
+target_link_libraries(conelab_service_log PUBLIC conelab::core spdlog::spdlog gRPC::grpc++
+  PRIVATE PkgConfig::SYSTEMD conelab::warnings)
+
 add_library(conelab_server STATIC auth.cc serving.cc dds_publisher.cc scheduler.cc admission.cc execution.cc rig_faults.cc rig_service.cc crash_journal.cc
   campaign_events.cc realtime_pacer.cc run_recorder.cc test_hooks.cc)
 add_library(conelab::server ALIAS conelab_server)
 target_link_libraries(conelab_server PUBLIC conelab::rig conelab::plan conelab::storage conelab::convert
-  conelab::dds conelab::grpc conelab::auth conelab::server_config gRPC::grpc++ gRPC::grpc++_reflection
-  PRIVATE conelab::warnings)
+  conelab::dds conelab::grpc conelab::auth conelab::server_config conelab::service_log gRPC::grpc++
+  gRPC::grpc++_reflection PRIVATE conelab::warnings)
 
 add_executable(conelab-rigd main.cc)
 target_compile_definitions(conelab-rigd PRIVATE CONELAB_VERSION="${PROJECT_VERSION}")
@@ -21,7 +30,6 @@ target_link_libraries(conelab-rigd PRIVATE conelab_server gRPC::grpc++_reflectio
 # The dashboard (--http): the pages and /api over the server's in-process gRPC channel. The
 # page files of server/web/ (and the pinned plotting library) are embedded at build time.
 # Debian's cpp-httplib is a compiled library with its header (pkg-config cpp-httplib).
-find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 set(CONELAB_WEB_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/web/page.html ${CMAKE_CURRENT_SOURCE_DIR}/web/app.js

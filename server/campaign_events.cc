@@ -3,6 +3,10 @@
 #include <chrono>
 #include <vector>
 
+#include <spdlog/spdlog.h>
+
+#include "proto/convert/results_convert.h"
+
 namespace conelab::server {
 namespace {
 double NowUnix() {
@@ -104,7 +108,10 @@ void Watchers::Broadcast(const std::string& campaign_id, const v1::CampaignEvent
 
 // ---- CampaignEvents ----
 
-void CampaignEvents::Started() { dds_->PublishEvent(id_, -1, "campaign_started", "{}"); }
+void CampaignEvents::Started() {
+  spdlog::info("campaign {} running", id_);
+  dds_->PublishEvent(id_, -1, "campaign_started", "{}");
+}
 
 void CampaignEvents::RunStarted(int point_index, int replicate, int runs_done, int runs_total) {
   v1::CampaignEvent e;
@@ -112,6 +119,8 @@ void CampaignEvents::RunStarted(int point_index, int replicate, int runs_done, i
   e.set_runs_total(runs_total);
   e.mutable_point_started()->set_point_index(point_index);
   e.mutable_point_started()->set_replicate(replicate);
+  spdlog::info("campaign {} point {} replicate {} started ({} of {} runs done)", id_, point_index,
+               replicate, runs_done, runs_total);
   watchers_->Broadcast(id_, e);
   dds_->PublishEvent(id_, point_index, "point_started", ReplicateJson(replicate));
 }
@@ -124,17 +133,25 @@ void CampaignEvents::RunFinished(int point_index, int replicate, int runs_done, 
   v1::PointFinished* f = e.mutable_point_finished();
   f->set_point_index(point_index);
   f->set_replicate(replicate);
-  for (const v1::AxisResult& a : axes) *f->add_axes() = a;
+  std::string figures;
+  for (const v1::AxisResult& a : axes) {
+    *f->add_axes() = a;
+    figures += fmt::format(", {} S {:.3f} dB phase {:.2f} deg", a.axis(), a.sensitivity_db(), a.phase_deg());
+  }
+  spdlog::info("campaign {} point {} replicate {} finished ({} of {} runs done){}", id_, point_index,
+               replicate, runs_done, runs_total, figures);
   watchers_->Broadcast(id_, e);
   dds_->PublishEvent(id_, point_index, "point_finished", ReplicateJson(replicate));
 }
 
 void CampaignEvents::Fault(int point_index) {
+  spdlog::error("campaign {} point {}: the watchdog stopped the platform", id_, point_index);
   dds_->PublishEvent(id_, point_index, "fault", "{}");
   dds_->PublishStatus("fault", id_, point_index, 1u);
 }
 
 void CampaignEvents::StorageError(int point_index) {
+  spdlog::error("campaign {} point {}: the store refused the run", id_, point_index);
   dds_->PublishEvent(id_, point_index, "storage_error", "{}");
 }
 
@@ -142,6 +159,11 @@ void CampaignEvents::Queued() { dds_->PublishEvent(id_, -1, "campaign_queued", "
 
 void CampaignEvents::Ended(const v1::Campaign& c) {
   const bool queued = c.state() == v1::CAMPAIGN_STATE_QUEUED;
+  const spdlog::level::level_enum level =
+      c.state() == v1::CAMPAIGN_STATE_FAILED ? spdlog::level::warn : spdlog::level::info;
+  spdlog::log(level, "campaign {} {} ({} of {} runs done){}{}", id_,
+              queued ? "back in the queue" : CampaignStateWord(c.state()), c.runs_done(), c.runs_total(),
+              c.message().empty() ? "" : ": ", c.message());
   dds_->PublishEvent(id_, -1, queued ? "campaign_interrupted" : "campaign_finished",
                      "{\"state\": \"" + v1::CampaignState_Name(c.state()) + "\"}");
   if (queued) return;

@@ -2,7 +2,7 @@
 //
 //   conelab-rigd [--config FILE] [--listen ADDR] [--db PATH] [--rig-id ID] [--dds-domain N]
 //                [--dds-config FILE] [--geometry FILE] [--device-serial S] [--pacing realtime|fast]
-//                [--trace-decimation N] [--raw-imu on|off] [--plaintext]
+//                [--trace-decimation N] [--raw-imu on|off] [--log-level L] [--plaintext]
 //                [--tls-cert FILE --tls-key FILE [--tls-client-ca FILE]]
 //
 // Flags override the config file (conelab.v1.RigConfig in JSON, deploy/rigd.example.json).
@@ -30,6 +30,7 @@
 #include "rig/plan.h"
 #include "proto/convert/geometry_convert.h"
 #include "proto/convert/json_message.h"
+#include "auth/token.h"
 #include "server/auth.h"
 #include "server/config.h"
 #include "server/dds_publisher.h"
@@ -38,6 +39,7 @@
 #include "server/rig_service.h"
 #include "server/crash_journal.h"
 #include "server/scheduler.h"
+#include "server/service_log.h"
 #include "server/serving.h"
 #include "rig/twin/twin_rig.h"
 #include "server/test_hooks.h"
@@ -61,6 +63,7 @@ const char* kUsage =
     "                    [--dds-domain N] [--dds-config FILE] [--geometry FILE]\n"
     "                    [--device-serial S] [--stages both|hexapod|turntable] [--http ADDR]\n"
     "                    [--pacing realtime|fast] [--trace-decimation N] [--raw-imu on|off]\n"
+    "                    [--log-level debug|info|warn|error|off] [--version]\n"
     "  --config FILE          conelab.v1.RigConfig as JSON (flags override it)\n"
     "  --listen ADDR          gRPC address, default 127.0.0.1:50051 (port 0: pick a free one)\n"
     "  --db PATH              SQLite database, default conelab.db\n"
@@ -74,6 +77,8 @@ const char* kUsage =
     "  --pacing MODE          default pacing of campaigns: realtime (default) or fast\n"
     "  --trace-decimation N   store every Nth servo cycle of the platform traces, default 10\n"
     "  --raw-imu on|off       publish raw accelerometer/gyro samples on conelab_imu (default off)\n"
+    "  --log-level L          debug | info (default) | warn | error | off; to stderr, or to the\n"
+    "                         journal under systemd (which is also told when the server is ready)\n"
     "  --plaintext            serve without TLS (allowed on a loopback --listen address only)\n"
     "  --tls-cert FILE        PEM server certificate chain (TLS)\n"
     "  --tls-key FILE         PEM private key of the certificate\n"
@@ -199,7 +204,7 @@ std::string ApplyFlag(const std::string& name, const std::string& value, v1::Rig
 
 // Parses the flags into the config (over the --config file's); returns an error message or "".
 std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string* config_file,
-                       TestHooks* hooks) {
+                       std::string* log_level, TestHooks* hooks) {
   std::map<std::string, std::string> flags;
   if (std::string e = ParseFlags(argc, argv, &flags); !e.empty()) return e;
   if (flags.count("config")) *config_file = flags["config"];
@@ -209,6 +214,10 @@ std::string ApplyFlags(int argc, char** argv, v1::RigConfig* config, std::string
   }
   for (const auto& [name, value] : flags) {
     if (name == "config") continue;
+    if (name == "log-level") {
+      *log_level = value;
+      continue;
+    }
     if (std::string e = ApplyFlag(name, value, config, hooks); !e.empty()) return e;
   }
   return "";
@@ -295,8 +304,7 @@ StatusOr<std::unique_ptr<storage::CampaignStore>> OpenStore(const std::string& d
   if (!hooks.storage_fault_file.empty()) {
     CONELAB_RETURN_IF_ERROR(storage::RegisterFaultVfs(hooks.storage_fault_file));
     vfs = storage::kFaultVfsName;
-    std::fprintf(stderr, "conelab-rigd: test hook: storage faults while %s exists\n",
-                 hooks.storage_fault_file.c_str());
+    spdlog::warn("test hook: storage faults while {} exists", hooks.storage_fault_file);
   }
   CONELAB_RETURN_IF_ERROR(LockDatabase(db_path, "conelab-rigd"));
   StatusOr<std::unique_ptr<storage::CampaignStore>> store = storage::CampaignStore::Open(db_path, vfs);
@@ -304,11 +312,30 @@ StatusOr<std::unique_ptr<storage::CampaignStore>> OpenStore(const std::string& d
   return store;
 }
 
+// One line of what the server runs with, for the operator (names of tokens, never a token).
+void LogStartup(const v1::RigConfig& config, const std::string& config_file,
+                const rig::RigCapabilities& rig, int port) {
+  std::string tokens;
+  for (const v1::TokenEntry& t : config.tokens()) {
+    tokens += (tokens.empty() ? "" : ", ") + t.name() + " (" + std::string(auth::RoleName(t.role())) + ")";
+  }
+  const std::string host = config.listen().substr(0, config.listen().rfind(':'));
+  spdlog::info("conelab-rigd {} rig {} ({} backend, {:g} Hz servo, device serial {}) on {}:{} "
+               "({}), db {}, dds domain {}{}, pacing {}, config {}, tokens [{}]",
+               CONELAB_VERSION, config.rig_id(), rig.kind, rig.servo_rate_hz, config.device_serial(),
+               host, port, config.plaintext() ? "plaintext" : (config.tls().client_ca_file().empty() ? "tls" : "mutual tls"),
+               config.db_path(), config.dds_domain(),
+               config.dds_config().empty() ? "" : " (" + config.dds_config() + ")",
+               config.pacing() == v1::PACING_FAST ? "fast" : "realtime",
+               config_file.empty() ? "none" : config_file, tokens);
+}
+
 int Run(int argc, char** argv) {
   v1::RigConfig config;
   std::string config_file;
   TestHooks hooks;
-  const std::string flag_error = ApplyFlags(argc, argv, &config, &config_file, &hooks);
+  std::string log_level = "info";
+  const std::string flag_error = ApplyFlags(argc, argv, &config, &config_file, &log_level, &hooks);
   if (flag_error == "help") {
     std::fputs(kUsage, stdout);
     return 0;
@@ -318,6 +345,7 @@ int Run(int argc, char** argv) {
     return 0;
   }
   if (!flag_error.empty()) return Fail(2, flag_error);
+  if (const Status s = InitServiceLog("conelab-rigd", log_level); !s.ok()) return Fail(2, s.message());
   char host_name[256] = "localhost";
   gethostname(host_name, sizeof host_name - 1);
   if (const Status s = ResolveConfig(&config, host_name); !s.ok()) return Fail(2, s.message());
@@ -325,8 +353,7 @@ int Run(int argc, char** argv) {
       ServerCredentials(config.plaintext(), config.tls());
   if (!credentials.ok()) return Fail(2, credentials.status().message());
   if (config.tokens_size() == 0) {
-    std::fprintf(stderr, "conelab-rigd: no tokens configured: every local caller is admin "
-                         "(development mode)\n");
+    spdlog::warn("no tokens configured: every local caller is admin (development mode)");
   }
   StewartGeometry geometry = DefaultGeometry();
   if (!config.geometry_file().empty()) {
@@ -371,6 +398,7 @@ int Run(int argc, char** argv) {
   if (const Status s = scheduler.Start(); !s.ok()) return Fail(1, s.message());
 
   PrintListening(config.listen(), port);
+  LogStartup(config, config_file, rig->Capabilities(), port);
   // The dashboard calls the service through the server's in-process channel: the same checks
   // of the same tokens and roles as any gRPC caller.
   std::unique_ptr<LiveFeed> live;
@@ -389,18 +417,23 @@ int Run(int argc, char** argv) {
         HttpGateway::Start(config.http_listen(), server->InProcessChannel(grpc::ChannelArguments()), http_options);
     if (!gateway.ok()) return Fail(2, gateway.status().message());
     http = *std::move(gateway);
-    std::printf("%s\n", http->ListeningLine(config.http_listen()).c_str());
+    const std::string http_line = http->ListeningLine(config.http_listen());
+    std::printf("%s\n", http_line.c_str());
     std::fflush(stdout);
+    spdlog::info("dashboard: {}", http_line);
   }
+  NotifyReady("serving rig " + config.rig_id() + " on port " + std::to_string(port));
 
   int signal_number = 0;
   sigwait(&signals, &signal_number);
-  std::fprintf(stderr, "conelab-rigd: %s, stopping\n", strsignal(signal_number));
+  spdlog::info("{}: stopping", strsignal(signal_number));
+  NotifyStopping();
   http.reset();
   service.Shutdown();
   scheduler.Stop();  // ramps the running point home, persists its state
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   server->Wait();
+  spdlog::info("stopped");
   return 0;
 }
 

@@ -6,6 +6,8 @@
 #include <mutex>
 #include <thread>
 
+#include <spdlog/spdlog.h>
+
 namespace conelab::server {
 
 RealtimePriority::RealtimePriority(int priority) {
@@ -21,8 +23,8 @@ RealtimePriority::RealtimePriority(int priority) {
   }
   static std::once_flag warned;
   std::call_once(warned, [rc] {
-    std::fprintf(stderr, "conelab-rigd: realtime pacing runs without SCHED_FIFO (%s); "
-                         "servo cycles may slip under load\n", std::strerror(rc));
+    spdlog::warn("realtime pacing runs without SCHED_FIFO ({}); servo cycles may slip under load",
+                 std::strerror(rc));
   });
 }
 

@@ -1,5 +1,7 @@
 #include "server/rig_faults.h"
 
+#include <spdlog/spdlog.h>
+
 namespace conelab::server {
 namespace {
 
@@ -25,6 +27,7 @@ void RigFaults::Latch(const std::string& message) {
     std::lock_guard<std::mutex> lock(mutex_);
     fault_ = message;
   }
+  spdlog::error("fault latched: {}", message);
   if (const Status s = store_->SetMeta(kLatchedFaultKey, message); !s.ok()) LatchStorage(s);
 }
 
@@ -34,6 +37,7 @@ std::string RigFaults::storage_error() const {
 }
 
 void RigFaults::LatchStorage(const Status& error) {
+  spdlog::error("storage fault latched: {}", error.message());
   std::lock_guard<std::mutex> lock(mutex_);
   storage_error_ = "storage: " + error.message();
 }

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include <spdlog/spdlog.h>
+
 #include "rig/plan.h"
 #include "server/crash_journal.h"
 #include "server/execution.h"
@@ -68,8 +70,8 @@ Status Scheduler::QuarantineCrashers() {
     StatusOr<int> count = store_->RecordCrash(crash.campaign_id);
     if (count.status().code() == StatusCode::kNotFound) continue;  // not in this database
     if (!count.ok()) return count.status();
-    std::fprintf(stderr, "conelab-rigd: the server died (%s) while campaign %s ran (%d time%s)\n",
-                 crash.cause.c_str(), crash.campaign_id.c_str(), *count, *count == 1 ? "" : "s");
+    spdlog::error("the server died ({}) while campaign {} ran ({} time{})", crash.cause,
+                  crash.campaign_id, *count, *count == 1 ? "" : "s");
     if (*count < 2) continue;  // once may be bad luck: it resumes
     StatusOr<v1::Campaign> c = store_->GetCampaign(crash.campaign_id);
     if (!c.ok() || (c->state() != v1::CAMPAIGN_STATE_RUNNING &&
@@ -115,6 +117,7 @@ StatusOr<v1::SubmitCampaignResponse> Scheduler::Submit(const v1::SubmitCampaignR
   }
   StatusOr<v1::SubmitCampaignResponse> r = admission_.Admit(request, who, client_gone);
   if (!r.ok() || !r->created()) return r;
+  spdlog::info("campaign {} queued by {}", r->campaign_id(), who.name.empty() ? "a local caller" : who.name);
   CampaignEvents(r->campaign_id(), &watchers_, dds_).Queued();
   wake_.notify_all();
   StatusOr<std::vector<std::string>> queue = store_->QueuedCampaigns(options_.rig_id);
@@ -246,7 +249,7 @@ void Scheduler::RunGuarded(const std::string& id) {
   SetCrashJournalCampaign("");
   if (what.empty()) return;
   const std::string message = "internal error while running campaign " + id + ": " + what;
-  std::fprintf(stderr, "conelab-rigd: %s\n", message.c_str());
+  spdlog::error("{}", message);
   (void)store_->DropPendingTraces();
   faults_.Latch(message + "; the rig holds until a reset");
   StatusOr<v1::Campaign> c = store_->GetCampaign(id);

@@ -11,6 +11,7 @@
 #include <grpcpp/health_check_service_interface.h>
 
 #include "proto/convert/json_message.h"
+#include "server/service_log.h"
 
 namespace conelab::server {
 
@@ -59,6 +60,9 @@ std::unique_ptr<grpc::Server> BuildServer(const std::string& listen, const v1::S
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 0);
   builder.AddListeningPort(listen, credentials, port);
   for (grpc::Service* service : services) builder.RegisterService(service);
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(RefusalLogInterceptor());
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   return builder.BuildAndStart();
 }
 

@@ -108,6 +108,10 @@ conelab_server_test(server_reliability_test 63 600 -m unittest -v test_reliabili
 conelab_server_test(server_hostile_test 65 600 -m unittest -v test_hostile)
 # The lab server over two rig servers: admission, dispatch, results, failover, labd's kill -9.
 conelab_server_test(lab_integration_test 66 600 -m unittest -v test_lab)
+# The Python client's traces (numpy, the SQLite decoder) and the Bode-plot example.
+conelab_server_test(python_client_test 71 300 -m unittest -v test_python_client)
+# The servers as services: systemd readiness, the log, --log-level.
+conelab_server_test(server_service_test 72 300 -m unittest -v test_service)
 # The rig server's dashboard (--http): pages, /api against the gRPC answers, roles.
 conelab_server_test(server_http_test 67 300 -m unittest -v test_http)
 # A bounded load test: 8 clients for 15 s, a realtime campaign and a slow DDS subscriber
@@ -147,3 +151,10 @@ if(CONELAB_NODE AND CONELAB_NPM AND CONELAB_CHROMIUM)
 else()
   message(WARNING "node, npm or chromium missing: the dashboard's browser test is left out (deploy/setup.sh installs them)")
 endif()
+
+# The Debian packages: cpack -G DEB, then installed into a scratch root (an overlay over /, in a
+# mount namespace of its own) and run from /usr/bin; removed and purged (tests/install/).
+add_test(NAME install_test
+  COMMAND sh -c "\"${CMAKE_CPACK_COMMAND}\" -G DEB --config CPackConfig.cmake >cpack.log && \"${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh\" packages 70"
+  WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+set_tests_properties(install_test PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)

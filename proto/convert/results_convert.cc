@@ -7,6 +7,14 @@
 #include "proto/convert/campaign_convert.h"
 
 namespace conelab {
+
+std::string CampaignStateWord(v1::CampaignState state) {
+  std::string name = v1::CampaignState_Name(state);
+  const std::string prefix = "CAMPAIGN_STATE_";
+  if (name.rfind(prefix, 0) == 0) name = name.substr(prefix.size());
+  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return name;
+}
 namespace {
 
 // Infinite degrees of freedom (and more than a million: the same coverage factor) travel as 0

@@ -25,4 +25,8 @@ v1::AxisStatistics AxisStatisticsMessage(const std::string& axis, const rig::Axi
 // Statistics per axis of every run in `point` (replacing point->stats).
 void SummarizePoint(v1::PointResult* point);
 
+// The lower-case word for a campaign state, as the CLI, the log and the SQL views print it
+// (CAMPAIGN_STATE_FINISHED: "finished").
+std::string CampaignStateWord(v1::CampaignState state);
+
 }  // namespace conelab

@@ -157,7 +157,7 @@ JsonValue RigReport(const ParsedArgs& args) {
   in.server = "rig server " + rig.target();
   in.campaign_id = c.campaign_id();
   in.campaign_name = c.name();
-  in.state = StateName(c.state());
+  in.state = CampaignStateWord(c.state());
   in.submitter = c.submitter();
   in.message = c.message();
   in.submitted_unix_s = c.submitted_unix_s();
@@ -186,7 +186,7 @@ JsonValue LabReport(const ParsedArgs& args) {
   in.server = "lab server " + lab.target();
   in.campaign_id = c.campaign_id();
   in.campaign_name = c.name();
-  in.state = StateName(c.state());
+  in.state = CampaignStateWord(c.state());
   in.submitter = c.submitter();
   in.message = c.error();
   in.submitted_unix_s = c.created_unix_s();

@@ -93,14 +93,6 @@ bool IsInputError(const Status& s) {
   throw ServerRefusal(std::string(StatusCodeName(s.code())) + ": " + s.message());
 }
 
-std::string StateName(v1::CampaignState s) {
-  std::string name = v1::CampaignState_Name(s);
-  const std::string prefix = "CAMPAIGN_STATE_";
-  if (name.rfind(prefix, 0) == 0) name = name.substr(prefix.size());
-  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return name;
-}
-
 namespace {
 
 OptionSpec ServerOption() {
@@ -116,7 +108,7 @@ JsonValue CampaignJson(const v1::Campaign& c) {
   j["campaign_id"] = c.campaign_id();
   j["rig_id"] = c.rig_id();
   j["name"] = c.name();
-  j["state"] = StateName(c.state());
+  j["state"] = CampaignStateWord(c.state());
   j["runs_done"] = c.runs_done();
   j["runs_total"] = c.runs_total();
   j["pacing"] = PacingName(c.pacing());
@@ -352,7 +344,7 @@ JsonValue ResultsJson(const v1::CampaignResults& results) {
   JsonValue j;
   j["campaign_id"] = results.campaign_id();
   j["rig_id"] = results.rig_id();
-  j["state"] = StateName(results.state());
+  j["state"] = CampaignStateWord(results.state());
   j["points"] = PointsJson({results.points().begin(), results.points().end()});
   return j;
 }
@@ -612,7 +604,7 @@ std::string LabRigsTable(const JsonValue& result) {
 JsonValue LabCampaignJson(const v1::LabCampaign& c) {
   JsonValue j;
   j["campaign_id"] = c.campaign_id();
-  j["state"] = StateName(c.state());
+  j["state"] = CampaignStateWord(c.state());
   j["name"] = c.name();
   j["priority"] = c.priority();
   j["submitter"] = c.submitter();
@@ -727,7 +719,7 @@ JsonValue LabCancel(const ParsedArgs& args) { return LabCampaignJson(Check(Lab(a
 JsonValue LabResultsJson(const v1::LabCampaignResults& results) {
   JsonValue j;
   j["campaign_id"] = results.campaign_id();
-  j["state"] = StateName(results.state());
+  j["state"] = CampaignStateWord(results.state());
   j["points"] = PointsJson({results.points().begin(), results.points().end()});
   return j;
 }

@@ -8,6 +8,7 @@
 #include "clients/cpp/cli/args.h"
 #include "clients/cpp/client/lab_client.h"
 #include "clients/cpp/client/rig_client.h"
+#include "proto/convert/results_convert.h"
 #include "conelab/v1/rig_service.pb.h"
 #include "core/common/status.h"
 
@@ -31,7 +32,5 @@ T Check(StatusOr<T> result) {
   return *std::move(result);
 }
 
-// "finished" for CAMPAIGN_STATE_FINISHED.
-std::string StateName(v1::CampaignState s);
 
 }  // namespace conelab::cli

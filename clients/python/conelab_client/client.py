@@ -8,6 +8,8 @@ from google.protobuf import json_format
 
 from conelab.v1 import campaign_pb2, lab_service_pb2, lab_service_pb2_grpc, rig_service_pb2, rig_service_pb2_grpc
 
+from . import traces
+
 _STATE_PREFIX = "CAMPAIGN_STATE_"
 _ENDED = {"finished", "cancelled", "failed", "interrupted"}
 
@@ -265,11 +267,17 @@ class RigClient(_Connected):
                        rig_service_pb2.GetCampaignResultsRequest(campaign_id=campaign_id))
         return [_point(p) for p in r.points]
 
-    def trace(self, campaign_id, point_index, replicate=0, stream="platform", decimation=1):
-        """One recorded stream of a run: {"columns": [...], "rows": [[...], ...]}."""
+    def trace(self, campaign_id, point_index, replicate=0, stream="platform", decimation=1,
+              as_numpy=False):
+        """One recorded stream of a run ("platform" or "tilt"), every `decimation`-th sample:
+        {"columns": [...], "rows": [[...], ...]}, the column names with their units ("t_s",
+        "act_roll_deg", ...). as_numpy=True: a numpy structured array instead, one float64 field
+        per column (trace["act_roll_deg"]), the same values bit for bit (needs numpy)."""
         t = self._call(self._stub.GetPointTrace, rig_service_pb2.GetPointTraceRequest(
             campaign_id=campaign_id, point_index=point_index, replicate=replicate,
             stream=stream, decimation=decimation))
+        if as_numpy:
+            return traces.records(list(t.columns), t.values)
         n = len(t.columns)
         values = list(t.values)
         return {"columns": list(t.columns),
