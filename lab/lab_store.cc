@@ -50,6 +50,10 @@ CREATE TABLE IF NOT EXISTS lab_axis_results (
   axis_freq_hz REAL, sensitivity_db REAL, phase_deg REAL, relative_drift_pct_s REAL,
   platform_amplitude_deg REAL, sensor_amplitude_deg REAL, residual_rms_deg REAL,
   tracking_gain REAL, sensitivity_u_db REAL, phase_u_deg REAL, relative_drift_u_pct_s REAL,
+  tilt_offset_deg REAL, tilt_offset_u_deg REAL,
+  sensitivity_expanded_u_db REAL, sensitivity_k REAL, phase_expanded_u_deg REAL, phase_k REAL,
+  relative_drift_expanded_u_pct_s REAL, relative_drift_k REAL, tilt_offset_expanded_u_deg REAL,
+  tilt_offset_k REAL,
   PRIMARY KEY (campaign_id, point_index, axis, replicate)
 );
 CREATE TABLE IF NOT EXISTS lab_health_checks (
@@ -72,20 +76,6 @@ CREATE TABLE IF NOT EXISTS lab_provenance (
   servo_rate_hz REAL,
   PRIMARY KEY (campaign_id, point_index, rig_id)
 );
-DROP VIEW IF EXISTS point_results;  -- made anew: its columns grow with the schema
-CREATE VIEW point_results AS
-SELECT a.campaign_id, a.rig_id, c.name AS campaign_name, c.state_name AS campaign_state,
-       a.point_index, a.motion, a.freq_hz, a.freq_x_hz, a.freq_y_hz, a.cone_angle_deg,
-       a.axis, a.replicate, a.axis_freq_hz, a.sensitivity_db, a.phase_deg,
-       a.relative_drift_pct_s, a.platform_amplitude_deg, a.sensor_amplitude_deg,
-       a.residual_rms_deg, a.tracking_gain, a.sensitivity_u_db, a.phase_u_deg,
-       a.relative_drift_u_pct_s,
-       p.rig_version, p.backend, p.geometry_digest, p.device, p.device_serial, p.seed
-FROM lab_axis_results a
-JOIN lab_campaign_names c USING (campaign_id)
-LEFT JOIN lab_provenance p
-  ON p.campaign_id = a.campaign_id AND p.point_index = a.point_index AND p.rig_id = a.rig_id
-WHERE a.campaign_id NOT LIKE 'chk-%';  -- health checks: lab_health_checks
 -- The campaigns' times, and each finished point's statistics per axis (replicate means with
 -- their uncertainties): what the public views point_summary, point_figures and device_trends
 -- read (docs/sql.md), as the rig store's do.
@@ -102,8 +92,33 @@ CREATE TABLE IF NOT EXISTS lab_point_stats (
   relative_drift_pct_s REAL, relative_drift_u_pct_s REAL, relative_drift_expanded_u_pct_s REAL,
   relative_drift_k REAL, tilt_offset_deg REAL, tilt_offset_u_deg REAL, tilt_offset_expanded_u_deg REAL,
   tilt_offset_k REAL, axis_freq_hz REAL,
+  phase_deg_std REAL, relative_drift_pct_s_std REAL, platform_amplitude_deg REAL,
+  platform_amplitude_deg_std REAL, sensor_amplitude_deg REAL, sensor_amplitude_deg_std REAL,
+  tracking_gain REAL,
   PRIMARY KEY (campaign_id, point_index, axis)
 );
+)sql";
+
+// The public views, made anew at every open (their columns grow with the schema), after the
+// tables have every column they read.
+constexpr const char* kViews = R"sql(
+DROP VIEW IF EXISTS point_results;  -- made anew: its columns grow with the schema
+CREATE VIEW point_results AS
+SELECT a.campaign_id, a.rig_id, c.name AS campaign_name, c.state_name AS campaign_state,
+       a.point_index, a.motion, a.freq_hz, a.freq_x_hz, a.freq_y_hz, a.cone_angle_deg,
+       a.axis, a.replicate, a.axis_freq_hz, a.sensitivity_db, a.phase_deg,
+       a.relative_drift_pct_s, a.platform_amplitude_deg, a.sensor_amplitude_deg,
+       a.residual_rms_deg, a.tracking_gain, a.sensitivity_u_db, a.phase_u_deg,
+       a.relative_drift_u_pct_s,
+       p.rig_version, p.backend, p.geometry_digest, p.device, p.device_serial, p.seed,
+       a.tilt_offset_deg, a.tilt_offset_u_deg,
+       a.sensitivity_expanded_u_db, a.sensitivity_k, a.phase_expanded_u_deg, a.phase_k,
+       a.relative_drift_expanded_u_pct_s, a.relative_drift_k, a.tilt_offset_expanded_u_deg, a.tilt_offset_k
+FROM lab_axis_results a
+JOIN lab_campaign_names c USING (campaign_id)
+LEFT JOIN lab_provenance p
+  ON p.campaign_id = a.campaign_id AND p.point_index = a.point_index AND p.rig_id = a.rig_id
+WHERE a.campaign_id NOT LIKE 'chk-%';  -- health checks: lab_health_checks
 DROP VIEW IF EXISTS device_trends;
 DROP VIEW IF EXISTS point_figures;
 DROP VIEW IF EXISTS point_summary;
@@ -116,24 +131,13 @@ SELECT s.campaign_id, s.rig_id, c.name AS campaign_name, c.state_name AS campaig
        s.sensitivity_db, s.sensitivity_db_std, s.sensitivity_u_db, s.sensitivity_expanded_u_db, s.sensitivity_k,
        s.phase_deg, s.phase_u_deg, s.phase_expanded_u_deg, s.phase_k,
        s.relative_drift_pct_s, s.relative_drift_u_pct_s, s.relative_drift_expanded_u_pct_s, s.relative_drift_k,
-       s.tilt_offset_deg, s.tilt_offset_u_deg, s.tilt_offset_expanded_u_deg, s.tilt_offset_k
+       s.tilt_offset_deg, s.tilt_offset_u_deg, s.tilt_offset_expanded_u_deg, s.tilt_offset_k,
+       )sql" CONELAB_POINT_SUMMARY_7_COLUMNS R"sql(
 FROM lab_point_stats s
 JOIN lab_campaign_names c USING (campaign_id)
 LEFT JOIN lab_campaign_times t USING (campaign_id)
 WHERE s.campaign_id NOT LIKE 'chk-%';
-)sql" CONELAB_POINT_FIGURES_VIEW CONELAB_DEVICE_TRENDS_VIEW("'finished'", "");
-
-std::string CampaignStateWord(v1::CampaignState state) {
-  switch (state) {
-    case v1::CAMPAIGN_STATE_QUEUED: return "queued";
-    case v1::CAMPAIGN_STATE_RUNNING: return "running";
-    case v1::CAMPAIGN_STATE_FINISHED: return "finished";
-    case v1::CAMPAIGN_STATE_CANCELLED: return "cancelled";
-    case v1::CAMPAIGN_STATE_FAILED: return "failed";
-    case v1::CAMPAIGN_STATE_INTERRUPTED: return "interrupted";
-    default: return "unknown";
-  }
-}
+)sql" CONELAB_POINT_FIGURES_VIEW_7 CONELAB_DEVICE_TRENDS_VIEW("'finished'", "");
 
 std::string JoinTags(const std::vector<std::string>& tags) {
   std::string out;
@@ -161,8 +165,54 @@ StatusOr<std::unique_ptr<LabStore>> LabStore::Open(const std::string& path) {
   CONELAB_RETURN_IF_ERROR((*db)->Execute(kSchema));
   std::unique_ptr<LabStore> store(new LabStore(*std::move(db)));
   CONELAB_RETURN_IF_ERROR(store->AddFinishedColumn());
+  CONELAB_RETURN_IF_ERROR(store->AddSchema7Columns());
+  CONELAB_RETURN_IF_ERROR(store->db_->Execute(kViews));
   CONELAB_RETURN_IF_ERROR(store->FillViewTables());
   return store;
+}
+
+Status LabStore::AddSchema7Columns() {
+  storage::Transaction tx(db_.get());
+  CONELAB_RETURN_IF_ERROR(tx.Begin());
+  std::vector<std::pair<const char*, std::string>> missing;  // table, column
+  auto find_missing = [&](const char* table, const auto& columns) -> Status {
+    for (const char* column : columns) {
+      StatusOr<storage::Statement> q =
+          db_->Prepare(std::string("SELECT 1 FROM pragma_table_info('") + table + "') WHERE name = ?");
+      if (!q.ok()) return q.status();
+      q->Bind(1, std::string_view(column));
+      StatusOr<bool> found = q->Step();
+      if (!found.ok()) return found.status();
+      if (!*found) missing.emplace_back(table, column);
+    }
+    return Status::Ok();
+  };
+  CONELAB_RETURN_IF_ERROR(find_missing("lab_point_stats", storage::kStatsColumns7));
+  CONELAB_RETURN_IF_ERROR(find_missing(
+      "lab_axis_results", std::array<const char*, 2>{"tilt_offset_deg", "tilt_offset_u_deg"}));
+  CONELAB_RETURN_IF_ERROR(find_missing("lab_axis_results", storage::kRunUncertaintyColumns));
+  if (missing.empty()) return Status::Ok();
+  for (const auto& [table, column] : missing) {
+    CONELAB_RETURN_IF_ERROR(db_->Execute(std::string("ALTER TABLE ") + table + " ADD COLUMN " + column + " REAL"));
+  }
+  // Every stored point's rows again, with the new columns.
+  std::vector<std::pair<std::string, v1::PointResult>> points;
+  {
+    StatusOr<storage::Statement> q = db_->Prepare("SELECT campaign_id, result FROM lab_points");
+    if (!q.ok()) return q.status();
+    while (true) {
+      StatusOr<bool> row = q->Step();
+      if (!row.ok()) return row.status();
+      if (!*row) break;
+      v1::PointResult p;
+      if (p.ParseFromString(q->ColumnBlob(1))) points.emplace_back(q->ColumnText(0), std::move(p));
+    }
+  }
+  for (const auto& [campaign_id, p] : points) {
+    CONELAB_RETURN_IF_ERROR(PutAxisResults(campaign_id, p));
+    CONELAB_RETURN_IF_ERROR(PutStats(campaign_id, p));
+  }
+  return tx.Commit();
 }
 
 Status LabStore::AddFinishedColumn() {
@@ -294,7 +344,8 @@ Status LabStore::PutStats(const std::string& campaign_id, const v1::PointResult&
   if (result.stats_size() == 0) return Status::Ok();
   StatusOr<storage::Statement> put = db_->Prepare(
       "INSERT INTO lab_point_stats VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-      "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  static_assert(storage::kStatsColumnCount == 25, "a ? for each of kStatsColumns");
   if (!put.ok()) return put.status();
   // The device as the lab sent it and the serial of the rig that ran the point's first runs.
   const v1::Provenance* source = result.provenance_size() > 0 ? &result.provenance(0) : nullptr;
@@ -509,6 +560,11 @@ Status LabStore::Write(const std::string& campaign_id, const v1::PointResult& re
   put->Bind(1, campaign_id).Bind(2, result.point_index()).Bind(3, result.rig_id())
       .BindBlob(4, blob.data(), blob.size()).Bind(5, result.stats_size() > 0 ? 1 : 0);
   CONELAB_RETURN_IF_ERROR(put->Run());
+  CONELAB_RETURN_IF_ERROR(PutAxisResults(campaign_id, result));
+  return PutStats(campaign_id, result);
+}
+
+Status LabStore::PutAxisResults(const std::string& campaign_id, const v1::PointResult& result) {
   StatusOr<storage::Statement> clear =
       db_->Prepare("DELETE FROM lab_axis_results WHERE campaign_id = ? AND point_index = ?");
   if (!clear.ok()) return clear.status();
@@ -516,7 +572,7 @@ Status LabStore::Write(const std::string& campaign_id, const v1::PointResult& re
   CONELAB_RETURN_IF_ERROR(clear->Run());
   StatusOr<storage::Statement> axis = db_->Prepare(
       "INSERT INTO lab_axis_results VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-      "?, ?, ?)");
+      "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   if (!axis.ok()) return axis.status();
   for (const v1::AxisResult& a : result.runs()) {
     axis->Reset();
@@ -528,10 +584,14 @@ Status LabStore::Write(const std::string& campaign_id, const v1::PointResult& re
         .Bind(13, a.phase_deg()).Bind(14, a.relative_drift_pct_s())
         .Bind(15, a.platform_amplitude_deg()).Bind(16, a.sensor_amplitude_deg())
         .Bind(17, a.residual_rms_deg()).Bind(18, a.tracking_gain()).Bind(19, a.sensitivity_u_db())
-        .Bind(20, a.phase_u_deg()).Bind(21, a.relative_drift_u_pct_s());
+        .Bind(20, a.phase_u_deg()).Bind(21, a.relative_drift_u_pct_s())
+        .Bind(22, a.tilt_offset_deg()).Bind(23, a.tilt_offset_u_deg());
+    // kRunUncertaintyColumns, in their order.
+    const std::array<double, 8> figures = storage::RunUncertaintyFigures(a.uncertainty());
+    for (size_t k = 0; k < figures.size(); ++k) axis->Bind(static_cast<int>(24 + k), figures[k]);
     CONELAB_RETURN_IF_ERROR(axis->Run());
   }
-  return PutStats(campaign_id, result);
+  return Status::Ok();
 }
 
 Status LabStore::PutRigState(const std::string& rig_id, const std::string& state,

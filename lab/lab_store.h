@@ -78,10 +78,14 @@ class LabStore {
   // At Open: lab_points.finished added to a database from before it, and re-derived for rows
   // not marked (an earlier labd writes 0).
   Status AddFinishedColumn();
+  // At Open: the columns schema 7 of the public views added (a database from before them gets
+  // them, and its points' rows are written again from the stored results).
+  Status AddSchema7Columns();
   Status FillViewTables();
   // The public views' tables (caller holds the transaction).
   Status PutTimes(const v1::LabCampaign& c);
   Status PutStats(const std::string& campaign_id, const v1::PointResult& result);
+  Status PutAxisResults(const std::string& campaign_id, const v1::PointResult& result);
   std::mutex mutex_;
   std::unique_ptr<storage::Database> db_;
 };

@@ -170,6 +170,7 @@ grpc::Status RigServiceImpl::ListCampaigns(grpc::ServerContext* context,
   storage::CampaignQuery query;
   query.states.assign(request->states().begin(), request->states().end());
   query.name_contains = request->name_contains();
+  query.campaign_id_prefix = request->campaign_id_prefix();
   query.submitter = request->submitter();
   query.device_serial = request->device_serial();
   query.device = request->device();

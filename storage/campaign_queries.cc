@@ -76,6 +76,10 @@ StatusOr<CampaignPage> CampaignStore::ListCampaigns(const CampaignQuery& r) {
     return InvalidArgument("name_contains must be at most 256 bytes, got " +
                            std::to_string(r.name_contains.size()));
   }
+  if (r.campaign_id_prefix.size() > 64) {
+    return InvalidArgument("campaign_id_prefix must be at most 64 bytes, got " +
+                           std::to_string(r.campaign_id_prefix.size()));
+  }
   for (const auto& [name, text] : {std::pair<const char*, const std::string&>{"submitter", r.submitter},
                                    {"device_serial", r.device_serial}, {"device", r.device}}) {
     if (text.size() > 256) {
@@ -100,6 +104,7 @@ StatusOr<CampaignPage> CampaignStore::ListCampaigns(const CampaignQuery& r) {
     sql += ")";
   }
   if (!r.name_contains.empty()) sql += " AND instr(name, ?) > 0";
+  if (!r.campaign_id_prefix.empty()) sql += " AND instr(campaign_id, ?) = 1";
   sql += " ORDER BY submitted_unix_s DESC, campaign_id LIMIT ? OFFSET ?";
   std::lock_guard<std::mutex> lock(reader_mutex_);
   StatusOr<Statement> s = reader_db_->Prepare(sql);
@@ -112,6 +117,7 @@ StatusOr<CampaignPage> CampaignStore::ListCampaigns(const CampaignQuery& r) {
   if (r.submitted_before_unix_s > 0.0) s->Bind(k++, r.submitted_before_unix_s);
   for (const int state : r.states) s->Bind(k++, StateName(static_cast<v1::CampaignState>(state)));
   if (!r.name_contains.empty()) s->Bind(k++, r.name_contains);
+  if (!r.campaign_id_prefix.empty()) s->Bind(k++, r.campaign_id_prefix);
   s->Bind(k, page + 1);
   s->Bind(k + 1, static_cast<int64_t>(offset));
   CampaignPage out;

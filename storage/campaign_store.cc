@@ -24,8 +24,9 @@ namespace {
 constexpr int kChunkSamples = kTraceChunkSamples;
 
 // The columns of kStatsColumns, one placeholder each.
-constexpr const char* kStatsPlaceholders = ", ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?";
-static_assert(kStatsColumnCount == 18, "kStatsPlaceholders has a ? for each column");
+constexpr const char* kStatsPlaceholders =
+    ", ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?";
+static_assert(kStatsColumnCount == 25, "kStatsPlaceholders has a ? for each column");
 
 // One replicate_stats row: the statistics as protobuf (`blob`) and every figure as its column.
 StatusOr<Statement> PrepareStatsRow(Database* db) {
@@ -44,13 +45,14 @@ Status PutStatsRow(Statement* s, const std::string& campaign_id, int64_t point_i
   return s->Run();
 }
 
-// Statistics stored before schema 6 have their figures only in the blob: their rows written
-// again with the columns, once, at open.
+// Statistics stored before schema 6 (or 7) have their figures only in the blob: their rows
+// written again with the columns, once, at open.
 Status FillStatsColumns(Database* db) {
   std::vector<std::tuple<std::string, int64_t, std::string>> rows;
   {
     StatusOr<Statement> q =
-        db->Prepare("SELECT campaign_id, point_index, stats FROM replicate_stats WHERE phase_deg IS NULL");
+        db->Prepare("SELECT campaign_id, point_index, stats FROM replicate_stats WHERE phase_deg IS NULL OR "
+                    "tracking_gain IS NULL");
     if (!q.ok()) return q.status();
     while (true) {
       StatusOr<bool> row = q->Step();
@@ -72,6 +74,43 @@ Status FillStatsColumns(Database* db) {
   return t.Commit();
 }
 
+// Runs stored before schema 7 have their expanded uncertainties and coverage factors only in
+// their budget blob: the columns filled from it, once, at open.
+Status FillRunUncertaintyColumns(Database* db) {
+  std::vector<std::tuple<int64_t, std::string>> rows;
+  {
+    StatusOr<Statement> q = db->Prepare(
+        "SELECT rowid, uncertainty FROM axis_results WHERE sensitivity_k IS NULL AND uncertainty IS NOT NULL");
+    if (!q.ok()) return q.status();
+    while (true) {
+      StatusOr<bool> row = q->Step();
+      if (!row.ok()) return row.status();
+      if (!*row) break;
+      rows.emplace_back(q->ColumnInt(0), q->ColumnBlob(1));
+    }
+  }
+  if (rows.empty()) return Status::Ok();
+  Transaction t(db);
+  CONELAB_RETURN_IF_ERROR(t.Begin());
+  std::string sql = "UPDATE axis_results SET ";
+  for (size_t k = 0; k < kRunUncertaintyColumns.size(); ++k) {
+    sql += std::string(k ? ", " : "") + kRunUncertaintyColumns[k] + " = ?" + std::to_string(k + 1);
+  }
+  sql += " WHERE rowid = ?" + std::to_string(kRunUncertaintyColumns.size() + 1);
+  StatusOr<Statement> put = db->Prepare(sql);
+  if (!put.ok()) return put.status();
+  for (const auto& [rowid, blob] : rows) {
+    v1::UncertaintyBudget b;
+    if (!b.ParseFromString(blob)) continue;  // left NULL: the results report the blob itself
+    put->Reset();
+    const std::array<double, 8> figures = RunUncertaintyFigures(b);
+    for (size_t k = 0; k < figures.size(); ++k) put->Bind(static_cast<int>(k + 1), figures[k]);
+    put->Bind(static_cast<int>(figures.size() + 1), rowid);
+    CONELAB_RETURN_IF_ERROR(put->Run());
+  }
+  return t.Commit();
+}
+
 }  // namespace
 
 StatusOr<std::unique_ptr<CampaignStore>> CampaignStore::Open(const std::string& path,
@@ -83,6 +122,7 @@ StatusOr<std::unique_ptr<CampaignStore>> CampaignStore::Open(const std::string& 
   store->writer_db_ = std::move(*writer);
   CONELAB_RETURN_IF_ERROR(Migrate(store->writer_db_.get()));
   CONELAB_RETURN_IF_ERROR(FillStatsColumns(store->writer_db_.get()));
+  CONELAB_RETURN_IF_ERROR(FillRunUncertaintyColumns(store->writer_db_.get()));
   StatusOr<std::unique_ptr<Database>> reader = Database::Open(path, vfs);
   if (!reader.ok()) return reader.status();
   store->reader_db_ = std::move(*reader);
@@ -251,7 +291,7 @@ Status InsertRunRows(Database* db, const RunRecord& run) {
   CONELAB_RETURN_IF_ERROR(r->Run());
   StatusOr<Statement> a = db->Prepare(
       "INSERT INTO axis_results VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-      "?, ?, ?, ?, ?, ?)");
+      "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   if (!a.ok()) return a.status();
   for (const v1::AxisResult& x : run.axes) {
     const std::string budget = x.uncertainty().SerializeAsString();
@@ -265,6 +305,9 @@ Status InsertRunRows(Database* db, const RunRecord& run) {
         .Bind(17, x.sensitivity_u_db()).Bind(18, x.phase_u_deg())
         .Bind(19, x.relative_drift_u_pct_s()).Bind(20, x.tilt_offset_deg())
         .Bind(21, x.tilt_offset_u_deg()).BindBlob(22, budget.data(), budget.size());
+    // Schema 7's columns: kRunUncertaintyColumns, in their order.
+    const std::array<double, 8> figures = RunUncertaintyFigures(x.uncertainty());
+    for (size_t k = 0; k < figures.size(); ++k) a->Bind(static_cast<int>(23 + k), figures[k]);
     CONELAB_RETURN_IF_ERROR(a->Run());
   }
   return Status::Ok();

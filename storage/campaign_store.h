@@ -27,7 +27,7 @@
 
 namespace conelab::storage {
 
-inline constexpr int kSchemaVersion = 6;
+inline constexpr int kSchemaVersion = 7;
 inline constexpr int kTraceChunkSamples = 4096;
 // The largest GetPointTrace answer (the values alone); larger traces need a decimation.
 inline constexpr int64_t kMaxTraceResponseBytes = 16 << 20;
@@ -64,6 +64,7 @@ struct RunRecord {
 struct CampaignQuery {
   std::vector<int> states;  // v1::CampaignState values; empty: every state
   std::string name_contains;
+  std::string campaign_id_prefix;  // empty: any id
   std::string submitter;      // empty: anybody's
   std::string device_serial;  // empty: any
   std::string device;         // the spec's device profile (empty in a spec: bw-vg500); empty: any

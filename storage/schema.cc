@@ -255,6 +255,68 @@ JOIN campaigns c USING (campaign_id);
         "'CAMPAIGN_STATE_FINISHED'",
         // A lab's health checks (its request ids chk-…) check the rig, not the device mounted.
         " AND campaign_id NOT IN (SELECT campaign_id FROM campaigns WHERE request_id LIKE 'chk-%')"),
+    // 7: states in the views as the lower-case words the CLI and the API's JSON print
+    // ('finished', not 'CAMPAIGN_STATE_FINISHED'); each point's std of the phase and the drift,
+    // its amplitudes (with their std) and tracking gain as columns; each run's expanded
+    // uncertainties and coverage factors as columns (all filled at open for rows stored before:
+    // from the blobs). point_results gains the run's tilt offset, tracking phase, drifts and
+    // those U and k; point_summary the new statistics; point_figures a std column.
+    R"sql(
+ALTER TABLE replicate_stats ADD COLUMN phase_deg_std REAL;
+ALTER TABLE replicate_stats ADD COLUMN relative_drift_pct_s_std REAL;
+ALTER TABLE replicate_stats ADD COLUMN platform_amplitude_deg REAL;
+ALTER TABLE replicate_stats ADD COLUMN platform_amplitude_deg_std REAL;
+ALTER TABLE replicate_stats ADD COLUMN sensor_amplitude_deg REAL;
+ALTER TABLE replicate_stats ADD COLUMN sensor_amplitude_deg_std REAL;
+ALTER TABLE replicate_stats ADD COLUMN tracking_gain REAL;
+ALTER TABLE axis_results ADD COLUMN sensitivity_expanded_u_db REAL;
+ALTER TABLE axis_results ADD COLUMN sensitivity_k REAL;
+ALTER TABLE axis_results ADD COLUMN phase_expanded_u_deg REAL;
+ALTER TABLE axis_results ADD COLUMN phase_k REAL;
+ALTER TABLE axis_results ADD COLUMN relative_drift_expanded_u_pct_s REAL;
+ALTER TABLE axis_results ADD COLUMN relative_drift_k REAL;
+ALTER TABLE axis_results ADD COLUMN tilt_offset_expanded_u_deg REAL;
+ALTER TABLE axis_results ADD COLUMN tilt_offset_k REAL;
+DROP VIEW device_trends;
+DROP VIEW point_figures;
+DROP VIEW point_summary;
+DROP VIEW point_results;
+CREATE VIEW point_results AS
+SELECT c.campaign_id, c.rig_id, c.name AS campaign_name,
+       lower(replace(c.state, 'CAMPAIGN_STATE_', '')) AS campaign_state,
+       p.point_index, p.motion, p.freq_hz, p.freq_x_hz, p.freq_y_hz, p.cone_angle_deg,
+       a.axis, a.replicate, a.freq_hz AS axis_freq_hz, a.sensitivity_db, a.phase_deg,
+       a.relative_drift_pct_s, a.platform_amplitude_deg, a.sensor_amplitude_deg,
+       a.residual_rms_deg, a.tracking_gain, r.finished_unix_s,
+       a.sensitivity_u_db, a.phase_u_deg, a.relative_drift_u_pct_s,
+       a.tilt_offset_deg, a.tilt_offset_u_deg, a.command_amplitude_deg, a.tracking_phase_deg,
+       a.platform_drift_deg_s, a.sensor_drift_deg_s,
+       a.sensitivity_expanded_u_db, a.sensitivity_k, a.phase_expanded_u_deg, a.phase_k,
+       a.relative_drift_expanded_u_pct_s, a.relative_drift_k, a.tilt_offset_expanded_u_deg, a.tilt_offset_k,
+       c.device_serial, r.seed
+FROM axis_results a
+JOIN runs r USING (campaign_id, point_index, replicate)
+JOIN points p USING (campaign_id, point_index)
+JOIN campaigns c USING (campaign_id);
+CREATE VIEW point_summary AS
+SELECT c.campaign_id, c.rig_id, c.name AS campaign_name,
+       lower(replace(c.state, 'CAMPAIGN_STATE_', '')) AS campaign_state,
+       COALESCE(NULLIF(json_extract(c.spec_json, '$.points[' || p.point_index || '].device'), ''),
+                NULLIF(json_extract(c.spec_json, '$.device'), ''), 'bw-vg500') AS device,
+       c.device_serial, c.submitted_unix_s, c.finished_unix_s,
+       p.point_index, p.motion, p.freq_hz, p.freq_x_hz, p.freq_y_hz, p.cone_angle_deg,
+       p.settle_s, p.window_s, s.axis, s.axis_freq_hz, s.replicates,
+       s.sensitivity_db, s.sensitivity_db_std, s.sensitivity_u_db, s.sensitivity_expanded_u_db, s.sensitivity_k,
+       s.phase_deg, s.phase_u_deg, s.phase_expanded_u_deg, s.phase_k,
+       s.relative_drift_pct_s, s.relative_drift_u_pct_s, s.relative_drift_expanded_u_pct_s, s.relative_drift_k,
+       s.tilt_offset_deg, s.tilt_offset_u_deg, s.tilt_offset_expanded_u_deg, s.tilt_offset_k,
+       )sql" CONELAB_POINT_SUMMARY_7_COLUMNS R"sql(
+FROM replicate_stats s
+JOIN points p USING (campaign_id, point_index)
+JOIN campaigns c USING (campaign_id);
+)sql" CONELAB_POINT_FIGURES_VIEW_7 CONELAB_DEVICE_TRENDS_VIEW(
+        "'finished'",
+        " AND campaign_id NOT IN (SELECT campaign_id FROM campaigns WHERE request_id LIKE 'chk-%')"),
 };
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "core/common/status.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -63,6 +64,16 @@ std::string FormatNumber(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.9g", value);
   return buffer;
+}
+
+std::string FormatFixed(double value, int decimals) {
+  char format[16];
+  std::snprintf(format, sizeof format, "%%.%df", std::clamp(decimals, 0, 12));
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, format, value);
+  std::string text = buffer;
+  if (text[0] == '-' && text.find_first_not_of("-0.") == std::string::npos) text.erase(0, 1);
+  return text;
 }
 
 std::string FormatNumberDown(double value) {

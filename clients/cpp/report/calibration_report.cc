@@ -21,6 +21,7 @@
 #include <sstream>
 #include <thread>
 
+#include "core/common/format.h"
 #include "clients/cpp/report/svg_plot.h"
 #include "core/analysis/statistics.h"
 #include "core/common/fnv.h"
@@ -38,7 +39,7 @@ constexpr const char* kPalette[] = {"#1f5fa8", "#c0392b", "#2e8b57", "#8e44ad", 
 
 std::string H(const std::string& text) { return EscapeXml(text); }
 
-std::string Fixed(double v, int decimals) { return std::isfinite(v) ? FixedDecimals(v, decimals) : "—"; }
+std::string Fixed(double v, int decimals) { return std::isfinite(v) ? FormatFixed(v, decimals) : "—"; }
 
 std::string Number(double v) {
   if (!std::isfinite(v)) return "—";

@@ -6,6 +6,8 @@
 #include <limits>
 #include <numeric>
 
+#include "core/common/format.h"
+
 namespace conelab::report {
 namespace {
 
@@ -65,7 +67,7 @@ Ticks LinearTicks(double* lo, double* hi) {
   for (int i = 0; i <= n; ++i) {
     const double v = *lo + i * step;
     t.at.push_back(v);
-    t.labels.push_back(FixedDecimals(std::fabs(v) < step * 1e-9 ? 0.0 : v, decimals));
+    t.labels.push_back(FormatFixed(std::fabs(v) < step * 1e-9 ? 0.0 : v, decimals));
   }
   return t;
 }
@@ -127,12 +129,6 @@ std::string EscapeXml(const std::string& text) {
 }
 
 std::string Coord(double v) { return Format("%.2f", v); }
-
-std::string FixedDecimals(double v, int decimals) {
-  char format[16];
-  std::snprintf(format, sizeof format, "%%.%df", std::clamp(decimals, 0, 12));
-  return Format(format, v);
-}
 
 std::string RenderSvg(const PlotSpec& spec) {
   const double w = spec.width_px, h = spec.height_px;

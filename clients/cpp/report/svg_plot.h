@@ -36,7 +36,5 @@ std::string EscapeXml(const std::string& text);
 
 // A number in a fixed, locale-free format for SVG coordinates ("%.2f" without a negative zero).
 std::string Coord(double v);
-// `v` with `decimals` (0 to 12) decimals, locale-free, a zero never "-0.00".
-std::string FixedDecimals(double v, int decimals);
 
 }  // namespace conelab::report

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <unistd.h>
 
 #include "storage/campaign_store.h"
@@ -180,6 +181,133 @@ TEST(CampaignStore, SchemaSixFillsTheStatisticsColumnsOfOlderRowsAndItsViewsRead
   EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM device_trends"), 0);
   // A read-only connection writes nothing.
   EXPECT_FALSE((*db)->Execute("DELETE FROM campaigns").ok());
+}
+
+TEST(CampaignStore, SchemaSevenGivesLowerCaseStatesAndEveryFigureAsAColumn) {
+  // GIVEN a schema-6 database: a finished campaign with a serial, one run whose expanded
+  // uncertainties are only in its budget blob, and statistics whose std of the phase and the
+  // drift are only in their blob
+  TempDb t;
+  v1::AxisStatistics roll;
+  roll.set_axis("roll");
+  roll.set_replicates(3);
+  roll.set_freq_hz(2.0);
+  roll.set_sensitivity_db(-0.71);
+  roll.set_phase_deg(-60.3);
+  roll.set_phase_deg_std(0.021);
+  roll.set_relative_drift_pct_s(0.004);
+  roll.set_relative_drift_pct_s_std(0.017);
+  roll.set_platform_amplitude_deg(8.1);
+  roll.set_platform_amplitude_deg_std(1e-5);
+  roll.set_sensor_amplitude_deg(7.45);
+  roll.set_sensor_amplitude_deg_std(2e-5);
+  roll.set_tracking_gain(0.9999);
+  v1::UncertaintyBudget budget;
+  budget.mutable_sensitivity_db()->set_expanded(3.1e-4);
+  budget.mutable_sensitivity_db()->set_coverage_factor(2.0);
+  budget.mutable_phase_deg()->set_expanded(0.9);
+  budget.mutable_phase_deg()->set_coverage_factor(2.1);
+  budget.mutable_relative_drift_pct_s()->set_expanded(0.03);
+  budget.mutable_relative_drift_pct_s()->set_coverage_factor(2.2);
+  budget.mutable_tilt_offset_deg()->set_expanded(0.008);
+  budget.mutable_tilt_offset_deg()->set_coverage_factor(2.3);
+  {
+    StatusOr<std::unique_ptr<Database>> db = Database::Open(t.path());
+    ASSERT_TRUE(db.ok());
+    ASSERT_TRUE(Migrate(db->get(), 6).ok());
+    ASSERT_TRUE((*db)->Execute(R"sql(
+      INSERT INTO campaigns (campaign_id, rig_id, request_id, name, state, pacing, submitter,
+        submitted_unix_s, finished_unix_s, runs_total, spec, spec_json, device_serial)
+      VALUES ('cmp-1', 'rig', NULL, 'six', 'CAMPAIGN_STATE_FINISHED', 'PACING_FAST', 'alice', 1, 9, 3,
+              x'', '{}', 'SN-7');
+      INSERT INTO points (campaign_id, point_index, motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg)
+        VALUES ('cmp-1', 0, 'classical', 2, 2, 2, 8);
+      INSERT INTO runs VALUES ('cmp-1', 0, 0, 42, 12.5, 9);
+    )sql").ok());
+    std::string budget_blob, stats_blob;
+    budget.SerializeToString(&budget_blob);
+    roll.SerializeToString(&stats_blob);
+    StatusOr<Statement> run = (*db)->Prepare(
+        "INSERT INTO axis_results VALUES ('cmp-1', 0, 0, 'roll', 2, 8.1, 7.45, -0.71, -60.3, 0.004, 0.01, 8.1, "
+        "0.9999, -0.01, 0, 0, 1e-4, 0.4, 0.015, 0.002, 0.004, ?)");
+    ASSERT_TRUE(run.ok());
+    run->BindBlob(1, budget_blob.data(), budget_blob.size());
+    ASSERT_TRUE(run->Run().ok());
+    StatusOr<Statement> stats = (*db)->Prepare(
+        "INSERT INTO replicate_stats (campaign_id, point_index, axis, replicates, stats, sensitivity_db, "
+        "sensitivity_db_std, phase_deg) VALUES ('cmp-1', 0, 'roll', 3, ?, -0.71, 0, -60.3)");
+    ASSERT_TRUE(stats.ok());
+    stats->BindBlob(1, stats_blob.data(), stats_blob.size());
+    ASSERT_TRUE(stats->Run().ok());
+  }
+  // WHEN the store opens it
+  StatusOr<std::unique_ptr<CampaignStore>> store = CampaignStore::Open(t.path());
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  StatusOr<std::unique_ptr<Database>> db = Database::OpenReadOnly(t.path());
+  ASSERT_TRUE(db.ok()) << db.status().ToString();
+  // THEN the views say 'finished', as the CLI does, and device_trends (which keeps finished
+  // campaigns) has its four quantities
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM point_results WHERE campaign_state = 'finished'"), 1);
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM point_summary WHERE campaign_state = 'finished'"), 1);
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM device_trends WHERE device_serial = 'SN-7'"), 4);
+  // the run's U and k are columns, exactly the blob's
+  StatusOr<Statement> r = (*db)->Prepare(
+      "SELECT sensitivity_expanded_u_db, sensitivity_k, phase_expanded_u_deg, phase_k, "
+      "relative_drift_expanded_u_pct_s, relative_drift_k, tilt_offset_expanded_u_deg, tilt_offset_k, "
+      "tilt_offset_deg, tracking_phase_deg, seed, device_serial FROM point_results");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_TRUE(*r->Step());
+  const double expected[8] = {3.1e-4, 2.0, 0.9, 2.1, 0.03, 2.2, 0.008, 2.3};
+  for (int k = 0; k < 8; ++k) EXPECT_EQ(r->ColumnDouble(k), expected[k]) << k;
+  EXPECT_EQ(r->ColumnDouble(8), 0.002);
+  EXPECT_EQ(r->ColumnDouble(9), -0.01);
+  EXPECT_EQ(r->ColumnInt(10), 42);
+  EXPECT_EQ(r->ColumnText(11), "SN-7");
+  // and the statistics' std, amplitudes and gain are columns of point_summary, exactly the blob's
+  StatusOr<Statement> q = (*db)->Prepare(
+      "SELECT phase_deg_std, relative_drift_pct_s_std, platform_amplitude_deg, platform_amplitude_deg_std, "
+      "sensor_amplitude_deg, sensor_amplitude_deg_std, tracking_gain FROM point_summary");
+  ASSERT_TRUE(q.ok()) << q.status().ToString();
+  ASSERT_TRUE(*q->Step());
+  EXPECT_EQ(q->ColumnDouble(0), roll.phase_deg_std());
+  EXPECT_EQ(q->ColumnDouble(1), roll.relative_drift_pct_s_std());
+  EXPECT_EQ(q->ColumnDouble(2), roll.platform_amplitude_deg());
+  EXPECT_EQ(q->ColumnDouble(3), roll.platform_amplitude_deg_std());
+  EXPECT_EQ(q->ColumnDouble(4), roll.sensor_amplitude_deg());
+  EXPECT_EQ(q->ColumnDouble(5), roll.sensor_amplitude_deg_std());
+  EXPECT_EQ(q->ColumnDouble(6), roll.tracking_gain());
+  // point_figures carries each quantity's std (none kept for the tilt offset)
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM point_figures WHERE quantity = 'phase' AND std = 0.021"), 1);
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM point_figures WHERE quantity = 'relative_drift' AND "
+                             "std = 0.017"), 1);
+  EXPECT_EQ(Count(db->get(), "SELECT COUNT(*) FROM point_figures WHERE quantity = 'tilt_offset' AND "
+                             "std IS NULL"), 1);
+}
+
+TEST(CampaignStore, ListsCampaignsByIdPrefix) {
+  TempDb t;
+  StatusOr<std::unique_ptr<CampaignStore>> store = CampaignStore::Open(t.path());
+  ASSERT_TRUE(store.ok());
+  for (const char* id : {"cmp-1a2b", "cmp-1a2c", "cmp-9f00", "cmp-%_x"}) {
+    ASSERT_TRUE((*store)->InsertCampaign(MakeCampaign(id, "alice", "")).ok());
+  }
+  auto ids = [&](const std::string& prefix) {
+    CampaignQuery q;
+    q.campaign_id_prefix = prefix;
+    std::set<std::string> out;
+    StatusOr<CampaignPage> page = (*store)->ListCampaigns(q);
+    if (!page.ok()) return out;
+    for (const v1::Campaign& c : page->campaigns) out.insert(c.campaign_id());
+    return out;
+  };
+  EXPECT_EQ(ids("cmp-1a"), (std::set<std::string>{"cmp-1a2b", "cmp-1a2c"}));
+  EXPECT_EQ(ids("cmp-1a2c"), (std::set<std::string>{"cmp-1a2c"}));
+  EXPECT_EQ(ids("cmp-9"), (std::set<std::string>{"cmp-9f00"}));
+  EXPECT_EQ(ids("cmp-%"), (std::set<std::string>{"cmp-%_x"}));  // no LIKE wildcards
+  EXPECT_TRUE(ids("1a").empty());                              // a prefix, not a substring
+  CampaignQuery too_long;
+  too_long.campaign_id_prefix = std::string(65, 'c');
+  EXPECT_EQ((*store)->ListCampaigns(too_long).status().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(CampaignStore, RequestIdsBelongToTheirSubmitter) {
