@@ -110,6 +110,8 @@ conelab_server_test(server_hostile_test 65 600 -m unittest -v test_hostile)
 conelab_server_test(lab_integration_test 66 600 -m unittest -v test_lab)
 # The Python client's traces (numpy, the SQLite decoder) and the Bode-plot example.
 conelab_server_test(python_client_test 71 300 -m unittest -v test_python_client)
+# The CLI's human output against a server: ids by prefix, times, units, no negative zeros.
+conelab_server_test(cli_output_test 73 300 -m unittest -v test_cli_output)
 # The servers as services: systemd readiness, the log, --log-level.
 conelab_server_test(server_service_test 72 300 -m unittest -v test_service)
 # The rig server's dashboard (--http): pages, /api against the gRPC answers, roles.

@@ -15,6 +15,7 @@ add_library(conelab_cli_lib STATIC
   cli/server_commands.cc
   cli/args.cc
   cli/json_output.cc
+  cli/text_table.cc
   cli/common_options.cc
   cli/motion_commands.cc
   cli/kinematics_commands.cc

@@ -236,6 +236,19 @@ class KinematicsTest(unittest.TestCase):
         low = run_json("kinematics", "envelope", "--motion", "classical", "--freq", "0.1")
         self.assertGreaterEqual(low["max_cone_angle_deg"], 10.0)
 
+    def test_envelope_text_is_a_table_of_the_limits(self):
+        e = run_json("kinematics", "envelope", "--motion", "classical", "--freq", "2")
+        code, out, err = run("kinematics", "envelope", "--motion", "classical", "--freq", "2")
+        self.assertEqual(code, 0, err)
+        lines = out.splitlines()
+        self.assertEqual(lines[0].split(), ["limit", "max", "cone", "angle", "[°]"])
+        rows = {line.split()[0]: line.split()[1:] for line in lines[1:4]}
+        for limit in ("stroke", "leg_speed", "leg_acceleration"):
+            self.assertEqual(rows[limit][0], "%.3f" % e[limit + "_max_deg"])
+            self.assertEqual(len(rows[limit]) > 1, limit == e["limiting"])  # "<- binds"
+        self.assertIn("largest cone angle: %.3f° (%s)" % (e["max_cone_angle_deg"], e["limiting"]), lines[4])
+        self.assertIn("0.000, 0.000, 0.100 m", lines[4])
+
     def test_envelope_and_simulate_share_the_default_apex(self):
         # Both say it (pivot_m), both use 0.1 m above the plate, and simulate refuses a cone just
         # above the envelope's maximum at that apex with the envelope's own figure

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "clients/cpp/cli/text_table.h"
+
 namespace conelab::cli {
 namespace {
 
@@ -51,9 +53,24 @@ std::string Compact(const JsonValue& value) {
 }
 
 std::string TextNumber(double value) {
+  if (value == 0.0) return "0";  // never "-0"
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.10g", value);
   return buffer;
+}
+
+// A time key of the JSON ("submitted_unix_s", "unix_s") shows in text as the time it is:
+// "submitted (UTC)", "2026-12-23 15:31:03".
+constexpr std::string_view kUnixSuffix = "unix_s";
+bool IsTimeKey(const std::string& key, const JsonValue& value) {
+  return value.is_number() && key.size() >= kUnixSuffix.size() &&
+         key.compare(key.size() - kUnixSuffix.size(), kUnixSuffix.size(), kUnixSuffix) == 0;
+}
+std::string TextKey(const std::string& key, const JsonValue& value) {
+  if (!IsTimeKey(key, value)) return key;
+  std::string name = key.substr(0, key.size() - kUnixSuffix.size());
+  if (!name.empty() && name.back() == '_') name.pop_back();
+  return (name.empty() ? "time" : name) + " (UTC)";
 }
 
 // A scalar or an array on one line; objects inside arrays as compact JSON.
@@ -76,18 +93,23 @@ void AppendInline(const JsonValue& value, std::string* out) {
 
 void AppendObject(const JsonValue& object, int indent, std::string* out) {
   size_t width = 0;
-  for (const auto& [key, value] : object.items()) width = std::max(width, key.size());
+  for (const auto& [key, value] : object.items()) width = std::max(width, TextKey(key, value).size());
   for (const auto& [key, value] : object.items()) {
+    const std::string shown = TextKey(key, value);
     out->append(static_cast<size_t>(indent), ' ');
-    out->append(key);
+    out->append(shown);
     if (value.is_object()) {
       out->append(":\n");
       AppendObject(value, indent + 2, out);
       continue;
     }
     out->append(": ");
-    out->append(width - key.size(), ' ');
-    AppendInline(value, out);
+    out->append(width - shown.size(), ' ');
+    if (IsTimeKey(key, value)) {
+      out->append(UtcTimeText(value.get<double>()));
+    } else {
+      AppendInline(value, out);
+    }
     out->push_back('\n');
   }
 }

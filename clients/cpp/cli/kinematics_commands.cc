@@ -1,6 +1,8 @@
 #include <cmath>
 
 #include "clients/cpp/cli/commands.h"
+#include "clients/cpp/cli/text_table.h"
+#include "core/common/format.h"
 #include "rig/point_runner.h"
 #include "core/kinematics/envelope.h"
 #include "core/kinematics/stewart_kinematics.h"
@@ -109,6 +111,26 @@ JsonValue Envelope(const ParsedArgs& args) {
   return out;
 }
 
+// The envelope as a small table: each limit's own largest angle, the binding one marked.
+std::string EnvelopeTable(const JsonValue& j) {
+  TextTable table;
+  table.AddColumn("limit", TextTable::Align::kLeft);
+  table.AddColumn("max cone angle [°]");
+  table.AddColumn("", TextTable::Align::kLeft);
+  const std::string limiting = j.at("limiting").get<std::string>();
+  for (const auto& [name, key] : {std::pair<const char*, const char*>{"stroke", "stroke_max_deg"},
+                                  {"leg_speed", "leg_speed_max_deg"},
+                                  {"leg_acceleration", "leg_acceleration_max_deg"}}) {
+    table.AddRow({name, FormatFixed(j.at(key).get<double>(), 3), limiting == name ? "<- binds" : ""});
+  }
+  const JsonValue& pivot = j.at("pivot_m");
+  std::string out = table.Render();
+  out += "largest cone angle: " + FormatFixed(j.at("max_cone_angle_deg").get<double>(), 3) + "° (" + limiting +
+         "), apex (pivot) at " + FormatFixed(pivot[0].get<double>(), 3) + ", " + FormatFixed(pivot[1].get<double>(), 3) +
+         ", " + FormatFixed(pivot[2].get<double>(), 3) + " m in the platform frame\n";
+  return out;
+}
+
 }  // namespace
 
 std::vector<CommandSpec> KinematicsCommands() {
@@ -142,7 +164,7 @@ std::vector<CommandSpec> KinematicsCommands() {
   commands.push_back({"kinematics envelope",
                       "the largest cone angle (or swing amplitude) [deg] the platform can run at a "
                       "frequency, and the limit that binds",
-                      envelope_options, Envelope});
+                      envelope_options, Envelope, "", EnvelopeTable});
   return commands;
 }
 

@@ -149,8 +149,8 @@ JsonValue RigReport(const ParsedArgs& args) {
   const int64_t issued = IssuedAt(args);
   report::ReportInput in;
   FillOperatorFields(args, &in);
-  const std::string id = *args.Optional("_");
   client::RigClient rig = Client(args);
+  const std::string id = RigCampaignId(args, rig);
   const v1::Campaign c = Check(rig.Get(id));
   const v1::CampaignResults results = Check(rig.Results(id));
   const v1::RigInfo info = Check(rig.Info());
@@ -179,8 +179,8 @@ JsonValue LabReport(const ParsedArgs& args) {
   const int64_t issued = IssuedAt(args);
   report::ReportInput in;
   FillOperatorFields(args, &in);
-  const std::string id = *args.Optional("_");
   client::LabClient lab = Lab(args);
+  const std::string id = LabCampaignId(args, lab);
   const v1::LabCampaign c = Check(lab.Get(id));
   const v1::LabCampaignResults results = Check(lab.Results(id));
   in.server = "lab server " + lab.target();

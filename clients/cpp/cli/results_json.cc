@@ -1,6 +1,10 @@
 #include "clients/cpp/cli/results_json.h"
 
+#include <algorithm>
 #include <cstdio>
+
+#include "clients/cpp/cli/text_table.h"
+#include "core/common/format.h"
 
 namespace conelab::cli {
 namespace {
@@ -23,13 +27,6 @@ JsonValue StatsJson(const v1::AxisStatistics& s) {
   out["replicates"] = s.replicates();
   AddUncertainties(s, &out);
   return out;
-}
-
-std::string Cell(const JsonValue* axis, const char* key, const char* format) {
-  if (axis == nullptr || Member(*axis, key) == nullptr) return "";
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, format, axis->at(key).get<double>());
-  return buffer;
 }
 
 }  // namespace
@@ -95,37 +92,55 @@ JsonArray PointsJson(const std::vector<v1::PointResult>& points) {
 }
 
 std::string PointsTable(const JsonValue& result) {
-  // Per axis: S with its standard uncertainty u (k = 1) and the replicates' std, the phase with
-  // its u, the drift with its expanded U (about 95 %: the interval is drift -+ U).
-  std::string out;
-  char line[320];
-  std::snprintf(line, sizeof line,
-                "%-10s %6s %6s %7s | %9s %7s %7s %8s %5s %8s %7s | %9s %7s %7s %8s %5s %8s %7s\n",
-                "motion", "fx Hz", "fy Hz", "cone°", "roll S dB", "u", "std", "phase°", "u",
-                "drift%/s", "U", "pitch S", "u", "std", "phase°", "u", "drift%/s", "U");
-  out += line;
-  for (const JsonValue& p : result.at("points")) {
-    const JsonValue& axes = p.at("axes");
-    std::string cells[2];
-    const char* names[2] = {"roll", "pitch"};
-    for (int i = 0; i < 2; ++i) {
-      const JsonValue* a = Member(axes, names[i]);
-      const JsonValue* budget = a == nullptr ? nullptr : Member(*a, "uncertainty");
-      const JsonValue* drift = budget == nullptr ? nullptr : Member(*budget, "relative_drift_pct_s");
-      char cell[160];
-      std::snprintf(cell, sizeof cell, "%9s %7s %7s %8s %5s %8s %7s",
-                    Cell(a, "sensitivity_db", "%.4f").c_str(), Cell(a, "sensitivity_u_db", "%.4f").c_str(),
-                    Cell(a, "sensitivity_db_std", "%.4f").c_str(), Cell(a, "phase_deg", "%.2f").c_str(),
-                    Cell(a, "phase_u_deg", "%.2f").c_str(), Cell(a, "relative_drift_pct_s", "%.4f").c_str(),
-                    Cell(drift, "expanded", "%.4f").c_str());
-      cells[i] = cell;
+  // Per axis: S with its standard uncertainty u (k = 1) and, over two or more replicates, their
+  // std; the phase with its u; V_p with its expanded U (about 95 %: the interval is V_p -+ U).
+  const JsonValue& points = result.at("points");
+  int most_replicates = 0;
+  for (const JsonValue& p : points) {
+    for (const auto& [axis, a] : p.at("axes").items()) {
+      if (const JsonValue* n = Member(a, "replicates")) most_replicates = std::max(most_replicates, n->get<int>());
     }
-    std::snprintf(line, sizeof line, "%-10s %6.2f %6.2f %7.3f | %s | %s\n",
-                  p.at("motion").get_ref<const std::string&>().c_str(), p.at("freq_x_hz").get<double>(),
-                  p.at("freq_y_hz").get<double>(), p.at("cone_angle_deg").get<double>(),
-                  cells[0].c_str(), cells[1].c_str());
-    out += line;
   }
+  const bool with_std = most_replicates > 1;  // one replicate has no spread to show
+  TextTable table;
+  using Align = TextTable::Align;
+  table.AddColumn("motion", Align::kLeft);
+  table.AddColumn("fx [Hz]");
+  table.AddColumn("fy [Hz]");
+  table.AddColumn("cone [°]");
+  for (const char* axis : {"roll", "pitch"}) {
+    table.AddColumn(std::string(axis) + " S [dB]", Align::kRight, /*group_break=*/true);
+    table.AddColumn("u [dB]");
+    if (with_std) table.AddColumn("std [dB]");
+    table.AddColumn("phase [°]");
+    table.AddColumn("u [°]");
+    table.AddColumn("V_p [%/s]");
+    table.AddColumn("U [%/s]");
+  }
+  auto cell = [](const JsonValue* object, const char* key, int decimals) -> std::string {
+    const JsonValue* v = object == nullptr ? nullptr : Member(*object, key);
+    return v == nullptr || !v->is_number() ? "" : FormatFixed(v->get<double>(), decimals);
+  };
+  for (const JsonValue& p : points) {
+    std::vector<std::string> row = {p.at("motion").get<std::string>(), cell(&p, "freq_x_hz", 2),
+                                    cell(&p, "freq_y_hz", 2), cell(&p, "cone_angle_deg", 3)};
+    for (const char* axis : {"roll", "pitch"}) {
+      const JsonValue* a = Member(p.at("axes"), axis);
+      const JsonValue* budget = a == nullptr ? nullptr : Member(*a, "uncertainty");
+      row.push_back(cell(a, "sensitivity_db", 4));
+      row.push_back(cell(a, "sensitivity_u_db", 4));
+      if (with_std) row.push_back(cell(a, "sensitivity_db_std", 4));
+      row.push_back(cell(a, "phase_deg", 2));
+      row.push_back(cell(a, "phase_u_deg", 2));
+      row.push_back(cell(a, "relative_drift_pct_s", 4));
+      row.push_back(cell(budget == nullptr ? nullptr : Member(*budget, "relative_drift_pct_s"), "expanded", 4));
+    }
+    table.AddRow(std::move(row));
+  }
+  std::string out = table.Render();
+  out += "u: standard uncertainty (k = 1); U: expanded (about 95 %)";
+  out += with_std ? "; std: over " + std::to_string(most_replicates) + " replicates\n"
+                  : "; one replicate: no std\n";
   return out;
 }
 

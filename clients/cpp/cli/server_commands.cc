@@ -11,6 +11,7 @@
 #include "clients/cpp/cli/progress_bar.h"
 #include "clients/cpp/cli/results_json.h"
 #include "clients/cpp/cli/server_connection.h"
+#include "clients/cpp/cli/text_table.h"
 #include "clients/cpp/client/lab_client.h"
 #include "clients/cpp/client/rig_client.h"
 #include "clients/cpp/report/calibration_report.h"
@@ -73,6 +74,53 @@ client::LabClient Lab(const ParsedArgs& args) {
                              args.Optional("cert").value_or(""), args.Optional("key").value_or(""));
   if (!connection.ok()) throw UsageError(connection.status().message());
   return client::LabClient(address, *connection);
+}
+
+namespace {
+
+// The ids among `matches` the prefix names: exactly one, or a UsageError (none: "" — the
+// caller passes the prefix on and the server answers NOT_FOUND).
+std::string UniqueMatch(const std::string& given, const std::vector<std::string>& matches) {
+  if (matches.size() == 1) return matches[0];
+  if (matches.empty()) return "";
+  std::string listed;
+  for (size_t i = 0; i < matches.size() && i < 5; ++i) listed += (i ? ", " : "") + matches[i];
+  throw UsageError("campaign id " + QuoteForMessage(given) + " is ambiguous: " + listed +
+                   (matches.size() > 5 ? ", ..." : "") + " begin with it (give more of the id)");
+}
+
+}  // namespace
+
+std::string RigCampaignId(const ParsedArgs& args, client::RigClient& rig) {
+  const std::string given = *args.Optional("_");
+  constexpr size_t kFullLength = 36;  // "cmp-" and 32 hex digits
+  if (given.size() >= kFullLength || given.empty()) return given;
+  for (const std::string& prefix : {given, "cmp-" + given}) {
+    if (prefix != given && given.rfind("cmp-", 0) == 0) break;
+    v1::ListCampaignsRequest request;
+    request.set_campaign_id_prefix(prefix);
+    request.set_page_size(6);
+    const v1::ListCampaignsResponse page = Check(rig.List(request));
+    std::vector<std::string> ids;
+    for (const v1::Campaign& c : page.campaigns()) ids.push_back(c.campaign_id());
+    if (const std::string id = UniqueMatch(given, ids); !id.empty()) return id;
+  }
+  return given;
+}
+
+std::string LabCampaignId(const ParsedArgs& args, client::LabClient& lab) {
+  const std::string given = *args.Optional("_");
+  if (given.empty()) return given;
+  const v1::ListLabCampaignsResponse all = Check(lab.List());
+  for (const std::string& prefix : {given, "lab-" + given}) {
+    std::vector<std::string> ids;
+    for (const v1::LabCampaign& c : all.campaigns()) {
+      if (c.campaign_id() == given) return given;
+      if (c.campaign_id().rfind(prefix, 0) == 0) ids.push_back(c.campaign_id());
+    }
+    if (const std::string id = UniqueMatch(given, ids); !id.empty()) return id;
+  }
+  return given;
 }
 
 // Bad input the server refused (it names the field): exit 2.
@@ -263,33 +311,38 @@ JsonValue List(const ParsedArgs& args) {
 }
 
 std::string ListTable(const JsonValue& result) {
-  std::string out;
-  char line[256];
-  std::snprintf(line, sizeof line, "%-36s %-10s %9s %-9s %s\n", "campaign_id", "state", "runs",
-                "pacing", "name");
-  out += line;
-  for (const JsonValue& c : result.at("campaigns")) {
-    char runs[32];
-    std::snprintf(runs, sizeof runs, "%d/%d", static_cast<int>(c.at("runs_done").get<double>()),
-                  static_cast<int>(c.at("runs_total").get<double>()));
-    std::snprintf(line, sizeof line, "%-36s %-10s %9s %-9s %s\n", c.at("campaign_id").get_ref<const std::string&>().c_str(),
-                  c.at("state").get_ref<const std::string&>().c_str(), runs, c.at("pacing").get_ref<const std::string&>().c_str(),
-                  c.at("name").get_ref<const std::string&>().c_str());
-    out += line;
+  TextTable table;
+  using Align = TextTable::Align;
+  for (const char* h : {"campaign_id", "state"}) table.AddColumn(h, Align::kLeft);
+  table.AddColumn("runs");
+  for (const char* h : {"pacing", "submitted (UTC)", "submitter", "device serial", "name"}) {
+    table.AddColumn(h, Align::kLeft);
   }
+  for (const JsonValue& c : result.at("campaigns")) {
+    table.AddRow({c.at("campaign_id").get<std::string>(), c.at("state").get<std::string>(),
+                  std::to_string(c.at("runs_done").get<int64_t>()) + "/" + std::to_string(c.at("runs_total").get<int64_t>()),
+                  c.at("pacing").get<std::string>(), UtcTimeText(c.at("submitted_unix_s").get<double>()),
+                  c.at("submitter").get<std::string>(), c.at("device_serial").get<std::string>(),
+                  c.at("name").get<std::string>()});
+  }
+  std::string out = table.Render();
   if (!result.at("next_page_token").get_ref<const std::string&>().empty()) {
     out += "(more: --page-token " + result.at("next_page_token").get_ref<const std::string&>() + ")\n";
   }
   return out;
 }
 
-JsonValue Show(const ParsedArgs& args) { return CampaignJson(Check(Client(args).Get(*args.Optional("_")))); }
+JsonValue Show(const ParsedArgs& args) {
+  client::RigClient rig = Client(args);
+  return CampaignJson(Check(rig.Get(RigCampaignId(args, rig))));
+}
 
 // `campaign trace`: one run's stored trace, the platform's (pose, legs) or the device's (its
 // tilt), as CSV with a header row of names with units, or as JSON {"columns", "rows"}.
 JsonValue Trace(const ParsedArgs& args) {
   v1::GetPointTraceRequest request;
-  request.set_campaign_id(*args.Optional("_"));
+  client::RigClient rig = Client(args);
+  request.set_campaign_id(RigCampaignId(args, rig));
   request.set_point_index(static_cast<int>(args.WholeNumber("point", Range{0, 1e6, false, false, ""}, "point index")));
   request.set_replicate(
       args.Has("replicate") ? static_cast<int>(args.WholeNumber("replicate", Range{0, 1e6, false, false, ""}, "replicate"))
@@ -337,7 +390,8 @@ JsonValue Trace(const ParsedArgs& args) {
 }
 
 JsonValue Cancel(const ParsedArgs& args) {
-  return CampaignJson(Check(Client(args).Cancel(*args.Optional("_"))));
+  client::RigClient rig = Client(args);
+  return CampaignJson(Check(rig.Cancel(RigCampaignId(args, rig))));
 }
 
 JsonValue ResultsJson(const v1::CampaignResults& results) {
@@ -350,19 +404,20 @@ JsonValue ResultsJson(const v1::CampaignResults& results) {
 }
 
 JsonValue Results(const ParsedArgs& args) {
-  return ResultsJson(Check(Client(args).Results(*args.Optional("_"))));
+  client::RigClient rig = Client(args);
+  return ResultsJson(Check(rig.Results(RigCampaignId(args, rig))));
 }
 
 JsonValue Wait(const ParsedArgs& args) {
   client::RigClient c = Client(args);
-  const v1::Campaign ended = Check(c.Wait(*args.Optional("_")));
+  const v1::Campaign ended = Check(c.Wait(RigCampaignId(args, c)));
   if (ended.state() != v1::CAMPAIGN_STATE_FINISHED) SetExitCode(1);
   return CampaignJson(ended);
 }
 
 JsonValue Watch(const ParsedArgs& args) {
   client::RigClient c = Client(args);
-  const std::string id = *args.Optional("_");
+  const std::string id = RigCampaignId(args, c);
   ProgressBar bar(id.substr(0, 12), /*lines=*/true);
   v1::Campaign ended;
   const Status s = c.Watch(id, [&](const v1::CampaignEvent& e) {
@@ -522,11 +577,7 @@ std::string LabChecksTable(const JsonValue& result) {
                 "S roll dB", "S pitch dB", "phase roll°", "phase pitch°", "note");
   out += line;
   for (const JsonValue& c : result.at("checks")) {
-    const std::time_t t = static_cast<std::time_t>(c.at("unix_s").get<double>());
-    char when[32];
-    std::tm tm{};
-    gmtime_r(&t, &tm);
-    std::strftime(when, sizeof when, "%Y-%m-%d %H:%M:%S", &tm);
+    const std::string when = UtcTimeText(c.at("unix_s").get<double>());
     // "-": a quantity the check does not measure (null in --json).
     const auto cell = [&](const char* key) {
       const JsonValue& v = c.at(key);
@@ -535,7 +586,7 @@ std::string LabChecksTable(const JsonValue& result) {
       std::snprintf(text, sizeof text, "%.3e", v.get<double>());
       return std::string(text);
     };
-    std::snprintf(line, sizeof line, "%-20s %-6s %12s %12s %12s %12s  %s\n", when,
+    std::snprintf(line, sizeof line, "%-20s %-6s %12s %12s %12s %12s  %s\n", when.c_str(),
                   c.at("passed").get<bool>() ? "yes" : "NO", cell("sensitivity_roll_db").c_str(),
                   cell("sensitivity_pitch_db").c_str(), cell("phase_roll_deg").c_str(),
                   cell("phase_pitch_deg").c_str(), c.at("note").get_ref<const std::string&>().c_str());
@@ -713,8 +764,14 @@ std::string LabListTable(const JsonValue& result) {
   return out;
 }
 
-JsonValue LabShow(const ParsedArgs& args) { return LabCampaignJson(Check(Lab(args).Get(*args.Optional("_")))); }
-JsonValue LabCancel(const ParsedArgs& args) { return LabCampaignJson(Check(Lab(args).Cancel(*args.Optional("_")))); }
+JsonValue LabShow(const ParsedArgs& args) {
+  client::LabClient lab = Lab(args);
+  return LabCampaignJson(Check(lab.Get(LabCampaignId(args, lab))));
+}
+JsonValue LabCancel(const ParsedArgs& args) {
+  client::LabClient lab = Lab(args);
+  return LabCampaignJson(Check(lab.Cancel(LabCampaignId(args, lab))));
+}
 
 JsonValue LabResultsJson(const v1::LabCampaignResults& results) {
   JsonValue j;
@@ -725,18 +782,20 @@ JsonValue LabResultsJson(const v1::LabCampaignResults& results) {
 }
 
 JsonValue LabResults(const ParsedArgs& args) {
-  return LabResultsJson(Check(Lab(args).Results(*args.Optional("_"))));
+  client::LabClient lab = Lab(args);
+  return LabResultsJson(Check(lab.Results(LabCampaignId(args, lab))));
 }
 
 JsonValue LabWait(const ParsedArgs& args) {
-  const v1::LabCampaign ended = Check(Lab(args).Wait(*args.Optional("_")));
+  client::LabClient lab = Lab(args);
+  const v1::LabCampaign ended = Check(lab.Wait(LabCampaignId(args, lab)));
   if (ended.state() != v1::CAMPAIGN_STATE_FINISHED) SetExitCode(1);
   return LabCampaignJson(ended);
 }
 
 JsonValue LabWatch(const ParsedArgs& args) {
   client::LabClient lab = Lab(args);
-  const std::string id = *args.Optional("_");
+  const std::string id = LabCampaignId(args, lab);
   ProgressBar bar(id.substr(0, 12), /*lines=*/true);
   const v1::LabCampaign ended = Check(lab.Wait(id, [&](const v1::LabCampaign& c) {
     bar.Update(c.points_done(), c.points());

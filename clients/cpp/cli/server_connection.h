@@ -26,6 +26,12 @@ bool IsInputError(const Status& s);
 // A server error: bad input is exit 2 (UsageError), the rest, named by its code, exit 1.
 [[noreturn]] void Throw(const Status& s);
 
+// The campaign the command's ID names, git-style: the id itself, or the one campaign whose id
+// starts with it (`cmp-` may be left out: 1a2b finds cmp-1a2b…). A prefix two campaigns share is
+// a UsageError naming them; one nobody has is passed on as given (the server says NOT_FOUND).
+std::string RigCampaignId(const ParsedArgs& args, client::RigClient& rig);
+std::string LabCampaignId(const ParsedArgs& args, client::LabClient& lab);
+
 template <typename T>
 T Check(StatusOr<T> result) {
   if (!result.ok()) Throw(result.status());
