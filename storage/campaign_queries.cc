@@ -309,22 +309,40 @@ StatusOr<v1::PointTrace> CampaignStore::Trace(const TraceQuery& r) {
     }
   }
   StatusOr<Statement> s = reader_db_->Prepare(
-      "SELECT columns, data FROM trace_chunks WHERE campaign_id = ? AND point_index = ? AND "
-      "replicate = ? AND stream = ? ORDER BY chunk_index");
+      "SELECT columns, data, chunk_index, samples FROM trace_chunks WHERE campaign_id = ? AND "
+      "point_index = ? AND replicate = ? AND stream = ? ORDER BY chunk_index");
   if (!s.ok()) return s.status();
   s->Bind(1, r.campaign_id).Bind(2, r.point_index).Bind(3, r.replicate).Bind(4, stream);
   v1::PointTrace out;
   out.set_stream(stream);
   long sample = 0;
+  int64_t chunks = 0;
+  std::string columns_text;
   while (true) {
     StatusOr<bool> row = s->Step();
     if (!row.ok()) return row.status();
     if (!*row) break;
+    // Every chunk of the run, in order, each with the first one's columns and the samples its
+    // row says: anything else would shift values between columns or times without a word.
+    const int64_t index = s->ColumnInt(2);
+    const std::string where = stream + " trace chunk " + std::to_string(index) + " of campaign '" + r.campaign_id +
+                              "' point " + std::to_string(r.point_index) + " replicate " + std::to_string(r.replicate);
+    if (index != chunks) return Status(StatusCode::kDataLoss, where + ": chunk " + std::to_string(chunks) + " is missing");
+    ++chunks;
     if (out.columns_size() == 0) {
-      for (const std::string& c : Split(s->ColumnText(0))) out.add_columns(c);
+      columns_text = s->ColumnText(0);
+      for (const std::string& c : Split(columns_text)) out.add_columns(c);
+    } else if (s->ColumnText(0) != columns_text) {
+      return Status(StatusCode::kDataLoss, where + ": its columns differ from the first chunk's");
     }
     StatusOr<TraceChunk> chunk = DecodeTraceChunk(s->ColumnBlob(1));
-    if (!chunk.ok()) return chunk.status();
+    if (!chunk.ok()) return Status(chunk.status().code(), where + ": " + chunk.status().message());
+    if (chunk->columns != out.columns_size() || chunk->samples != s->ColumnInt(3)) {
+      return Status(StatusCode::kDataLoss, where + ": holds " + std::to_string(chunk->samples) + " samples of " +
+                                               std::to_string(chunk->columns) + " columns, its row says " +
+                                               std::to_string(s->ColumnInt(3)) + " of " +
+                                               std::to_string(out.columns_size()));
+    }
     for (int i = 0; i < chunk->samples; ++i, ++sample) {
       if (sample % decimation != 0) continue;
       for (int c = 0; c < chunk->columns; ++c) {

@@ -64,11 +64,16 @@ StatusOr<TraceChunk> DecodeTraceChunk(const std::string& blob) {
   }
   std::string plain(static_cast<size_t>(c) * n * 8, '\0');
   uLongf size = static_cast<uLongf>(plain.size());
-  const int rc = uncompress(reinterpret_cast<Bytef*>(plain.data()), &size,
-                            reinterpret_cast<const Bytef*>(blob.data() + 12),
-                            static_cast<uLong>(blob.size() - 12));
+  uLong consumed = static_cast<uLong>(blob.size() - 12);
+  const int rc = uncompress2(reinterpret_cast<Bytef*>(plain.data()), &size,
+                             reinterpret_cast<const Bytef*>(blob.data() + 12), &consumed);
   if (rc != Z_OK || size != plain.size()) {
     return Status(StatusCode::kDataLoss, "trace chunk: corrupt data");
+  }
+  // Bytes after the compressed data are not part of a chunk this codec wrote.
+  if (consumed != blob.size() - 12) {
+    return Status(StatusCode::kDataLoss, "trace chunk: " + std::to_string(blob.size() - 12 - consumed) +
+                                             " bytes after its data");
   }
   TraceChunk chunk;
   chunk.columns = static_cast<int>(c);

@@ -465,6 +465,44 @@ TEST(CampaignStore, ATraceAnswerIsBoundedAndNamesTheDecimationThatFits) {
   EXPECT_EQ(half->samples(), 55000);
 }
 
+TEST(CampaignStore, ATraceWithAMissingOrMisshapenChunkIsRefusedNotShifted) {
+  TempDb t;
+  {
+    StatusOr<std::unique_ptr<CampaignStore>> store = CampaignStore::Open(t.path());
+    ASSERT_TRUE(store.ok());
+    ASSERT_TRUE((*store)->InsertCampaign(MakeCampaign("cmp-1", "alice", "")).ok());
+    // GIVEN a stored trace of three chunks
+    RunRecord run;
+    run.campaign_id = "cmp-1";
+    run.point.set_motion("classical");
+    run.traces.push_back(TraceData{"platform", {"t_s", "x_m"}, std::vector<double>(2 * 3 * kTraceChunkSamples, 1.0)});
+    ASSERT_TRUE((*store)->InsertRun(run).ok());
+    TraceQuery whole;
+    whole.campaign_id = "cmp-1";
+    ASSERT_EQ((*store)->Trace(whole)->samples(), 3 * kTraceChunkSamples);
+  }
+  auto damaged = [&](const char* sql) {
+    StatusOr<std::unique_ptr<Database>> db = Database::Open(t.path());
+    EXPECT_TRUE((*db)->Execute(sql).ok());
+    db->reset();
+    StatusOr<std::unique_ptr<CampaignStore>> store = CampaignStore::Open(t.path());
+    TraceQuery q;
+    q.campaign_id = "cmp-1";
+    return (*store)->Trace(q).status();
+  };
+  // WHEN a chunk's row claims other samples, THEN the trace is DATA_LOSS naming the chunk
+  Status s = damaged("UPDATE trace_chunks SET samples = samples - 1 WHERE chunk_index = 1");
+  EXPECT_EQ(s.code(), StatusCode::kDataLoss);
+  EXPECT_NE(s.message().find("platform trace chunk 1 of campaign 'cmp-1' point 0 replicate 0"), std::string::npos)
+      << s.message();
+  // and one with other columns, and a missing middle chunk
+  s = damaged("UPDATE trace_chunks SET samples = samples + 1, columns = 't_s,y_m' WHERE chunk_index = 1");
+  EXPECT_NE(s.message().find("its columns differ"), std::string::npos) << s.message();
+  s = damaged("DELETE FROM trace_chunks WHERE chunk_index = 1");
+  EXPECT_EQ(s.code(), StatusCode::kDataLoss);
+  EXPECT_NE(s.message().find("chunk 1 is missing"), std::string::npos) << s.message();
+}
+
 TEST(CampaignStore, CrashesAndRigStateAreDurable) {
   TempDb t;
   {

@@ -51,6 +51,10 @@ TEST(TraceCodec, RefusesDamagedBlobsWithoutAllocatingForTheirClaims) {
   const Status s = DecodeTraceChunk(bomb).status();
   EXPECT_EQ(s.code(), StatusCode::kDataLoss);
   EXPECT_NE(s.message().find("inconsistent"), std::string::npos) << s.message();
+  // Bytes after the compressed data: not a chunk this codec wrote.
+  const Status trailing = DecodeTraceChunk(blob + "xyz").status();
+  EXPECT_EQ(trailing.code(), StatusCode::kDataLoss);
+  EXPECT_NE(trailing.message().find("3 bytes after its data"), std::string::npos) << trailing.message();
 }
 
 }  // namespace
