@@ -41,6 +41,12 @@ install(FILES deploy/cyclonedds-loopback.xml deploy/cyclonedds-lan.xml deploy/ri
               deploy/labd.example.json deploy/geometry-default.json deploy/geometry-compact.json
         DESTINATION ${CONELAB_SHARE_DIR} COMPONENT common)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT common)
+# The ROS 2 message package of the streams (dds.ros2_names): its package files and the .msg
+# files generated from the IDL, for a ROS 2 workspace.
+install(FILES deploy/ros2/conelab_msgs/package.xml deploy/ros2/conelab_msgs/CMakeLists.txt
+        DESTINATION ${CONELAB_SHARE_DIR}/ros2/conelab_msgs COMPONENT common)
+install(DIRECTORY ${CONELAB_ROS2_MSG_DIR}/ DESTINATION ${CONELAB_SHARE_DIR}/ros2/conelab_msgs/msg
+        COMPONENT common FILES_MATCHING PATTERN "*.msg")
 
 # --- the Python client: the package and the stubs generated from the .proto files ---
 install(DIRECTORY clients/python/conelab_client DESTINATION ${CONELAB_PY_DIR} COMPONENT python

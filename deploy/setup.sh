@@ -16,6 +16,8 @@ PACKAGES=(
   # the Debian packages (cpack's dependency lists: dpkg-shlibdeps) and their install test
   # (systemd-analyze verify/security of the units, adduser in the maintainer scripts)
   dpkg-dev systemd adduser
+  # the ROS 2 naming test's DDS of another vendor (eProsima Fast DDS and its type generator)
+  libfastrtps-dev fastddsgen
   # TLS and token hashing (OpenSSL), test certificates (openssl)
   libssl-dev openssl
   # tests, fuzzing (clang's libFuzzer) and benchmarks

@@ -3,9 +3,10 @@
 namespace conelab::lab {
 
 StatusOr<std::unique_ptr<HeartbeatMonitor>> HeartbeatMonitor::Create(uint32_t domain,
-                                                                      const std::string& config) {
+                                                                      const std::string& config,
+                                                                      dds::Naming naming) {
   std::unique_ptr<HeartbeatMonitor> m(new HeartbeatMonitor());
-  StatusOr<std::unique_ptr<dds::Participant>> participant = dds::Participant::Create(domain, config);
+  StatusOr<std::unique_ptr<dds::Participant>> participant = dds::Participant::Create(domain, config, naming);
   if (!participant.ok()) return participant.status();
   m->participant_ = std::move(*participant);
   StatusOr<std::unique_ptr<dds::ReaderLoop>> loop = dds::ReaderLoop::Create(m->participant_.get(), {dds::Topic::kStatus});

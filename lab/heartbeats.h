@@ -40,7 +40,8 @@ class HeartbeatMonitor {
  public:
   // A participant on `domain` (`config`: Cyclone XML or file:// URI; empty: $CYCLONEDDS_URI or
   // the built-in loopback configuration) reading conelab_status.
-  static StatusOr<std::unique_ptr<HeartbeatMonitor>> Create(uint32_t domain, const std::string& config);
+  static StatusOr<std::unique_ptr<HeartbeatMonitor>> Create(uint32_t domain, const std::string& config,
+                                                            dds::Naming naming = dds::Naming::kConelab);
   ~HeartbeatMonitor();
 
   std::optional<Heartbeat> Last(const std::string& rig_id) const;

@@ -173,11 +173,12 @@ void LogStartup(const v1::LabConfig& config, int port) {
   }
   const std::string host = config.listen().substr(0, config.listen().rfind(':'));
   spdlog::info("conelab-labd {} on {}:{} ({}), db {}, rigs [{}], poll {:g} s, rig timeout {:g} s, "
-               "heartbeats {}, tokens [{}]",
+               "heartbeats {}{}, tokens [{}]",
                CONELAB_VERSION, host, port,
                config.plaintext() ? "plaintext" : (config.tls().client_ca_file().empty() ? "tls" : "mutual tls"),
                config.db_path(), rigs, config.poll_interval_s(), config.rig_timeout_s(),
-               config.no_heartbeats() ? "off" : "dds domain " + std::to_string(config.dds_domain()), tokens);
+               config.no_heartbeats() ? "off" : "dds domain " + std::to_string(config.dds_domain()),
+               config.dds().ros2_names() ? " with ROS 2 names" : "", tokens);
 }
 
 int Run(int argc, char** argv) {
@@ -210,11 +211,12 @@ int Run(int argc, char** argv) {
   if (const Status s = server::LockDatabase(config.db_path(), "conelab-labd"); !s.ok()) return Fail(1, s.message());
   StatusOr<std::unique_ptr<LabStore>> store = LabStore::Open(config.db_path());
   if (!store.ok()) return Fail(1, "database " + config.db_path() + ": " + store.status().message());
+  const dds::Naming naming = config.dds().ros2_names() ? dds::Naming::kRos2 : dds::Naming::kConelab;
   std::unique_ptr<HeartbeatMonitor> heartbeats;
   if (!config.no_heartbeats()) {
     StatusOr<std::unique_ptr<HeartbeatMonitor>> monitor = HeartbeatMonitor::Create(
         static_cast<uint32_t>(config.dds_domain()),
-        config.dds_config().empty() ? "" : "file://" + config.dds_config());
+        config.dds_config().empty() ? "" : "file://" + config.dds_config(), naming);
     if (!monitor.ok()) return Fail(1, "DDS heartbeats: " + monitor.status().message());
     heartbeats = *std::move(monitor);
   }
@@ -236,7 +238,8 @@ int Run(int argc, char** argv) {
   if (!config.http_listen().empty()) {
     if (!config.no_heartbeats()) {
       StatusOr<std::unique_ptr<server::LiveFeed>> feed = server::LiveFeed::Create(
-          static_cast<uint32_t>(config.dds_domain()), config.dds_config().empty() ? "" : "file://" + config.dds_config());
+          static_cast<uint32_t>(config.dds_domain()), config.dds_config().empty() ? "" : "file://" + config.dds_config(),
+          naming);
       if (!feed.ok()) return Fail(1, "live view: " + feed.status().message());
       live = *std::move(feed);
     }

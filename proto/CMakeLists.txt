@@ -35,8 +35,17 @@ protobuf_generate(TARGET conelab_grpc LANGUAGE grpc
 target_link_libraries(conelab_grpc PUBLIC conelab::proto gRPC::grpc++)
 
 # DDS types: idlc emits C99; compile it once here rather than into every consumer.
+# The same streams under ROS 2's names (RigConfig.dds.ros2_names): an IDL and .msg files
+# generated from conelab_stream.idl (cmake/Ros2Msgs.cmake), compiled beside it.
+include(${PROJECT_SOURCE_DIR}/cmake/Ros2Msgs.cmake)
+set(CONELAB_ROS2_MSG_DIR ${CMAKE_CURRENT_BINARY_DIR}/ros2/conelab_msgs/msg PARENT_SCOPE)
+conelab_ros2_msgs(${CMAKE_CURRENT_SOURCE_DIR}/dds/conelab_stream.idl ${CMAKE_CURRENT_BINARY_DIR}/conelab_msgs.idl
+                  ${CMAKE_CURRENT_BINARY_DIR}/ros2/conelab_msgs/msg)
 idlc_generate(TARGET conelab_dds_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/dds/conelab_stream.idl)
-add_library(conelab_dds_types STATIC ${CMAKE_CURRENT_BINARY_DIR}/conelab_stream.c)
+idlc_generate(TARGET conelab_ros2_idl FILES ${CMAKE_CURRENT_BINARY_DIR}/conelab_msgs.idl)
+add_library(conelab_dds_types STATIC ${CMAKE_CURRENT_BINARY_DIR}/conelab_stream.c
+  ${CMAKE_CURRENT_BINARY_DIR}/conelab_msgs.c)
+add_dependencies(conelab_dds_types conelab_ros2_idl)
 add_library(conelab::dds_types ALIAS conelab_dds_types)
 add_dependencies(conelab_dds_types conelab_dds_idl)
 target_include_directories(conelab_dds_types SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})

@@ -76,6 +76,7 @@ Status CheckRigIdIsFree(dds::Participant* participant, uint32_t domain, const st
 StatusOr<std::unique_ptr<DdsPublisher>> DdsPublisher::Create(uint32_t domain,
                                                              const std::string& config,
                                                              const std::string& rig_id,
+                                                             dds::Naming naming,
                                                              size_t queue_capacity) {
   std::unique_ptr<DdsPublisher> p(new DdsPublisher());
   sem_init(&p->ready_, 0, 0);
@@ -83,7 +84,7 @@ StatusOr<std::unique_ptr<DdsPublisher>> DdsPublisher::Create(uint32_t domain,
   p->capacity_ = queue_capacity;
   p->fast_.slots.resize(queue_capacity);
   p->reliable_.slots.resize(1024);
-  StatusOr<std::unique_ptr<dds::Participant>> participant = dds::Participant::Create(domain, config);
+  StatusOr<std::unique_ptr<dds::Participant>> participant = dds::Participant::Create(domain, config, naming);
   if (!participant.ok()) return participant.status();
   p->participant_ = std::move(*participant);
   CONELAB_RETURN_IF_ERROR(CheckRigIdIsFree(p->participant_.get(), domain, rig_id));

@@ -39,8 +39,10 @@ class PiMutex {
 
 class DdsPublisher {
  public:
+  // `naming`: conelab's topic and type names, or ROS 2's (RigConfig.dds.ros2_names).
   static StatusOr<std::unique_ptr<DdsPublisher>> Create(uint32_t domain, const std::string& config,
                                                         const std::string& rig_id,
+                                                        dds::Naming naming = dds::Naming::kConelab,
                                                         size_t queue_capacity = 1 << 16);
   ~DdsPublisher();
 

@@ -29,9 +29,10 @@ void RollPitchYawDeg(const double q[4], double out[3]) {
 
 }  // namespace
 
-StatusOr<std::unique_ptr<LiveFeed>> LiveFeed::Create(uint32_t domain, const std::string& config) {
+StatusOr<std::unique_ptr<LiveFeed>> LiveFeed::Create(uint32_t domain, const std::string& config,
+                                                     dds::Naming naming) {
   std::unique_ptr<LiveFeed> f(new LiveFeed());
-  StatusOr<std::unique_ptr<dds::Participant>> participant = dds::Participant::Create(domain, config);
+  StatusOr<std::unique_ptr<dds::Participant>> participant = dds::Participant::Create(domain, config, naming);
   if (!participant.ok()) return participant.status();
   f->participant_ = std::move(*participant);
   StatusOr<std::unique_ptr<dds::ReaderLoop>> loop =

@@ -45,7 +45,9 @@ struct LiveSnapshot {
 
 class LiveFeed {
  public:
-  static StatusOr<std::unique_ptr<LiveFeed>> Create(uint32_t domain, const std::string& config);
+  // `naming`: the rigs' (RigConfig.dds.ros2_names / LabConfig.dds).
+  static StatusOr<std::unique_ptr<LiveFeed>> Create(uint32_t domain, const std::string& config,
+                                                    dds::Naming naming = dds::Naming::kConelab);
   ~LiveFeed();
 
   // Every rig's latest state (rig_id empty), or one rig's.

@@ -321,11 +321,12 @@ void LogStartup(const v1::RigConfig& config, const std::string& config_file,
   }
   const std::string host = config.listen().substr(0, config.listen().rfind(':'));
   spdlog::info("conelab-rigd {} rig {} ({} backend, {:g} Hz servo, device serial {}) on {}:{} "
-               "({}), db {}, dds domain {}{}, pacing {}, config {}, tokens [{}]",
+               "({}), db {}, dds domain {}{}{}, pacing {}, config {}, tokens [{}]",
                CONELAB_VERSION, config.rig_id(), rig.kind, rig.servo_rate_hz, config.device_serial(),
                host, port, config.plaintext() ? "plaintext" : (config.tls().client_ca_file().empty() ? "tls" : "mutual tls"),
                config.db_path(), config.dds_domain(),
                config.dds_config().empty() ? "" : " (" + config.dds_config() + ")",
+               config.dds().ros2_names() ? " with ROS 2 names (rt/conelab/...)" : "",
                config.pacing() == v1::PACING_FAST ? "fast" : "realtime",
                config_file.empty() ? "none" : config_file, tokens);
 }
@@ -373,8 +374,9 @@ int Run(int argc, char** argv) {
 
   StatusOr<std::unique_ptr<storage::CampaignStore>> store = OpenStore(config.db_path(), hooks);
   if (!store.ok()) return Fail(1, store.status().message());
+  const dds::Naming naming = config.dds().ros2_names() ? dds::Naming::kRos2 : dds::Naming::kConelab;
   StatusOr<std::unique_ptr<DdsPublisher>> dds = DdsPublisher::Create(
-      static_cast<uint32_t>(config.dds_domain()), dds_config, config.rig_id());
+      static_cast<uint32_t>(config.dds_domain()), dds_config, config.rig_id(), naming);
   if (!dds.ok()) return Fail(1, dds.status().message());
 
   // The rig backend (config `backend`), wrapped in the test hooks.
@@ -405,7 +407,7 @@ int Run(int argc, char** argv) {
   std::unique_ptr<HttpGateway> http;
   if (!config.http_listen().empty()) {
     // The live view reads the rig's own DDS streams, as any subscriber on its domain does.
-    StatusOr<std::unique_ptr<LiveFeed>> feed = LiveFeed::Create(static_cast<uint32_t>(config.dds_domain()), dds_config);
+    StatusOr<std::unique_ptr<LiveFeed>> feed = LiveFeed::Create(static_cast<uint32_t>(config.dds_domain()), dds_config, naming);
     if (!feed.ok()) return Fail(1, "live view: " + feed.status().message());
     live = *std::move(feed);
     HttpGateway::Options http_options;

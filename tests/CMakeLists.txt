@@ -160,3 +160,31 @@ add_test(NAME install_test
   COMMAND sh -c "\"${CMAKE_CPACK_COMMAND}\" -G DEB --config CPackConfig.cmake >cpack.log && \"${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh\" packages 70"
   WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 set_tests_properties(install_test PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+
+# ROS 2 naming (dds.ros2_names) read by a DDS of another vendor: an eProsima Fast DDS subscriber
+# (tests/interop/fastdds_peer.cc) built from the generated conelab_msgs.idl with fastddsgen,
+# subscribing by ROS 2's topic and type names (Debian's libfastrtps-dev and fastddsgen).
+find_program(CONELAB_FASTDDSGEN fastddsgen)
+find_package(fastcdr QUIET)
+find_package(fastrtps QUIET)
+if(CONELAB_FASTDDSGEN AND fastcdr_FOUND AND fastrtps_FOUND)
+  set(_fastdds_gen ${CMAKE_CURRENT_BINARY_DIR}/fastdds_gen)
+  set(_fastdds_files ${_fastdds_gen}/conelab_msgs.cxx ${_fastdds_gen}/conelab_msgsPubSubTypes.cxx)
+  add_custom_command(
+    OUTPUT ${_fastdds_files} ${_fastdds_gen}/conelab_msgs.h ${_fastdds_gen}/conelab_msgsPubSubTypes.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${_fastdds_gen}
+    COMMAND ${CONELAB_FASTDDSGEN} -replace -d ${_fastdds_gen} ${PROJECT_BINARY_DIR}/proto/conelab_msgs.idl
+    DEPENDS ${PROJECT_BINARY_DIR}/proto/conelab_msgs.idl
+    COMMENT "Generating the Fast DDS types of conelab_msgs.idl"
+    VERBATIM)
+  add_executable(fastdds_peer interop/fastdds_peer.cc ${_fastdds_files})
+  target_include_directories(fastdds_peer SYSTEM PRIVATE ${_fastdds_gen})
+  target_link_libraries(fastdds_peer PRIVATE fastrtps fastcdr)
+  conelab_server_test(ros2_names_test 74 300 -m unittest -v test_ros2_names)
+  set_property(TEST ros2_names_test APPEND PROPERTY ENVIRONMENT
+    "CONELAB_FASTDDS_PEER=$<TARGET_FILE:fastdds_peer>"
+    "FASTRTPS_DEFAULT_PROFILES_FILE=${CMAKE_CURRENT_SOURCE_DIR}/interop/fastdds-loopback.xml"
+    "CONELAB_ROS2_MSG_DIR=${CONELAB_ROS2_MSG_DIR}")
+else()
+  message(WARNING "fastddsgen or Fast DDS (libfastrtps-dev) missing: the ROS 2 naming test is left out (deploy/setup.sh installs them)")
+endif()

@@ -35,7 +35,31 @@ dds_qos_t* QosFor(Topic t) {
 
 }  // namespace
 
-std::string_view TopicName(Topic t) {
+// The ROS 2 types are the conelab types under other names: the same C structs, member for member.
+#define CONELAB_SAME_LAYOUT(conelab_type, ros2_type)                                        \
+  static_assert(sizeof(conelab_type) == sizeof(ros2_type) &&                                \
+                    alignof(conelab_type) == alignof(ros2_type),                            \
+                #ros2_type " must have " #conelab_type "'s layout");
+CONELAB_SAME_LAYOUT(conelab_dds_PoseSample, conelab_msgs_msg_dds__PoseSample_)
+CONELAB_SAME_LAYOUT(conelab_dds_LegSample, conelab_msgs_msg_dds__LegSample_)
+CONELAB_SAME_LAYOUT(conelab_dds_TiltSample, conelab_msgs_msg_dds__TiltSample_)
+CONELAB_SAME_LAYOUT(conelab_dds_Event, conelab_msgs_msg_dds__Event_)
+CONELAB_SAME_LAYOUT(conelab_dds_RigStatus, conelab_msgs_msg_dds__RigStatus_)
+CONELAB_SAME_LAYOUT(conelab_dds_ImuSample, conelab_msgs_msg_dds__ImuSample_)
+#undef CONELAB_SAME_LAYOUT
+
+std::string_view TopicName(Topic t, Naming naming) {
+  if (naming == Naming::kRos2) {
+    switch (t) {
+      case Topic::kPose: return "rt/conelab/pose";
+      case Topic::kLegs: return "rt/conelab/legs";
+      case Topic::kTilt: return "rt/conelab/tilt";
+      case Topic::kEvents: return "rt/conelab/events";
+      case Topic::kStatus: return "rt/conelab/status";
+      case Topic::kImu: return "rt/conelab/imu";
+    }
+    return "";
+  }
   switch (t) {
     case Topic::kPose: return "conelab_pose";
     case Topic::kLegs: return "conelab_legs";
@@ -58,7 +82,18 @@ StatusOr<Topic> TopicFromShortName(std::string_view name) {
                   "' (topics: pose, legs, tilt, events, status, imu)");
 }
 
-const dds_topic_descriptor_t* TopicDescriptor(Topic t) {
+const dds_topic_descriptor_t* TopicDescriptor(Topic t, Naming naming) {
+  if (naming == Naming::kRos2) {
+    switch (t) {
+      case Topic::kPose: return &conelab_msgs_msg_dds__PoseSample__desc;
+      case Topic::kLegs: return &conelab_msgs_msg_dds__LegSample__desc;
+      case Topic::kTilt: return &conelab_msgs_msg_dds__TiltSample__desc;
+      case Topic::kEvents: return &conelab_msgs_msg_dds__Event__desc;
+      case Topic::kStatus: return &conelab_msgs_msg_dds__RigStatus__desc;
+      case Topic::kImu: return &conelab_msgs_msg_dds__ImuSample__desc;
+    }
+    return nullptr;
+  }
   switch (t) {
     case Topic::kPose: return &conelab_dds_PoseSample_desc;
     case Topic::kLegs: return &conelab_dds_LegSample_desc;
@@ -118,13 +153,15 @@ void ReaderLoop::Stop() {
   if (waitset_.get() > 0) (void)dds_waitset_set_trigger(waitset_.get(), true);
 }
 
-StatusOr<std::unique_ptr<Participant>> Participant::Create(uint32_t domain, const std::string& config) {
+StatusOr<std::unique_ptr<Participant>> Participant::Create(uint32_t domain, const std::string& config,
+                                                          Naming naming) {
   std::string effective = config;
   if (effective.empty()) {
     const char* env = std::getenv("CYCLONEDDS_URI");
     effective = env != nullptr && *env ? env : LoopbackConfig();
   }
   std::unique_ptr<Participant> p(new Participant());
+  p->naming_ = naming;
   const dds_entity_t d = dds_create_domain(domain, effective.c_str());
   // PRECONDITION_NOT_MET: the domain exists already in this process (another participant):
   // then it has its configuration and the participant joins it.
@@ -145,9 +182,9 @@ Participant::~Participant() {
 StatusOr<dds_entity_t> Participant::TopicHandle(Topic t) {
   const size_t i = static_cast<size_t>(t);
   if (topics_[i] > 0) return topics_[i];
-  const std::string name(TopicName(t));
+  const std::string name(TopicName(t, naming_));
   const dds_entity_t topic =
-      dds_create_topic(participant_.get(), TopicDescriptor(t), name.c_str(), nullptr, nullptr);
+      dds_create_topic(participant_.get(), TopicDescriptor(t, naming_), name.c_str(), nullptr, nullptr);
   if (topic < 0) return DdsError(topic, "create topic " + name);
   topics_[i] = topic;
   return topic;
@@ -168,6 +205,8 @@ StatusOr<Entity> Participant::CreateReader(Topic t) {
   if (!topic.ok()) return topic.status();
   dds_qos_t* qos = QosFor(t);
   if (!Reliable(t)) dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 4096);
+  // ROS 2's topics are keyless: one history for every rig's heartbeats, not one per rig.
+  if (t == Topic::kStatus && naming_ == Naming::kRos2) dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 256);
   const dds_entity_t r = dds_create_reader(participant_.get(), *topic, qos, nullptr);
   dds_delete_qos(qos);
   if (r < 0) return DdsError(r, "create reader");

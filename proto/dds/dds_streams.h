@@ -10,6 +10,11 @@
 //   conelab_status  RigStatus    reliable, transient-local, keep-last 1   heartbeat, 1 Hz
 //   conelab_imu     ImuSample    best-effort, keep-last 64     raw sensor samples, when enabled
 //
+// With ROS 2's naming (Naming::kRos2, RigConfig.dds.ros2_names) the same streams are the topics
+// rt/conelab/pose, rt/conelab/legs, ... (ROS 2's /conelab/pose, ...) of the keyless types
+// conelab_msgs::msg::dds_::PoseSample_, ... (conelab_msgs.idl, generated from this IDL; the same
+// C layout, so samples are written and read as the conelab::dds structs).
+//
 // The domain is created with the loopback configuration shipped in deploy/ (embedded at build
 // time) unless a configuration is given or CYCLONEDDS_URI is set.
 #pragma once
@@ -24,17 +29,20 @@
 
 #include <dds/dds.h>
 
+#include "conelab_msgs.h"
 #include "conelab_stream.h"
 #include "core/common/status.h"
 
 namespace conelab::dds {
 
 enum class Topic { kPose, kLegs, kTilt, kEvents, kStatus, kImu };
+// How the streams are named on the wire: conelab's own, or ROS 2's.
+enum class Naming { kConelab, kRos2 };
 
-std::string_view TopicName(Topic topic);
+std::string_view TopicName(Topic topic, Naming naming = Naming::kConelab);
 // "pose" | "legs" | "tilt" | "events" | "status" | "imu" -> Topic; NOT_FOUND otherwise.
 StatusOr<Topic> TopicFromShortName(std::string_view name);
-const dds_topic_descriptor_t* TopicDescriptor(Topic topic);
+const dds_topic_descriptor_t* TopicDescriptor(Topic topic, Naming naming = Naming::kConelab);
 
 // An owned DDS entity handle.
 class Entity {
@@ -55,9 +63,11 @@ class Entity {
 // URIs; empty: $CYCLONEDDS_URI if set, else the embedded loopback configuration).
 class Participant {
  public:
-  static StatusOr<std::unique_ptr<Participant>> Create(uint32_t domain, const std::string& config);
+  static StatusOr<std::unique_ptr<Participant>> Create(uint32_t domain, const std::string& config,
+                                                       Naming naming = Naming::kConelab);
   ~Participant();
   dds_entity_t get() const { return participant_.get(); }
+  Naming naming() const { return naming_; }
 
   // A writer or reader of `topic` with the topic's QoS.
   StatusOr<Entity> CreateWriter(Topic topic);
@@ -66,6 +76,7 @@ class Participant {
  private:
   Participant() = default;
   StatusOr<dds_entity_t> TopicHandle(Topic topic);
+  Naming naming_ = Naming::kConelab;
   Entity domain_;
   Entity participant_;
   dds_entity_t topics_[6] = {0, 0, 0, 0, 0, 0};

@@ -965,9 +965,9 @@ std::string RigOf(dds::Topic topic, const void* data) {
 // topic list` / `ros2 topic hz`). Reliable topics keep history (events, status): their first
 // samples may be older than the window.
 JsonValue StreamSurvey(const ParsedArgs& args, const std::vector<dds::Topic>& topics, uint32_t domain,
-                       const std::string& config) {
+                       const std::string& config, dds::Naming naming) {
   const double seconds = args.NumberOr("timeout", Range{0, 3600, true, false, "s"}, 2.0);
-  StatusOr<std::unique_ptr<dds::Participant>> participant = dds::Participant::Create(domain, config);
+  StatusOr<std::unique_ptr<dds::Participant>> participant = dds::Participant::Create(domain, config, naming);
   if (!participant.ok()) throw std::runtime_error(participant.status().message());
   std::vector<dds::Entity> readers;
   for (const dds::Topic t : topics) {
@@ -1006,7 +1006,7 @@ JsonValue StreamSurvey(const ParsedArgs& args, const std::vector<dds::Topic>& to
       total += n;
     }
     JsonValue t;
-    t["topic"] = std::string(dds::TopicName(topics[k]));
+    t["topic"] = std::string(dds::TopicName(topics[k], naming));
     t["samples"] = total;
     t["rate_hz"] = static_cast<double>(total) / elapsed;
     t["live"] = total > 0;
@@ -1021,27 +1021,22 @@ JsonValue StreamSurvey(const ParsedArgs& args, const std::vector<dds::Topic>& to
 }
 
 std::string StreamSurveyText(const JsonValue& j) {
-  std::string out;
-  char line[256];
-  std::snprintf(line, sizeof line, "%-16s %9s %10s  %s\n", "topic", "samples", "rate [Hz]", "rigs (rate [Hz])");
-  out += line;
+  TextTable table;
+  table.AddColumn("topic", TextTable::Align::kLeft);
+  table.AddColumn("samples");
+  table.AddColumn("rate [Hz]");
+  table.AddColumn("rigs (rate [Hz])", TextTable::Align::kLeft);
   for (const JsonValue& t : j.at("topics")) {
     std::string rigs;
     for (const JsonValue& r : t.at("rigs")) {
-      char one[128];
-      std::snprintf(one, sizeof one, "%s%s (%.1f)", rigs.empty() ? "" : ", ",
-                    r.at("rig_id").get_ref<const std::string&>().c_str(), r.at("rate_hz").get<double>());
-      rigs += one;
+      rigs += (rigs.empty() ? "" : ", ") + r.at("rig_id").get<std::string>() + " (" +
+              FormatFixed(r.at("rate_hz").get<double>(), 1) + ")";
     }
-    std::snprintf(line, sizeof line, "%-16s %9lld %10.1f  %s\n", t.at("topic").get_ref<const std::string&>().c_str(),
-                  static_cast<long long>(t.at("samples").get<double>()), t.at("rate_hz").get<double>(),
-                  rigs.empty() ? "(silent)" : rigs.c_str());
-    out += line;
+    table.AddRow({t.at("topic").get<std::string>(), std::to_string(t.at("samples").get<int64_t>()),
+                  FormatFixed(t.at("rate_hz").get<double>(), 1), rigs.empty() ? "(silent)" : rigs});
   }
-  char tail[96];
-  std::snprintf(tail, sizeof tail, "(%.1f s on DDS domain %d)\n", j.at("seconds").get<double>(),
-                static_cast<int>(j.at("dds_domain").get<double>()));
-  return out + tail;
+  return table.Render() + "(" + FormatFixed(j.at("seconds").get<double>(), 1) + " s on DDS domain " +
+         std::to_string(j.at("dds_domain").get<int64_t>()) + ")\n";
 }
 
 // A survey printed as JSON (--json) or as its table; the command prints nothing more.
@@ -1058,32 +1053,29 @@ JsonValue PrintSurvey(const ParsedArgs& args, const JsonValue& survey) {
 }
 
 JsonValue Stream(const ParsedArgs& args) {
-  const int survey_domain = static_cast<int>(args.NumberOr("dds-domain", Range{0, 232, false, false, ""}, 0));
-  std::string survey_config;
-  if (args.Has("dds-config")) survey_config = "file://" + *args.Optional("dds-config");
+  const auto domain = static_cast<uint32_t>(args.NumberOr("dds-domain", Range{0, 232, false, false, ""}, 0));
+  std::string config;
+  if (args.Has("dds-config")) config = "file://" + *args.Optional("dds-config");
+  const dds::Naming naming = args.Flag("ros2-names") ? dds::Naming::kRos2 : dds::Naming::kConelab;
   if (args.Flag("list")) {
     args.Forbid("topic", "--list surveys every topic");
     args.Forbid("rate", "--list gives every topic's rate");
     args.Forbid("count", "--list counts for --timeout seconds");
     std::vector<dds::Topic> all = {dds::Topic::kPose, dds::Topic::kLegs, dds::Topic::kTilt,
                                    dds::Topic::kEvents, dds::Topic::kStatus, dds::Topic::kImu};
-    return PrintSurvey(args, StreamSurvey(args, all, static_cast<uint32_t>(survey_domain), survey_config));
+    return PrintSurvey(args, StreamSurvey(args, all, domain, config, naming));
   }
   StatusOr<dds::Topic> topic = dds::TopicFromShortName(args.Required("topic", "pose|legs|tilt|events|status|imu"));
   if (!topic.ok()) throw UsageError("--topic: " + topic.status().message());
   if (args.Flag("rate")) {
     args.Forbid("count", "--rate counts for --timeout seconds");
-    return PrintSurvey(args, StreamSurvey(args, {*topic}, static_cast<uint32_t>(survey_domain), survey_config));
+    return PrintSurvey(args, StreamSurvey(args, {*topic}, domain, config, naming));
   }
   const long count = args.Has("count")
                          ? std::lround(args.Number("count", Range{1, 1e9, false, false, ""}, "samples"))
                          : -1;
   const double timeout_s = args.NumberOr("timeout", Range{0, 1e6, true, false, "s"}, 0.0);
-  const int domain = static_cast<int>(args.NumberOr("dds-domain", Range{0, 232, false, false, ""}, 0));
-  std::string config;
-  if (args.Has("dds-config")) config = "file://" + *args.Optional("dds-config");
-  StatusOr<std::unique_ptr<dds::Participant>> participant =
-      dds::Participant::Create(static_cast<uint32_t>(domain), config);
+  StatusOr<std::unique_ptr<dds::Participant>> participant = dds::Participant::Create(domain, config, naming);
   if (!participant.ok()) throw std::runtime_error(participant.status().message());
   StatusOr<dds::Entity> reader = (*participant)->CreateReader(*topic);
   if (!reader.ok()) throw std::runtime_error(reader.status().message());
@@ -1235,7 +1227,10 @@ std::vector<CommandSpec> ServerCommands() {
                 {"list", "", "the conelab topics that are live, with their sample rates per rig (as ros2 topic list)"},
                 {"rate", "", "--topic's sample rate per rig over --timeout (as ros2 topic hz)"},
                 {"dds-domain", "N", "DDS domain id, in [0, 232] (default 0)"},
-                {"dds-config", "FILE", "Cyclone DDS XML (default: loopback only)"}, json},
+                {"dds-config", "FILE", "Cyclone DDS XML (default: loopback only)"},
+                {"ros2-names", "", "the rig publishes with ROS 2's names (its config dds.ros2_names): "
+                                   "topics rt/conelab/..., types conelab_msgs::msg::dds_::..._"},
+                json},
                Stream});
   return c;
 }

@@ -1,0 +1,80 @@
+# The ROS 2 face of the DDS streams, generated from proto/dds/conelab_stream.idl (the one source
+# of truth) when CMake configures:
+#   conelab_msgs.idl   the same structs as ROS 2 names them: module conelab_msgs::msg::dds_,
+#                      each struct NAME_ (rosidl's DDS type names), no @key (ROS 2 topics are
+#                      keyless), no constants — so a DDS type name reads
+#                      conelab_msgs::msg::dds_::TiltSample_ and the layout equals conelab::dds's
+#   msg/NAME.msg       the ROS 2 message definitions of a conelab_msgs package, for ros2 tools
+# Types map IDL -> ROS 2: long int32, unsigned long uint32, unsigned long long uint64, double
+# float64, string<N> string<=N, T name[N] T[N] name.
+function(conelab_ros2_msgs idl out_idl msg_dir)
+  file(READ ${idl} text)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${idl})
+  # conelab_msgs.idl
+  set(ros "${text}")
+  string(REGEX REPLACE "module conelab {" "module conelab_msgs {" ros "${ros}")
+  string(REGEX REPLACE "module dds {" "module msg {\n  module dds_ {" ros "${ros}")
+  string(REGEX REPLACE "[ \t]*const [^;]*;\n" "" ros "${ros}")
+  string(REGEX REPLACE "@key " "" ros "${ros}")
+  string(REGEX REPLACE "struct ([A-Za-z0-9]+) {" "struct \\1_ {" ros "${ros}")
+  string(REGEX REPLACE "};[ \t\n]*$" "};\n};\n" ros "${ros}")
+  file(WRITE ${out_idl}.tmp
+    "// Generated from proto/dds/conelab_stream.idl by cmake/Ros2Msgs.cmake: do not edit.\n"
+    "// The conelab streams under ROS 2's type names (RigConfig.dds.ros2_names).\n${ros}")
+  file(COPY_FILE ${out_idl}.tmp ${out_idl} ONLY_IF_DIFFERENT)
+  # msg/*.msg
+  file(MAKE_DIRECTORY ${msg_dir})
+  # CMake lists split at ";": the members' semicolons become "@END@" first.
+  string(REPLACE ";" "@END@" plain "${text}")
+  string(REGEX MATCHALL "struct [A-Za-z0-9]+ {[^}]*}" structs "${plain}")
+  foreach(s IN LISTS structs)
+    string(REGEX MATCH "struct ([A-Za-z0-9]+)" _ "${s}")
+    set(name ${CMAKE_MATCH_1})
+    set(msg "# Generated from proto/dds/conelab_stream.idl (conelab::dds::${name}): do not edit.\n")
+    string(REGEX MATCHALL "[^\n]+@END@[^\n]*" members "${s}")
+    foreach(m IN LISTS members)
+      string(STRIP "${m}" m)
+      string(REGEX REPLACE "^@key[ \t]+" "" m "${m}")
+      if(NOT m MATCHES "^([a-z ]+|string<[0-9]+>) ([a-z_0-9]+)(\\[([0-9]+)\\])?@END@[ \t]*(//[ \t]*(.*))?$")
+        message(FATAL_ERROR "cmake/Ros2Msgs.cmake: cannot map '${m}' of ${name} to ROS 2")
+      endif()
+      set(type "${CMAKE_MATCH_1}")
+      set(field "${CMAKE_MATCH_2}")
+      set(count "${CMAKE_MATCH_4}")
+      set(comment "${CMAKE_MATCH_6}")
+      if(type STREQUAL "long")
+        set(type int32)
+      elseif(type STREQUAL "unsigned long")
+        set(type uint32)
+      elseif(type STREQUAL "unsigned long long")
+        set(type uint64)
+      elseif(type STREQUAL "double")
+        set(type float64)
+      elseif(type MATCHES "^string<([0-9]+)>$")
+        set(type "string<=${CMAKE_MATCH_1}")
+      else()
+        message(FATAL_ERROR "cmake/Ros2Msgs.cmake: no ROS 2 type for '${type}' (${name}.${field})")
+      endif()
+      if(count)
+        set(type "${type}[${count}]")
+      endif()
+      if(comment)
+        string(APPEND msg "${type} ${field}  # ${comment}\n")
+      else()
+        string(APPEND msg "${type} ${field}\n")
+      endif()
+    endforeach()
+    file(WRITE ${msg_dir}/${name}.msg.tmp "${msg}")
+    file(COPY_FILE ${msg_dir}/${name}.msg.tmp ${msg_dir}/${name}.msg ONLY_IF_DIFFERENT)
+    file(REMOVE ${msg_dir}/${name}.msg.tmp)
+  endforeach()
+  file(REMOVE ${out_idl}.tmp)
+  # A struct renamed or removed leaves no .msg behind.
+  file(GLOB stale ${msg_dir}/*.msg)
+  foreach(f IN LISTS stale)
+    get_filename_component(n ${f} NAME_WE)
+    if(NOT structs MATCHES "struct ${n} {" OR n STREQUAL "")
+      file(REMOVE ${f})
+    endif()
+  endforeach()
+endfunction()
