@@ -40,7 +40,7 @@ install(FILES deploy/cyclonedds-lan.xml DESTINATION /etc/conelab COMPONENT commo
 install(FILES deploy/cyclonedds-loopback.xml deploy/cyclonedds-lan.xml deploy/rigd.example.json
               deploy/labd.example.json deploy/geometry-default.json deploy/geometry-compact.json
         DESTINATION ${CONELAB_SHARE_DIR} COMPONENT common)
-install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT common)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/conelab-common COMPONENT common)
 # The ROS 2 message package of the streams (dds.ros2_names): its package files and the .msg
 # files generated from the IDL, for a ROS 2 workspace.
 install(FILES deploy/ros2/conelab_msgs/package.xml deploy/ros2/conelab_msgs/CMakeLists.txt
@@ -104,6 +104,8 @@ set(CPACK_DEBIAN_PYTHON_PACKAGE_ARCHITECTURE all)
 set(CPACK_DEBIAN_PYTHON_PACKAGE_SECTION python)
 set(CPACK_DEBIAN_PYTHON_PACKAGE_DEPENDS "python3, python3-grpcio, python3-protobuf")
 set(CPACK_DEBIAN_PYTHON_PACKAGE_SUGGESTS "python3-numpy, python3-matplotlib")
+set(CPACK_DEBIAN_PYTHON_PACKAGE_CONTROL_EXTRA "${_scripts}/python/prerm")
+set(CPACK_DEBIAN_PYTHON_PACKAGE_CONTROL_STRICT_PERMISSION ON)
 set(CPACK_DEBIAN_PYTHON_DESCRIPTION "conelab Python client (gRPC) for rig and lab servers\n RigClient and LabClient: submit campaigns, watch them, read results and traces (also as\n numpy arrays), and decode trace chunks from a rig's SQLite file.")
 
 include(CPack)

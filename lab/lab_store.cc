@@ -50,7 +50,8 @@ CREATE TABLE IF NOT EXISTS lab_axis_results (
   axis_freq_hz REAL, sensitivity_db REAL, phase_deg REAL, relative_drift_pct_s REAL,
   platform_amplitude_deg REAL, sensor_amplitude_deg REAL, residual_rms_deg REAL,
   tracking_gain REAL, sensitivity_u_db REAL, phase_u_deg REAL, relative_drift_u_pct_s REAL,
-  tilt_offset_deg REAL, tilt_offset_u_deg REAL,
+  tilt_offset_deg REAL, tilt_offset_u_deg REAL, command_amplitude_deg REAL, tracking_phase_deg REAL,
+  platform_drift_deg_s REAL, sensor_drift_deg_s REAL,
   sensitivity_expanded_u_db REAL, sensitivity_k REAL, phase_expanded_u_deg REAL, phase_k REAL,
   relative_drift_expanded_u_pct_s REAL, relative_drift_k REAL, tilt_offset_expanded_u_deg REAL,
   tilt_offset_k REAL,
@@ -111,7 +112,8 @@ SELECT a.campaign_id, a.rig_id, c.name AS campaign_name, c.state_name AS campaig
        a.residual_rms_deg, a.tracking_gain, a.sensitivity_u_db, a.phase_u_deg,
        a.relative_drift_u_pct_s,
        p.rig_version, p.backend, p.geometry_digest, p.device, p.device_serial, p.seed,
-       a.tilt_offset_deg, a.tilt_offset_u_deg,
+       a.tilt_offset_deg, a.tilt_offset_u_deg, a.command_amplitude_deg, a.tracking_phase_deg,
+       a.platform_drift_deg_s, a.sensor_drift_deg_s,
        a.sensitivity_expanded_u_db, a.sensitivity_k, a.phase_expanded_u_deg, a.phase_k,
        a.relative_drift_expanded_u_pct_s, a.relative_drift_k, a.tilt_offset_expanded_u_deg, a.tilt_offset_k
 FROM lab_axis_results a
@@ -171,6 +173,20 @@ StatusOr<std::unique_ptr<LabStore>> LabStore::Open(const std::string& path) {
   return store;
 }
 
+StatusOr<std::vector<std::pair<std::string, v1::PointResult>>> LabStore::StoredPoints(const char* sql) {
+  std::vector<std::pair<std::string, v1::PointResult>> points;
+  StatusOr<storage::Statement> q = db_->Prepare(sql);
+  if (!q.ok()) return q.status();
+  while (true) {
+    StatusOr<bool> row = q->Step();
+    if (!row.ok()) return row.status();
+    if (!*row) break;
+    v1::PointResult p;
+    if (p.ParseFromString(q->ColumnBlob(1))) points.emplace_back(q->ColumnText(0), std::move(p));
+  }
+  return points;
+}
+
 Status LabStore::AddSchema7Columns() {
   storage::Transaction tx(db_.get());
   CONELAB_RETURN_IF_ERROR(tx.Begin());
@@ -189,26 +205,19 @@ Status LabStore::AddSchema7Columns() {
   };
   CONELAB_RETURN_IF_ERROR(find_missing("lab_point_stats", storage::kStatsColumns7));
   CONELAB_RETURN_IF_ERROR(find_missing(
-      "lab_axis_results", std::array<const char*, 2>{"tilt_offset_deg", "tilt_offset_u_deg"}));
+      "lab_axis_results", std::array<const char*, 6>{"tilt_offset_deg", "tilt_offset_u_deg", "command_amplitude_deg",
+                                                     "tracking_phase_deg", "platform_drift_deg_s",
+                                                     "sensor_drift_deg_s"}));
   CONELAB_RETURN_IF_ERROR(find_missing("lab_axis_results", storage::kRunUncertaintyColumns));
   if (missing.empty()) return Status::Ok();
   for (const auto& [table, column] : missing) {
     CONELAB_RETURN_IF_ERROR(db_->Execute(std::string("ALTER TABLE ") + table + " ADD COLUMN " + column + " REAL"));
   }
   // Every stored point's rows again, with the new columns.
-  std::vector<std::pair<std::string, v1::PointResult>> points;
-  {
-    StatusOr<storage::Statement> q = db_->Prepare("SELECT campaign_id, result FROM lab_points");
-    if (!q.ok()) return q.status();
-    while (true) {
-      StatusOr<bool> row = q->Step();
-      if (!row.ok()) return row.status();
-      if (!*row) break;
-      v1::PointResult p;
-      if (p.ParseFromString(q->ColumnBlob(1))) points.emplace_back(q->ColumnText(0), std::move(p));
-    }
-  }
-  for (const auto& [campaign_id, p] : points) {
+  StatusOr<std::vector<std::pair<std::string, v1::PointResult>>> points =
+      StoredPoints("SELECT campaign_id, result FROM lab_points");
+  if (!points.ok()) return points.status();
+  for (const auto& [campaign_id, p] : *points) {
     CONELAB_RETURN_IF_ERROR(PutAxisResults(campaign_id, p));
     CONELAB_RETURN_IF_ERROR(PutStats(campaign_id, p));
   }
@@ -343,7 +352,9 @@ Status LabStore::PutStats(const std::string& campaign_id, const v1::PointResult&
   CONELAB_RETURN_IF_ERROR(clear->Run());
   if (result.stats_size() == 0) return Status::Ok();
   StatusOr<storage::Statement> put = db_->Prepare(
-      "INSERT INTO lab_point_stats VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+      std::string("INSERT INTO lab_point_stats (campaign_id, point_index, axis, rig_id, device, device_serial, "
+                  "motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg, settle_s, window_s, replicates, ") +
+      storage::kStatsColumns + ") VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
       "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   static_assert(storage::kStatsColumnCount == 25, "a ? for each of kStatsColumns");
   if (!put.ok()) return put.status();
@@ -388,21 +399,11 @@ Status LabStore::FillViewTables() {
     }
   }
   for (const v1::LabCampaign& c : campaigns) CONELAB_RETURN_IF_ERROR(PutTimes(c));
-  std::vector<std::pair<std::string, v1::PointResult>> points;
-  {
-    StatusOr<storage::Statement> q = db_->Prepare(
-        "SELECT campaign_id, result FROM lab_points p WHERE finished = 1 AND NOT EXISTS "
-        "(SELECT 1 FROM lab_point_stats s WHERE s.campaign_id = p.campaign_id AND s.point_index = p.point_index)");
-    if (!q.ok()) return q.status();
-    while (true) {
-      StatusOr<bool> row = q->Step();
-      if (!row.ok()) return row.status();
-      if (!*row) break;
-      v1::PointResult p;
-      if (p.ParseFromString(q->ColumnBlob(1))) points.emplace_back(q->ColumnText(0), std::move(p));
-    }
-  }
-  for (const auto& [campaign_id, p] : points) CONELAB_RETURN_IF_ERROR(PutStats(campaign_id, p));
+  StatusOr<std::vector<std::pair<std::string, v1::PointResult>>> points = StoredPoints(
+      "SELECT campaign_id, result FROM lab_points p WHERE finished = 1 AND NOT EXISTS "
+      "(SELECT 1 FROM lab_point_stats s WHERE s.campaign_id = p.campaign_id AND s.point_index = p.point_index)");
+  if (!points.ok()) return points.status();
+  for (const auto& [campaign_id, p] : *points) CONELAB_RETURN_IF_ERROR(PutStats(campaign_id, p));
   return tx.Commit();
 }
 
@@ -571,8 +572,15 @@ Status LabStore::PutAxisResults(const std::string& campaign_id, const v1::PointR
   clear->Bind(1, campaign_id).Bind(2, result.point_index());
   CONELAB_RETURN_IF_ERROR(clear->Run());
   StatusOr<storage::Statement> axis = db_->Prepare(
-      "INSERT INTO lab_axis_results VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-      "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      // Columns by name: a database that gained some by ALTER TABLE has them in another order.
+      "INSERT INTO lab_axis_results (campaign_id, point_index, rig_id, motion, freq_hz, freq_x_hz, freq_y_hz, "
+      "cone_angle_deg, axis, replicate, axis_freq_hz, sensitivity_db, phase_deg, relative_drift_pct_s, "
+      "platform_amplitude_deg, sensor_amplitude_deg, residual_rms_deg, tracking_gain, sensitivity_u_db, "
+      "phase_u_deg, relative_drift_u_pct_s, tilt_offset_deg, tilt_offset_u_deg, command_amplitude_deg, "
+      "tracking_phase_deg, platform_drift_deg_s, sensor_drift_deg_s, sensitivity_expanded_u_db, sensitivity_k, "
+      "phase_expanded_u_deg, phase_k, relative_drift_expanded_u_pct_s, relative_drift_k, "
+      "tilt_offset_expanded_u_deg, tilt_offset_k) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+      "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   if (!axis.ok()) return axis.status();
   for (const v1::AxisResult& a : result.runs()) {
     axis->Reset();
@@ -585,10 +593,11 @@ Status LabStore::PutAxisResults(const std::string& campaign_id, const v1::PointR
         .Bind(15, a.platform_amplitude_deg()).Bind(16, a.sensor_amplitude_deg())
         .Bind(17, a.residual_rms_deg()).Bind(18, a.tracking_gain()).Bind(19, a.sensitivity_u_db())
         .Bind(20, a.phase_u_deg()).Bind(21, a.relative_drift_u_pct_s())
-        .Bind(22, a.tilt_offset_deg()).Bind(23, a.tilt_offset_u_deg());
+        .Bind(22, a.tilt_offset_deg()).Bind(23, a.tilt_offset_u_deg()).Bind(24, a.command_amplitude_deg())
+        .Bind(25, a.tracking_phase_deg()).Bind(26, a.platform_drift_deg_s()).Bind(27, a.sensor_drift_deg_s());
     // kRunUncertaintyColumns, in their order.
     const std::array<double, 8> figures = storage::RunUncertaintyFigures(a.uncertainty());
-    for (size_t k = 0; k < figures.size(); ++k) axis->Bind(static_cast<int>(24 + k), figures[k]);
+    for (size_t k = 0; k < figures.size(); ++k) axis->Bind(static_cast<int>(28 + k), figures[k]);
     CONELAB_RETURN_IF_ERROR(axis->Run());
   }
   return Status::Ok();

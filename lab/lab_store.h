@@ -86,6 +86,9 @@ class LabStore {
   Status PutTimes(const v1::LabCampaign& c);
   Status PutStats(const std::string& campaign_id, const v1::PointResult& result);
   Status PutAxisResults(const std::string& campaign_id, const v1::PointResult& result);
+  // The (campaign id, point) pairs a query of (campaign_id, result BLOB) rows reads, those that
+  // parse.
+  StatusOr<std::vector<std::pair<std::string, v1::PointResult>>> StoredPoints(const char* sql);
   std::mutex mutex_;
   std::unique_ptr<storage::Database> db_;
 };

@@ -5,6 +5,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "core/common/format.h"
 #include "proto/convert/results_convert.h"
 
 namespace conelab::server {
@@ -136,7 +137,8 @@ void CampaignEvents::RunFinished(int point_index, int replicate, int runs_done, 
   std::string figures;
   for (const v1::AxisResult& a : axes) {
     *f->add_axes() = a;
-    figures += fmt::format(", {} S {:.3f} dB phase {:.2f} deg", a.axis(), a.sensitivity_db(), a.phase_deg());
+    figures += ", " + a.axis() + " S " + FormatFixed(a.sensitivity_db(), 3) + " dB phase " +
+               FormatFixed(a.phase_deg(), 2) + " deg";
   }
   spdlog::info("campaign {} point {} replicate {} finished ({} of {} runs done){}", id_, point_index,
                replicate, runs_done, runs_total, figures);

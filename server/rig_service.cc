@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 
+#include <spdlog/spdlog.h>
+
 #include "core/common/format.h"
 #include "server/grpc_status.h"
 #include "auth/token.h"
@@ -132,7 +134,9 @@ grpc::Status RigServiceImpl::WhoAmI(grpc::ServerContext* context, const v1::WhoA
 grpc::Status RigServiceImpl::ResetFaults(grpc::ServerContext* context, const v1::ResetFaultsRequest*,
                                          v1::RigInfo* response) {
   CONELAB_AUTHORIZE(caller, context, ROLE_OPERATOR, "ResetFaults");
+  const std::string latched = scheduler_->fault();
   scheduler_->ResetFaults();
+  spdlog::warn("faults reset by {}{}", caller->name, latched.empty() ? " (none latched)" : " (was: " + latched + ")");
   return GetRigInfo(context, nullptr, response);
 }
 
@@ -200,6 +204,7 @@ grpc::Status RigServiceImpl::CancelCampaign(grpc::ServerContext* context,
                               c->submitter() + "'; cancelling another's campaign needs the admin role");
     }
   }
+  spdlog::info("campaign {} cancel asked by {}", request->campaign_id(), caller->name);
   // Honour the caller's deadline while the running point ramps home (at most 30 s).
   const auto latest = std::chrono::system_clock::now() + std::chrono::seconds(30);
   return Reply(scheduler_->Cancel(request->campaign_id(), std::min(context->deadline(), latest)),

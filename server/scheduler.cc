@@ -6,6 +6,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "proto/convert/results_convert.h"
 #include "rig/plan.h"
 #include "server/crash_journal.h"
 #include "server/execution.h"
@@ -135,7 +136,7 @@ StatusOr<v1::Campaign> Scheduler::Cancel(const std::string& campaign_id,
   if (!c.ok()) return c.status();
   if (c->state() != v1::CAMPAIGN_STATE_QUEUED && c->state() != v1::CAMPAIGN_STATE_RUNNING) {
     return FailedPrecondition("campaign '" + campaign_id + "' has already ended (" +
-                              v1::CampaignState_Name(c->state()) + ")");
+                              CampaignStateWord(c->state()) + ")");
   }
   bool queued = false;
   {

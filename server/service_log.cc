@@ -113,6 +113,7 @@ class RefusalLogFactory : public grpc::experimental::ServerInterceptorFactoryInt
 }  // namespace
 
 Status InitServiceLog(std::string_view program, std::string_view level_name) {
+  // spdlog also takes "warning" (the word the log prints), "trace", "err" and "critical".
   const spdlog::level::level_enum level = spdlog::level::from_str(std::string(level_name));
   // from_str answers "off" for anything it does not know: only "off" itself means off.
   if (level == spdlog::level::off && level_name != "off") {

@@ -352,6 +352,12 @@ StatusOr<v1::PointTrace> CampaignStore::Trace(const TraceQuery& r) {
     }
   }
   if (out.columns_size() == 0) {
+    StatusOr<Statement> known = reader_db_->Prepare("SELECT 1 FROM campaigns WHERE campaign_id = ?");
+    if (!known.ok()) return known.status();
+    known->Bind(1, r.campaign_id);
+    StatusOr<bool> found = known->Step();
+    if (!found.ok()) return found.status();
+    if (!*found) return NotFound("campaign " + QuoteForMessage(r.campaign_id) + " not found");
     return NotFound("no " + stream + " trace for campaign '" + r.campaign_id + "' point " +
                     std::to_string(r.point_index) + " replicate " +
                     std::to_string(r.replicate));

@@ -293,7 +293,13 @@ SELECT c.campaign_id, c.rig_id, c.name AS campaign_name,
        a.platform_drift_deg_s, a.sensor_drift_deg_s,
        a.sensitivity_expanded_u_db, a.sensitivity_k, a.phase_expanded_u_deg, a.phase_k,
        a.relative_drift_expanded_u_pct_s, a.relative_drift_k, a.tilt_offset_expanded_u_deg, a.tilt_offset_k,
-       c.device_serial, r.seed
+       c.device_serial,
+       -- the run's seed as the API's uint64, in decimal (SQLite's integers are signed: a seed
+       -- of 2^63 or more is stored negative, 2^64 below its value)
+       CASE WHEN r.seed >= 0 THEN CAST(r.seed AS TEXT)
+            ELSE CAST((r.seed + 9223372036854775807 + 1) / 10 + 922337203685477580 +
+                      ((r.seed + 9223372036854775807 + 1) % 10 + 8) / 10 AS TEXT) ||
+                 CAST(((r.seed + 9223372036854775807 + 1) % 10 + 8) % 10 AS TEXT) END AS seed
 FROM axis_results a
 JOIN runs r USING (campaign_id, point_index, replicate)
 JOIN points p USING (campaign_id, point_index)

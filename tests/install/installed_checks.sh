@@ -34,6 +34,8 @@ for unit in conelab-rigd conelab-labd; do
   file=/usr/lib/systemd/system/$unit.service
   grep -q "^ExecStart=/usr/bin/$unit " "$file" || fail "$unit.service does not start /usr/bin/$unit"
   grep -q '^Type=notify$' "$file" || fail "$unit.service is not Type=notify"
+  doc="$(sed -n 's|^Documentation=file://||p' "$file")"
+  [ -f "$doc" ] || fail "$unit.service names documentation $doc that is not installed"
   systemd-analyze verify --man=no "$file" || fail "systemd-analyze verify $file"
   exposure="$(systemd-analyze security --offline=true --no-pager "$file" | sed -n 's/.*Overall exposure level for [^:]*: \([0-9.]*\).*/\1/p')"
   [ -n "$exposure" ] || fail "no exposure level for $unit"
@@ -85,6 +87,8 @@ trap - EXIT
 step "remove, then purge"
 dpkg -r conelab python3-conelab conelab-rigd conelab-labd
 [ ! -e /usr/bin/conelab-rigd ] && [ ! -e /usr/bin/conelab ] || fail "programs left after dpkg -r"
+[ ! -e /usr/lib/python3/dist-packages/conelab_client ] && [ ! -e /usr/lib/python3/dist-packages/conelab ] \
+  || fail "python3-conelab left its directories behind (bytecode)"
 [ -e /etc/conelab/rigd.json ] || fail "dpkg -r removed a conffile"
 dpkg --purge conelab-rigd conelab-labd conelab-common
 [ ! -e /etc/conelab/rigd.json ] || fail "purge left /etc/conelab/rigd.json"

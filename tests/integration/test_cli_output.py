@@ -53,6 +53,9 @@ class CliOutputTest(unittest.TestCase):
         full = json.loads(cli(self.server, "campaign", "results", a, "--json").stdout)
         by_prefix = json.loads(cli(self.server, "campaign", "results", unique, "--json").stdout)
         self.assertEqual(by_prefix, full)
+        # Ids are lower-case: a prefix in capitals finds them too.
+        shown = json.loads(cli(self.server, "campaign", "show", unique.upper(), "--json").stdout)
+        self.assertEqual(shown["campaign_id"], a)
         # A prefix both share is bad input naming both; one nobody has is not found.
         r = cli(self.server, "campaign", "show", a[:shared], check=False)
         self.assertEqual(r.returncode, 2, r.stderr)
@@ -81,15 +84,18 @@ class CliOutputTest(unittest.TestCase):
         three = cli(self.server, "campaign", "results", self.three).stdout
         for text in (one, three):
             header = text.splitlines()[1]
-            for column in ("fx [Hz]", "cone [°]", "roll S [dB]", "u [dB]", "phase [°]", "u [°]",
-                           "V_p [%/s]", "U [%/s]", "pitch S [dB]"):
+            for column in ("#", "fx [Hz]", "cone [°]", "roll S [dB]", "u [dB]", "phase [°]", "u [°]",
+                           "V_p [%/s]", "u [%/s]", "pitch S [dB]"):
                 self.assertIn(column, header)
+            # the point's frequency with every digit it was given (1.0 Hz: "1")
+            self.assertRegex(text.splitlines()[2], r"^ *0  classical +1 +1 +3\.000 ")
             # The ideal device reads S within 1e-6 dB of 0: printed as 0.0000, never -0.0000.
             self.assertNotRegex(text, r"-0\.0+(?![0-9])")
             self.assertRegex(text, r"\| +0\.0000 ")
         self.assertNotIn("std", one.splitlines()[1])
         self.assertIn("one replicate: no std", one)
-        self.assertEqual(three.splitlines()[1].count("std [dB]"), 2)
+        for unit in ("dB", "°", "%/s"):
+            self.assertEqual(three.splitlines()[1].count("std [%s]" % unit), 2, unit)
         self.assertIn("std: over 3 replicates", three)
 
 

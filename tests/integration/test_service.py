@@ -46,23 +46,19 @@ def log_lines(text):
 
 
 class ReadinessTest(unittest.TestCase):
-    def test_rigd_is_ready_once_it_serves_and_says_when_it_stops(self):
+    def run_until_ready(self, command, when_ready):
+        """Starts `command` with a NOTIFY_SOCKET; at READY=1 calls when_ready(first stdout line,
+        the READY message); then SIGTERM must bring STOPPING=1 and exit 0."""
         with tempfile.TemporaryDirectory() as d:
             notify = NotifySocket(d)
-            proc = subprocess.Popen(
-                [RIGD, "--listen", "127.0.0.1:0", "--db", os.path.join(d, "x.db"), "--plaintext",
-                 "--pacing", "fast", "--dds-domain", DOMAIN, "--rig-id", "rig-ready"],
-                env=dict(os.environ, NOTIFY_SOCKET=notify.path), stdout=subprocess.PIPE,
-                stderr=subprocess.DEVNULL, text=True)
+            proc = subprocess.Popen([part.replace("{dir}", d) for part in command],
+                                    env=dict(os.environ, NOTIFY_SOCKET=notify.path), stdout=subprocess.PIPE,
+                                    stderr=subprocess.DEVNULL, text=True)
             try:
-                target = proc.stdout.readline().split()[-1]
+                first = proc.stdout.readline()
                 ready = notify.receive()
-                # GIVEN the READY=1 message THEN the server answers at once (the port is bound
-                # and the service runs).
                 self.assertEqual(ready.get("READY"), "1")
-                self.assertIn(target.split(":")[1], ready.get("STATUS", ""))
-                with RigClient(target, timeout_s=5) as rig:
-                    self.assertEqual(rig.info()["rig_id"], "rig-ready")
+                when_ready(first, ready)
                 proc.send_signal(signal.SIGTERM)
                 self.assertEqual(notify.receive().get("STOPPING"), "1")
                 self.assertEqual(proc.wait(timeout=30), 0)
@@ -72,28 +68,24 @@ class ReadinessTest(unittest.TestCase):
                 proc.stdout.close()
                 notify.close()
 
+    def test_rigd_is_ready_once_it_serves_and_says_when_it_stops(self):
+        def serves(first, ready):
+            # GIVEN the READY=1 message THEN the server answers at once (the port is bound and
+            # the service runs).
+            target = first.split()[-1]
+            self.assertIn(target.split(":")[1], ready.get("STATUS", ""))
+            with RigClient(target, timeout_s=5) as rig:
+                self.assertEqual(rig.info()["rig_id"], "rig-ready")
+        self.run_until_ready([RIGD, "--listen", "127.0.0.1:0", "--db", "{dir}/x.db", "--plaintext", "--pacing",
+                              "fast", "--dds-domain", DOMAIN, "--rig-id", "rig-ready"], serves)
+
     def test_labd_is_ready_once_it_serves(self):
-        with tempfile.TemporaryDirectory() as d:
-            notify = NotifySocket(d)
-            proc = subprocess.Popen(
-                [LABD, "--listen", "127.0.0.1:0", "--db", os.path.join(d, "lab.db"), "--plaintext",
-                 "--no-heartbeats"],
-                env=dict(os.environ, NOTIFY_SOCKET=notify.path), stdout=subprocess.PIPE,
-                stderr=subprocess.DEVNULL, text=True)
-            try:
-                port = proc.stdout.readline().split(":")[-1].strip()
-                ready = notify.receive()
-                self.assertEqual(ready.get("READY"), "1")
-                self.assertIn(port, ready.get("STATUS", ""))
-                socket.create_connection(("127.0.0.1", int(port)), timeout=5).close()
-                proc.send_signal(signal.SIGTERM)
-                self.assertEqual(notify.receive().get("STOPPING"), "1")
-                self.assertEqual(proc.wait(timeout=30), 0)
-            finally:
-                if proc.poll() is None:
-                    proc.kill()
-                proc.stdout.close()
-                notify.close()
+        def serves(first, ready):
+            port = first.split(":")[-1].strip()
+            self.assertIn(port, ready.get("STATUS", ""))
+            socket.create_connection(("127.0.0.1", int(port)), timeout=5).close()
+        self.run_until_ready([LABD, "--listen", "127.0.0.1:0", "--db", "{dir}/lab.db", "--plaintext",
+                              "--no-heartbeats"], serves)
 
 
 class LogTest(unittest.TestCase):

@@ -92,9 +92,13 @@ JsonArray PointsJson(const std::vector<v1::PointResult>& points) {
 }
 
 std::string PointsTable(const JsonValue& result) {
-  // Per axis: S with its standard uncertainty u (k = 1) and, over two or more replicates, their
-  // std; the phase with its u; V_p with its expanded U (about 95 %: the interval is V_p -+ U).
+  // Per point and axis: S, the phase and V_p, each with its standard uncertainty u (k = 1) and,
+  // over two or more replicates, their std. The expanded U and k: --json, or `conelab report`.
   const JsonValue& points = result.at("points");
+  if (points.empty()) {
+    const JsonValue* state = Member(result, "state");
+    return state == nullptr ? "no results\n" : "no results yet (the campaign is " + state->get<std::string>() + ")\n";
+  }
   int most_replicates = 0;
   for (const JsonValue& p : points) {
     for (const auto& [axis, a] : p.at("axes").items()) {
@@ -102,43 +106,60 @@ std::string PointsTable(const JsonValue& result) {
     }
   }
   const bool with_std = most_replicates > 1;  // one replicate has no spread to show
+  struct Quantity {
+    const char* name;
+    const char* unit;
+    const char* value;
+    const char* u;
+    const char* std;
+    int decimals;
+  };
+  const Quantity quantities[] = {
+      {"S", "dB", "sensitivity_db", "sensitivity_u_db", "sensitivity_db_std", 4},
+      {"phase", "°", "phase_deg", "phase_u_deg", "phase_deg_std", 2},
+      {"V_p", "%/s", "relative_drift_pct_s", "relative_drift_u_pct_s", "relative_drift_pct_s_std", 4}};
   TextTable table;
   using Align = TextTable::Align;
+  table.AddColumn("#");
   table.AddColumn("motion", Align::kLeft);
   table.AddColumn("fx [Hz]");
   table.AddColumn("fy [Hz]");
   table.AddColumn("cone [°]");
   for (const char* axis : {"roll", "pitch"}) {
-    table.AddColumn(std::string(axis) + " S [dB]", Align::kRight, /*group_break=*/true);
-    table.AddColumn("u [dB]");
-    if (with_std) table.AddColumn("std [dB]");
-    table.AddColumn("phase [°]");
-    table.AddColumn("u [°]");
-    table.AddColumn("V_p [%/s]");
-    table.AddColumn("U [%/s]");
+    bool first = true;
+    for (const Quantity& q : quantities) {
+      const std::string unit = std::string(" [") + q.unit + "]";
+      table.AddColumn((first ? std::string(axis) + " " : "") + q.name + unit, Align::kRight, /*group_break=*/first);
+      table.AddColumn("u" + unit);
+      if (with_std) table.AddColumn("std" + unit);
+      first = false;
+    }
   }
   auto cell = [](const JsonValue* object, const char* key, int decimals) -> std::string {
     const JsonValue* v = object == nullptr ? nullptr : Member(*object, key);
     return v == nullptr || !v->is_number() ? "" : FormatFixed(v->get<double>(), decimals);
   };
+  auto frequency = [](const JsonValue& p, const char* key) {
+    return FormatNumber(p.at(key).get<double>());  // every digit the point was given
+  };
   for (const JsonValue& p : points) {
-    std::vector<std::string> row = {p.at("motion").get<std::string>(), cell(&p, "freq_x_hz", 2),
-                                    cell(&p, "freq_y_hz", 2), cell(&p, "cone_angle_deg", 3)};
+    std::string motion = p.at("motion").get<std::string>();
+    if (const JsonValue* axis = Member(p, "axis")) motion += " " + axis->get<std::string>();  // a swing's axis
+    std::vector<std::string> row = {std::to_string(p.at("point_index").get<int64_t>()), motion,
+                                    frequency(p, "freq_x_hz"), frequency(p, "freq_y_hz"),
+                                    cell(&p, "cone_angle_deg", 3)};
     for (const char* axis : {"roll", "pitch"}) {
       const JsonValue* a = Member(p.at("axes"), axis);
-      const JsonValue* budget = a == nullptr ? nullptr : Member(*a, "uncertainty");
-      row.push_back(cell(a, "sensitivity_db", 4));
-      row.push_back(cell(a, "sensitivity_u_db", 4));
-      if (with_std) row.push_back(cell(a, "sensitivity_db_std", 4));
-      row.push_back(cell(a, "phase_deg", 2));
-      row.push_back(cell(a, "phase_u_deg", 2));
-      row.push_back(cell(a, "relative_drift_pct_s", 4));
-      row.push_back(cell(budget == nullptr ? nullptr : Member(*budget, "relative_drift_pct_s"), "expanded", 4));
+      for (const Quantity& q : quantities) {
+        row.push_back(cell(a, q.value, q.decimals));
+        row.push_back(cell(a, q.u, q.decimals));
+        if (with_std) row.push_back(cell(a, q.std, q.decimals));
+      }
     }
     table.AddRow(std::move(row));
   }
   std::string out = table.Render();
-  out += "u: standard uncertainty (k = 1); U: expanded (about 95 %)";
+  out += "u: standard uncertainty (k = 1; U and k: --json or conelab report)";
   out += with_std ? "; std: over " + std::to_string(most_replicates) + " replicates\n"
                   : "; one replicate: no std\n";
   return out;

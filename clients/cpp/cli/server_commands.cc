@@ -1,4 +1,6 @@
 // Commands that talk to a rig server (conelab-rigd) over gRPC, and `stream` (DDS).
+#include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -78,11 +80,18 @@ client::LabClient Lab(const ParsedArgs& args) {
 
 namespace {
 
+// Ids are lower-case: a prefix typed in capitals ("A02") finds them too.
+std::string LowerCase(std::string text) {
+  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return text;
+}
+
 // The ids among `matches` the prefix names: exactly one, or a UsageError (none: "" — the
 // caller passes the prefix on and the server answers NOT_FOUND).
-std::string UniqueMatch(const std::string& given, const std::vector<std::string>& matches) {
+std::string UniqueMatch(const std::string& given, std::vector<std::string> matches) {
   if (matches.size() == 1) return matches[0];
   if (matches.empty()) return "";
+  std::sort(matches.begin(), matches.end());
   std::string listed;
   for (size_t i = 0; i < matches.size() && i < 5; ++i) listed += (i ? ", " : "") + matches[i];
   throw UsageError("campaign id " + QuoteForMessage(given) + " is ambiguous: " + listed +
@@ -95,8 +104,9 @@ std::string RigCampaignId(const ParsedArgs& args, client::RigClient& rig) {
   const std::string given = *args.Optional("_");
   constexpr size_t kFullLength = 36;  // "cmp-" and 32 hex digits
   if (given.size() >= kFullLength || given.empty()) return given;
-  for (const std::string& prefix : {given, "cmp-" + given}) {
-    if (prefix != given && given.rfind("cmp-", 0) == 0) break;
+  const std::string lower = LowerCase(given);
+  for (const std::string& prefix : {lower, "cmp-" + lower}) {
+    if (prefix != lower && lower.rfind("cmp-", 0) == 0) break;
     v1::ListCampaignsRequest request;
     request.set_campaign_id_prefix(prefix);
     request.set_page_size(6);
@@ -112,7 +122,8 @@ std::string LabCampaignId(const ParsedArgs& args, client::LabClient& lab) {
   const std::string given = *args.Optional("_");
   if (given.empty()) return given;
   const v1::ListLabCampaignsResponse all = Check(lab.List());
-  for (const std::string& prefix : {given, "lab-" + given}) {
+  const std::string lower = LowerCase(given);
+  for (const std::string& prefix : {lower, "lab-" + lower}) {
     std::vector<std::string> ids;
     for (const v1::LabCampaign& c : all.campaigns()) {
       if (c.campaign_id() == given) return given;
@@ -347,7 +358,9 @@ JsonValue Trace(const ParsedArgs& args) {
   request.set_replicate(
       args.Has("replicate") ? static_cast<int>(args.WholeNumber("replicate", Range{0, 1e6, false, false, ""}, "replicate"))
                             : 0);
-  const std::string source = args.Has("source") ? args.Choice("source", {"platform", "device"}, "trace") : "platform";
+  // "tilt" is the stream's name in the API, Python and SQL: the same as "device".
+  std::string source = args.Has("source") ? args.Choice("source", {"platform", "device", "tilt"}, "trace") : "platform";
+  if (source == "tilt") source = "device";
   request.set_stream(source == "device" ? "tilt" : "platform");
   if (args.Has("decimation")) {
     request.set_decimation(static_cast<int>(args.WholeNumber("decimation", Range{1, 1e6, false, false, ""}, "every Nth")));
@@ -356,17 +369,19 @@ JsonValue Trace(const ParsedArgs& args) {
   const std::string format = args.Has("format") ? args.Choice("format", {"csv", "json"}, "output format")
                              : args.Flag("json") ? "json" : "csv";
   if (args.Flag("json") && format == "csv") throw UsageError("--json with --format csv: one or the other");
-  const v1::PointTrace trace = Check(Client(args).Trace(request));
+  const v1::PointTrace trace = Check(rig.Trace(request));
   const int columns = trace.columns_size();
   std::string out;
   if (format == "csv") {
     for (int c = 0; c < columns; ++c) out += (c == 0 ? "" : ",") + trace.columns(c);
     out += "\n";
+    // Each value in its shortest form that reads back to the same double (0.011, not
+    // 0.010999999999999999).
     char number[40];
     for (int r = 0; r < trace.samples(); ++r) {
       for (int c = 0; c < columns; ++c) {
-        std::snprintf(number, sizeof number, "%.17g", trace.values(r * columns + c));
-        out += (c == 0 ? "" : ",") + std::string(number);
+        const auto printed = std::to_chars(number, number + sizeof number, trace.values(r * columns + c));
+        out += (c == 0 ? "" : ",") + std::string(number, printed.ptr);
       }
       out += "\n";
     }
@@ -1039,6 +1054,13 @@ std::string StreamSurveyText(const JsonValue& j) {
          std::to_string(j.at("dds_domain").get<int64_t>()) + ")\n";
 }
 
+// What to try when nothing arrived: a rig may name its streams the other way (dds.ros2_names).
+const char* NamingHint(dds::Naming naming) {
+  return naming == dds::Naming::kRos2
+             ? "conelab: stream: nothing under ROS 2's names; a rig with conelab's own (the default) needs no --ros2-names\n"
+             : "conelab: stream: nothing under conelab's names; a rig with \"dds\": {\"ros2_names\": true} needs --ros2-names\n";
+}
+
 // A survey printed as JSON (--json) or as its table; the command prints nothing more.
 JsonValue PrintSurvey(const ParsedArgs& args, const JsonValue& survey) {
   std::string line, error;
@@ -1047,6 +1069,12 @@ JsonValue PrintSurvey(const ParsedArgs& args, const JsonValue& survey) {
     line += "\n";
   } else {
     line = StreamSurveyText(survey);
+    bool any = false;
+    for (const JsonValue& t : survey.at("topics")) any = any || t.at("live").get<bool>();
+    if (!any) {
+      const bool ros2 = survey.at("topics")[0].at("topic").get<std::string>().rfind("rt/", 0) == 0;
+      std::fputs(NamingHint(ros2 ? dds::Naming::kRos2 : dds::Naming::kConelab), stderr);
+    }
   }
   std::fputs(line.c_str(), stdout);
   return JsonValue();
@@ -1056,7 +1084,18 @@ JsonValue Stream(const ParsedArgs& args) {
   const auto domain = static_cast<uint32_t>(args.NumberOr("dds-domain", Range{0, 232, false, false, ""}, 0));
   std::string config;
   if (args.Has("dds-config")) config = "file://" + *args.Optional("dds-config");
-  const dds::Naming naming = args.Flag("ros2-names") ? dds::Naming::kRos2 : dds::Naming::kConelab;
+  // A topic named as ROS 2 names it (/conelab/tilt, rt/conelab/tilt) implies --ros2-names; as
+  // DDS names it in conelab's naming (conelab_tilt), the short name.
+  std::string topic_name = args.Optional("topic").value_or("");
+  bool ros2 = args.Flag("ros2-names");
+  for (const char* prefix : {"/conelab/", "rt/conelab/"}) {
+    if (topic_name.rfind(prefix, 0) == 0) {
+      topic_name = topic_name.substr(std::string_view(prefix).size());
+      ros2 = true;
+    }
+  }
+  if (topic_name.rfind("conelab_", 0) == 0) topic_name = topic_name.substr(8);
+  const dds::Naming naming = ros2 ? dds::Naming::kRos2 : dds::Naming::kConelab;
   if (args.Flag("list")) {
     args.Forbid("topic", "--list surveys every topic");
     args.Forbid("rate", "--list gives every topic's rate");
@@ -1065,7 +1104,8 @@ JsonValue Stream(const ParsedArgs& args) {
                                    dds::Topic::kEvents, dds::Topic::kStatus, dds::Topic::kImu};
     return PrintSurvey(args, StreamSurvey(args, all, domain, config, naming));
   }
-  StatusOr<dds::Topic> topic = dds::TopicFromShortName(args.Required("topic", "pose|legs|tilt|events|status|imu"));
+  (void)args.Required("topic", "pose|legs|tilt|events|status|imu");
+  StatusOr<dds::Topic> topic = dds::TopicFromShortName(topic_name);
   if (!topic.ok()) throw UsageError("--topic: " + topic.status().message());
   if (args.Flag("rate")) {
     args.Forbid("count", "--rate counts for --timeout seconds");
@@ -1089,6 +1129,7 @@ JsonValue Stream(const ParsedArgs& args) {
       if (count >= 0 && seen < count) {  // as --help says: exit 1, and say why
         std::fprintf(stderr, "conelab: stream: %ld of %ld samples within the %s s timeout\n",
                      seen, count, FormatNumber(timeout_s).c_str());
+        if (seen == 0) std::fputs(NamingHint(naming), stderr);
         SetExitCode(1);
       }
       break;
@@ -1115,7 +1156,9 @@ JsonValue Stream(const ParsedArgs& args) {
     dds_return_loan(reader->get(), samples, n);
   }
   // Why it stopped, on stderr (stdout holds the samples).
-  if (count >= 0 && seen >= count) std::fprintf(stderr, "conelab: stream: %ld samples (--count reached)\n", seen);
+  if (count >= 0 && seen >= count) {
+    std::fprintf(stderr, "conelab: stream: %ld sample%s (--count reached)\n", seen, seen == 1 ? "" : "s");
+  }
   return JsonValue();  // printed as it went
 }
 
@@ -1181,8 +1224,8 @@ std::vector<CommandSpec> ServerCommands() {
                 {"submitter", "NAME", "only this submitter's campaigns"},
                 {"device", "PROFILE", "only campaigns of this device profile (bw-vg500, ...)"},
                 {"device-serial", "S", "only campaigns run with this inclinometer mounted"},
-                {"after", "TIME", "only campaigns submitted at or after TIME, YYYY-MM-DDTHH:MM:SSZ"},
-                {"before", "TIME", "only campaigns submitted before TIME, YYYY-MM-DDTHH:MM:SSZ"},
+                {"after", "TIME", "only campaigns submitted at or after TIME (UTC): YYYY-MM-DDTHH:MM:SSZ, YYYY-MM-DD HH:MM:SS or YYYY-MM-DD"},
+                {"before", "TIME", "only campaigns submitted before TIME (UTC), in the same forms"},
                 {"limit", "N", "campaigns per page, in [1, 1000] (default 50)"},
                 {"page-token", "TOKEN", "the next page, as a previous list printed"}, server, json},
                List, "", ListTable});
@@ -1191,7 +1234,7 @@ std::vector<CommandSpec> ServerCommands() {
   c.push_back({"campaign trace", "one run's stored trace as CSV (a header row of names with units) or JSON",
                {{"point", "N", "the point's index in the campaign"},
                 {"replicate", "R", "the replicate (default 0)"},
-                {"source", "S", "platform (the commanded and actual pose and legs, default) | device (its tilt)"},
+                {"source", "S", "platform (the commanded and actual pose and legs, default) | device (its tilt; also: tilt)"},
                 {"decimation", "N", "every Nth stored sample (default all)"},
                 {"format", "F", "csv (default) | json ({\"columns\", \"rows\"})"}, server, json},
                Trace, "ID"});

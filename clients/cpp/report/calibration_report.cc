@@ -355,7 +355,11 @@ std::string IsoUtc(double unix_s) {
   return text;
 }
 
-StatusOr<int64_t> ParseIsoUtc(const std::string& text) {
+StatusOr<int64_t> ParseIsoUtc(const std::string& given) {
+  // Also the forms the CLI prints ("2026-12-23 15:31:03", UTC) and a date alone (its midnight).
+  std::string text = given;
+  if (text.size() == 10) text += "T00:00:00Z";
+  if (text.size() == 19 && text[10] == ' ') text = text.substr(0, 10) + "T" + text.substr(11) + "Z";
   std::tm tm{};
   int consumed = 0;
   if (text.size() != 20 ||
@@ -363,7 +367,8 @@ StatusOr<int64_t> ParseIsoUtc(const std::string& text) {
                   &tm.tm_min, &tm.tm_sec, &consumed) != 6 ||
       consumed != 20 || tm.tm_year < 1970 || tm.tm_year > 9999 || tm.tm_mon < 1 || tm.tm_mon > 12 ||
       tm.tm_mday < 1 || tm.tm_mday > 31 || tm.tm_hour > 23 || tm.tm_min > 59 || tm.tm_sec > 59) {
-    return InvalidArgument("a UTC time YYYY-MM-DDTHH:MM:SSZ (e.g. 2026-12-23T10:00:00Z), got '" + text + "'");
+    return InvalidArgument("a UTC time YYYY-MM-DDTHH:MM:SSZ, YYYY-MM-DD HH:MM:SS or YYYY-MM-DD "
+                           "(e.g. 2026-12-23T10:00:00Z), got '" + given + "'");
   }
   const int year = tm.tm_year, month = tm.tm_mon, day = tm.tm_mday;
   tm.tm_year -= 1900;
@@ -374,7 +379,7 @@ StatusOr<int64_t> ParseIsoUtc(const std::string& text) {
   const std::time_t tt = static_cast<std::time_t>(t);
   gmtime_r(&tt, &back);
   if (back.tm_year + 1900 != year || back.tm_mon + 1 != month || back.tm_mday != day) {
-    return InvalidArgument("no such date: '" + text + "'");
+    return InvalidArgument("no such date: '" + given + "'");
   }
   return t;
 }

@@ -87,7 +87,7 @@ def plot(points, title, out, with_paper, rig_id):
                            **style)
     if with_paper:
         mag.plot(*zip(*PAPER_FIG8_DB), "k*", ms=11, ls="none",
-                 label="paper, Fig. 8 (as §4.1 states it: ≈ 0 dB, −6 dB)")
+                 label="paper, Fig. 8 (as §4.1 and §5 state it: ≈ 0 dB, −6 dB)")
         mag.plot(*zip(*PAPER_FIG8_ABOVE_DB), "k^", ms=8, mfc="none", ls="none",
                  label="paper, Fig. 8 bound: S above ▲ / below ▼")
         mag.plot(*zip(*PAPER_FIG8_BELOW_DB), "kv", ms=8, mfc="none", ls="none")

@@ -222,7 +222,7 @@ TEST(CampaignStore, SchemaSevenGivesLowerCaseStatesAndEveryFigureAsAColumn) {
               x'', '{}', 'SN-7');
       INSERT INTO points (campaign_id, point_index, motion, freq_hz, freq_x_hz, freq_y_hz, cone_angle_deg)
         VALUES ('cmp-1', 0, 'classical', 2, 2, 2, 8);
-      INSERT INTO runs VALUES ('cmp-1', 0, 0, 42, 12.5, 9);
+      INSERT INTO runs VALUES ('cmp-1', 0, 0, -8687442303356154935, 12.5, 9);
     )sql").ok());
     std::string budget_blob, stats_blob;
     budget.SerializeToString(&budget_blob);
@@ -261,7 +261,8 @@ TEST(CampaignStore, SchemaSevenGivesLowerCaseStatesAndEveryFigureAsAColumn) {
   for (int k = 0; k < 8; ++k) EXPECT_EQ(r->ColumnDouble(k), expected[k]) << k;
   EXPECT_EQ(r->ColumnDouble(8), 0.002);
   EXPECT_EQ(r->ColumnDouble(9), -0.01);
-  EXPECT_EQ(r->ColumnInt(10), 42);
+  // A seed of 2^63 or more, stored as SQLite's signed integer, reads as the API's uint64.
+  EXPECT_EQ(r->ColumnText(10), "9759301770353396681");
   EXPECT_EQ(r->ColumnText(11), "SN-7");
   // and the statistics' std, amplitudes and gain are columns of point_summary, exactly the blob's
   StatusOr<Statement> q = (*db)->Prepare(
