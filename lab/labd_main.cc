@@ -182,6 +182,8 @@ void LogStartup(const v1::LabConfig& config, int port) {
 }
 
 int Run(int argc, char** argv) {
+  // SIGTERM/SIGINT are taken by sigwait below: blocked before any thread exists.
+  const sigset_t signals = server::BlockStopSignals();
   v1::LabConfig config;
   std::string log_level = "info";
   const std::string flag_error = ApplyFlags(argc, argv, &config, &log_level);
@@ -202,12 +204,6 @@ int Run(int argc, char** argv) {
   if (config.tokens_size() == 0) {
     spdlog::warn("no tokens configured: every local caller is admin (development mode)");
   }
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
-
   if (const Status s = server::LockDatabase(config.db_path(), "conelab-labd"); !s.ok()) return Fail(1, s.message());
   StatusOr<std::unique_ptr<LabStore>> store = LabStore::Open(config.db_path());
   if (!store.ok()) return Fail(1, "database " + config.db_path() + ": " + store.status().message());

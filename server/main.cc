@@ -332,6 +332,8 @@ void LogStartup(const v1::RigConfig& config, const std::string& config_file,
 }
 
 int Run(int argc, char** argv) {
+  // SIGTERM/SIGINT are taken by sigwait below: blocked before any thread exists.
+  const sigset_t signals = BlockStopSignals();
   v1::RigConfig config;
   std::string config_file;
   TestHooks hooks;
@@ -364,13 +366,6 @@ int Run(int argc, char** argv) {
   }
   std::string dds_config;
   if (!config.dds_config().empty()) dds_config = "file://" + config.dds_config();
-
-  // Signals are taken by one thread with sigwait; block them everywhere else first.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   StatusOr<std::unique_ptr<storage::CampaignStore>> store = OpenStore(config.db_path(), hooks);
   if (!store.ok()) return Fail(1, store.status().message());

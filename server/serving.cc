@@ -77,6 +77,15 @@ Status LockDatabase(const std::string& db_path, const std::string& program) {
   return Status::Ok();  // the descriptor stays open: the lock lasts as long as the process
 }
 
+sigset_t BlockStopSignals() {
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  return signals;
+}
+
 void PrintListening(const std::string& listen, int port) {
   const std::string host = listen.substr(0, listen.rfind(':'));
   std::printf("listening on %s:%d\n", host.c_str(), port);

@@ -2,6 +2,8 @@
 // mutual, or plaintext) and a gRPC server with health, reflection and keepalive.
 #pragma once
 
+#include <signal.h>
+
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +33,12 @@ std::unique_ptr<grpc::Server> BuildServer(const std::string& listen, const v1::S
 // kernel drops it with the process, kill -9 included). FAILED_PRECONDITION naming `program` when
 // another holds it.
 Status LockDatabase(const std::string& db_path, const std::string& program);
+
+// SIGTERM and SIGINT blocked in the calling thread and every thread it starts from then on, to be
+// taken by sigwait on the returned set. Call it first in main(), before anything (gRPC, DDS,
+// the log) may start a thread: a thread with them unblocked would take the signal and die by
+// it — no clean stop, no ramp home.
+sigset_t BlockStopSignals();
 
 // "listening on HOST:PORT" on stdout, flushed: what scripts wait for.
 void PrintListening(const std::string& listen, int port);

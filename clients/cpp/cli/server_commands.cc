@@ -104,9 +104,12 @@ std::string RigCampaignId(const ParsedArgs& args, client::RigClient& rig) {
   const std::string given = *args.Optional("_");
   constexpr size_t kFullLength = 36;  // "cmp-" and 32 hex digits
   if (given.size() >= kFullLength || given.empty()) return given;
+  // "1a2b" is read as cmp-1a2b… first ("c" names the ids whose hex begins with c, not every
+  // id); as typed only when that finds none.
   const std::string lower = LowerCase(given);
-  for (const std::string& prefix : {lower, "cmp-" + lower}) {
-    if (prefix != lower && lower.rfind("cmp-", 0) == 0) break;
+  const bool whole = lower.rfind("cmp-", 0) == 0;
+  for (const std::string& prefix : whole ? std::vector<std::string>{lower}
+                                         : std::vector<std::string>{"cmp-" + lower, lower}) {
     v1::ListCampaignsRequest request;
     request.set_campaign_id_prefix(prefix);
     request.set_page_size(6);
@@ -123,7 +126,9 @@ std::string LabCampaignId(const ParsedArgs& args, client::LabClient& lab) {
   if (given.empty()) return given;
   const v1::ListLabCampaignsResponse all = Check(lab.List());
   const std::string lower = LowerCase(given);
-  for (const std::string& prefix : {lower, "lab-" + lower}) {
+  const bool whole = lower.rfind("lab-", 0) == 0 || lower.rfind("chk-", 0) == 0;
+  for (const std::string& prefix : whole ? std::vector<std::string>{lower}
+                                         : std::vector<std::string>{"lab-" + lower, lower}) {
     std::vector<std::string> ids;
     for (const v1::LabCampaign& c : all.campaigns()) {
       if (c.campaign_id() == given) return given;
