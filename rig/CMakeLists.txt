@@ -20,3 +20,4 @@ add_library(conelab_plan STATIC plan.cc)
 add_library(conelab::plan ALIAS conelab_plan)
 target_link_libraries(conelab_plan PUBLIC conelab::rig conelab::convert conelab::proto
   PRIVATE conelab::warnings)
+add_subdirectory(hardware)

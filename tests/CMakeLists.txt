@@ -45,6 +45,9 @@ conelab_unit_test(rig_test unit/rig/simulated_rig_test.cc unit/rig/point_runner_
   unit/rig/watchdog_test.cc unit/rig/stop_safety_test.cc unit/rig/uncertainty_test.cc
   unit/rig/mechanism_test.cc)
 target_link_libraries(rig_test PRIVATE conelab::rig)
+# The hardware drivers against their emulators (loopback TCP).
+conelab_unit_test(hardware_test unit/rig/hardware/gcs_test.cc unit/rig/hardware/pi_hexapod_test.cc)
+target_link_libraries(hardware_test PRIVATE conelab::emulators)
 
 conelab_unit_test(storage_test unit/storage/fault_vfs_test.cc unit/storage/trace_codec_test.cc
   unit/storage/campaign_store_test.cc unit/storage/power_loss_vfs.cc unit/storage/power_loss_test.cc)

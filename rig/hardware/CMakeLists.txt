@@ -1,0 +1,15 @@
+# conelab::hardware — drivers of real instruments behind the rig interfaces (rig/interfaces.h,
+# rig/rig.h): a PI hexapod controller over TCP in GCS 2.0 (gcs.h, pi_hexapod.h). POSIX I/O, no
+# gRPC. docs/hardware.md.
+add_library(conelab_hardware STATIC gcs.cc tcp_link.cc pi_hexapod.cc)
+add_library(conelab::hardware ALIAS conelab_hardware)
+target_link_libraries(conelab_hardware PUBLIC conelab::core PRIVATE conelab::warnings)
+
+# The instruments' emulators, backed by the digital twin: conelab-emu-hexapod.
+add_library(conelab_emulators STATIC emu/hexapod_emulator.cc emu/gcs_server.cc)
+add_library(conelab::emulators ALIAS conelab_emulators)
+target_link_libraries(conelab_emulators PUBLIC conelab::hardware conelab::rig Threads::Threads
+  PRIVATE conelab::warnings)
+add_executable(conelab-emu-hexapod emu/emu_hexapod_main.cc)
+target_compile_definitions(conelab-emu-hexapod PRIVATE CONELAB_VERSION="${PROJECT_VERSION}")
+target_link_libraries(conelab-emu-hexapod PRIVATE conelab_emulators conelab::warnings)

@@ -1,0 +1,357 @@
+#include "rig/hardware/emu/hexapod_emulator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "core/common/format.h"
+#include "core/kinematics/stewart_kinematics.h"
+#include "rig/twin/simulated_rig.h"
+
+namespace conelab::rig {
+namespace {
+
+constexpr double kOnTargetMm = 1e-3;  // ONT? tolerance: 1 um, and 1e-3 deg for U V W
+
+int AxisIndex(std::string_view name) {
+  for (size_t i = 0; i < gcs::kAxes.size(); ++i) {
+    if (name == gcs::kAxes[i]) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+std::string Fixed(double v) { return FormatFixed(v, 6); }
+
+}  // namespace
+
+StatusOr<EmulatorFault> ParseEmulatorFault(std::string_view text) {
+  const size_t at = text.rfind('@');
+  const std::string kinds = "error:CODE, unreachable, following-error, stall, disconnect";
+  if (at == std::string_view::npos) {
+    return InvalidArgument("--fault must be KIND@SECONDS (" + kinds + "), got " + QuoteForMessage(std::string(text)));
+  }
+  EmulatorFault f;
+  const std::string when(text.substr(at + 1));
+  char* end = nullptr;
+  f.at_s = std::strtod(when.c_str(), &end);
+  if (when.empty() || *end != '\0' || !std::isfinite(f.at_s) || f.at_s < 0) {
+    return InvalidArgument("--fault: the time after @ must be seconds >= 0, got " + QuoteForMessage(when));
+  }
+  const std::string kind(text.substr(0, at));
+  if (kind.rfind("error:", 0) == 0) {
+    f.kind = EmulatorFaultKind::kError;
+    f.code = std::atoi(kind.c_str() + 6);
+    if (f.code <= 0) return InvalidArgument("--fault error:CODE needs a GCS error code > 0, got " + QuoteForMessage(kind));
+  } else if (kind == "unreachable") {
+    f.kind = EmulatorFaultKind::kUnreachable;
+  } else if (kind == "following-error") {
+    f.kind = EmulatorFaultKind::kFollowingError;
+  } else if (kind == "stall") {
+    f.kind = EmulatorFaultKind::kStall;
+  } else if (kind == "disconnect") {
+    f.kind = EmulatorFaultKind::kDisconnect;
+  } else {
+    return InvalidArgument("--fault: unknown kind " + QuoteForMessage(kind) + " (" + kinds + ")");
+  }
+  return f;
+}
+
+class HexapodEmulator::State {
+ public:
+  explicit State(HexapodEmulatorOptions options)
+      : options_(std::move(options)), dt_(1.0 / options_.servo_rate_hz), twin_(TwinConfig(options_)),
+        velocity_(options_.velocity) {
+    (void)twin_.platform().BringUp();
+    actual_ = options_.geometry.HomePose();
+    last_setpoint_ = InverseKinematics(options_.geometry, actual_);
+  }
+
+  std::string Execute(std::string_view line) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stalled_) return "";
+    const gcs::CommandLine c = gcs::SplitCommand(line);
+    if (c.mnemonic.empty()) return "";
+    const std::string& m = c.mnemonic;
+    // Queries and the few commands a busy controller still takes.
+    if (m == "ERR?") {
+      const int code = error_;
+      error_ = gcs::kNoError;
+      return std::to_string(code) + "\n";
+    }
+    if (m == "*IDN?") return options_.identity + "\n";
+    if (busy()) return Refuse(gcs::kControllerBusy);
+    if (m == "POS?") return AxisAnswer(c.args, [&](int i) { return Fixed(MeasuredGcs()[static_cast<size_t>(i)]); });
+    if (m == "MOV?") return AxisAnswer(c.args, [&](int i) { return Fixed(target_[static_cast<size_t>(i)]); });
+    if (m == "ONT?") return AxisAnswer(c.args, [&](int i) { return OnTarget(i) ? "1" : "0"; });
+    if (m == "SVO?") return AxisAnswer(c.args, [&](int) { return servo_ ? "1" : "0"; });
+    if (m == "FRF?") return AxisAnswer(c.args, [&](int) { return referenced_ ? "1" : "0"; });
+    if (m == "VLS?") return Fixed(velocity_) + "\n";
+    if (m == "SPI?") {
+      return "R=" + Fixed(pivot_mm_.x()) + " \nS=" + Fixed(pivot_mm_.y()) + " \nT=" + Fixed(pivot_mm_.z()) + "\n";
+    }
+    if (m == "VMO?") {
+      gcs::GcsPose pose{};
+      if (const int e = ParsePose(c.args, &pose); e != gcs::kNoError) return Refuse(e);
+      return Reachable(pose) ? "1\n" : "0\n";
+    }
+    if (!m.empty() && m.back() == '?') return Refuse(gcs::kUnknownCommand);
+    // Set commands: never answered.
+    if (pending_error_ != 0) {
+      const int e = pending_error_;
+      pending_error_ = 0;
+      error_ = e;
+      return "";
+    }
+    error_ = SetCommand(c);
+    return "";
+  }
+
+  std::string ExecuteByte(char command) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stalled_) return "";
+    if (command == gcs::kReady) return std::string(1, static_cast<char>(busy() ? gcs::kBusyByte : gcs::kReadyByte));
+    if (command == gcs::kMotionStatus) return moving() ? "3F\n" : "0\n";
+    if (command == gcs::kStopAll) {
+      Stop();
+      return "";
+    }
+    error_ = gcs::kUnknownCommand;
+    return "";
+  }
+
+  void Tick() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    t_ += dt_;
+    ApplyFaults();
+    if (busy_until_ > 0.0 && t_ >= busy_until_) {
+      busy_until_ = 0.0;
+      referenced_ = true;
+    }
+    // The commanded pose: along the straight line of the move at the system velocity.
+    if (move_duration_s_ > 0.0) {
+      const double s = std::min(1.0, (t_ - move_start_t_) / move_duration_s_);
+      for (size_t i = 0; i < 6; ++i) commanded_[i] = move_start_[i] + s * (target_[i] - move_start_[i]);
+      if (s >= 1.0) move_duration_s_ = 0.0;
+    }
+    // The twin's legs follow the commanded pose's inverse kinematics; the measured pose is the
+    // forward kinematics of their encoders.
+    const LegVector setpoint = InverseKinematics(options_.geometry, gcs::PoseOfGcs(options_.geometry, commanded_, pivot_mm_));
+    const LegVector rates = (setpoint - last_setpoint_) / dt_;
+    last_setpoint_ = setpoint;
+    if (servo_ && twin_.platform().Command(setpoint, rates).ok()) {
+      double t = 0.0;
+      LegVector measured;
+      if (twin_.platform().ReadLegs(&measured, &t).ok()) {
+        const FkResult fk = ForwardKinematics(options_.geometry, measured, actual_);
+        if (fk.ok()) actual_ = fk.pose;
+      }
+    }
+  }
+
+  double time_s() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return t_;
+  }
+  bool stalled() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return stalled_;
+  }
+  bool disconnected() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return disconnected_;
+  }
+
+ private:
+  static StewartTwinConfig TwinConfig(const HexapodEmulatorOptions& o) {
+    StewartTwinConfig c;
+    c.geometry = o.geometry;
+    c.servo_rate_hz = o.servo_rate_hz;
+    c.device_warmup_s = 0.0;
+    return c;
+  }
+
+  bool busy() const { return busy_until_ > 0.0; }
+  bool moving() const {
+    if (move_duration_s_ > 0.0) return true;
+    for (int i = 0; i < 6; ++i) {
+      if (!OnTarget(i)) return true;
+    }
+    return false;
+  }
+  gcs::GcsPose MeasuredGcs() const { return gcs::GcsOfPose(options_.geometry, actual_, pivot_mm_); }
+  bool OnTarget(int i) const {
+    return move_duration_s_ == 0.0 && std::abs(MeasuredGcs()[static_cast<size_t>(i)] - target_[static_cast<size_t>(i)]) < kOnTargetMm;
+  }
+  bool Reachable(const gcs::GcsPose& pose) const {
+    if (unreachable_) return false;
+    return CheckWorkspace(options_.geometry, gcs::PoseOfGcs(options_.geometry, pose, pivot_mm_)).ok();
+  }
+
+  std::string Refuse(int code) {
+    error_ = code;
+    return "";
+  }
+
+  // "ITEM=VALUE" lines for the asked axes (none: all six); an unknown axis refuses the query.
+  template <typename F>
+  std::string AxisAnswer(const std::vector<std::string>& args, F value) {
+    std::vector<int> axes;
+    for (const std::string& a : args) {
+      const int i = AxisIndex(a);
+      if (i < 0) return Refuse(gcs::kInvalidAxis);
+      axes.push_back(i);
+    }
+    if (axes.empty()) axes = {0, 1, 2, 3, 4, 5};
+    std::string out;
+    for (size_t k = 0; k < axes.size(); ++k) {
+      out += std::string(gcs::kAxes[static_cast<size_t>(axes[k])]) + "=" + value(axes[k]) + (k + 1 < axes.size() ? " \n" : "\n");
+    }
+    return out;
+  }
+
+  // "X v Y v ..." over the commanded pose (axes not named keep their target).
+  int ParsePose(const std::vector<std::string>& args, gcs::GcsPose* pose) const {
+    if (args.empty() || args.size() % 2 != 0) return gcs::kWrongParameterCount;
+    *pose = target_;
+    for (size_t k = 0; k < args.size(); k += 2) {
+      const int i = AxisIndex(args[k]);
+      if (i < 0) return gcs::kInvalidAxis;
+      StatusOr<double> v = gcs::ParseNumber(args[k + 1], "value");
+      if (!v.ok()) return gcs::kInvalidNumber;
+      (*pose)[static_cast<size_t>(i)] = *v;
+    }
+    return gcs::kNoError;
+  }
+
+  int SetCommand(const gcs::CommandLine& c) {
+    const std::string& m = c.mnemonic;
+    if (m == "MOV") {
+      gcs::GcsPose pose{};
+      if (const int e = ParsePose(c.args, &pose); e != gcs::kNoError) return e;
+      if (!referenced_ || !servo_) return gcs::kMoveWithoutReferenceOrServo;
+      if (!Reachable(pose)) return gcs::kPositionOutOfLimits;
+      move_start_ = commanded_;
+      target_ = pose;
+      move_start_t_ = t_;
+      double longest = 0.0;
+      for (size_t i = 0; i < 6; ++i) longest = std::max(longest, std::abs(target_[i] - move_start_[i]));
+      move_duration_s_ = std::max(dt_, longest / velocity_);
+      return gcs::kNoError;
+    }
+    if (m == "SVO") {
+      if (c.args.empty() || c.args.size() % 2 != 0) return gcs::kWrongParameterCount;
+      bool on = servo_;
+      for (size_t k = 0; k < c.args.size(); k += 2) {
+        if (AxisIndex(c.args[k]) < 0) return gcs::kInvalidAxis;
+        if (c.args[k + 1] != "0" && c.args[k + 1] != "1") return gcs::kParameterSyntax;
+        on = c.args[k + 1] == "1";  // the hexapod's axes switch together
+      }
+      if (!on) Freeze();
+      servo_ = on;
+      return gcs::kNoError;
+    }
+    if (m == "FRF") {
+      for (const std::string& a : c.args) {
+        if (AxisIndex(a) < 0) return gcs::kInvalidAxis;
+      }
+      if (!servo_) return gcs::kMoveWithoutReferenceOrServo;
+      busy_until_ = t_ + options_.reference_s;
+      return gcs::kNoError;
+    }
+    if (m == "VLS") {
+      if (c.args.size() != 1) return gcs::kWrongParameterCount;
+      StatusOr<double> v = gcs::ParseNumber(c.args[0], "VLS");
+      if (!v.ok()) return gcs::kInvalidNumber;
+      if (moving()) return gcs::kNotAllowedWhileMoving;
+      if (*v <= 0.0 || *v > options_.max_velocity) return gcs::kVelocityOutOfLimits;
+      velocity_ = *v;
+      return gcs::kNoError;
+    }
+    if (m == "SPI") {
+      if (c.args.empty() || c.args.size() % 2 != 0) return gcs::kWrongParameterCount;
+      if (commanded_[3] != 0.0 || commanded_[4] != 0.0 || commanded_[5] != 0.0) return gcs::kPivotNotSettable;
+      Eigen::Vector3d pivot = pivot_mm_;
+      for (size_t k = 0; k < c.args.size(); k += 2) {
+        // R S T, as the hexapod names its pivot coordinates; X Y Z too (sources differ).
+        const std::string& a = c.args[k];
+        const int i = a == "R" || a == "X" ? 0 : a == "S" || a == "Y" ? 1 : a == "T" || a == "Z" ? 2 : -1;
+        if (i < 0) return gcs::kInvalidAxis;
+        StatusOr<double> v = gcs::ParseNumber(c.args[k + 1], "SPI");
+        if (!v.ok()) return gcs::kInvalidNumber;
+        pivot[i] = *v;
+      }
+      // The platform stays where it is: its pose is re-expressed about the new pivot.
+      const Pose now = gcs::PoseOfGcs(options_.geometry, commanded_, pivot_mm_);
+      pivot_mm_ = pivot;
+      commanded_ = target_ = move_start_ = gcs::GcsOfPose(options_.geometry, now, pivot_mm_);
+      return gcs::kNoError;
+    }
+    if (m == "STP" || m == "HLT") {
+      Stop();
+      return gcs::kStopped;
+    }
+    return gcs::kUnknownCommand;
+  }
+
+  // The commanded pose holds where it is now.
+  void Freeze() {
+    target_ = commanded_;
+    move_duration_s_ = 0.0;
+  }
+  void Stop() {
+    Freeze();
+    error_ = gcs::kStopped;
+  }
+
+  void ApplyFaults() {
+    for (EmulatorFault& f : options_.faults) {
+      if (f.at_s < 0.0 || t_ < f.at_s) continue;
+      switch (f.kind) {
+        case EmulatorFaultKind::kError: pending_error_ = f.code; break;
+        case EmulatorFaultKind::kUnreachable: unreachable_ = true; break;
+        case EmulatorFaultKind::kStall: stalled_ = true; break;
+        case EmulatorFaultKind::kDisconnect: disconnected_ = true; break;
+        case EmulatorFaultKind::kFollowingError:
+          if (!moving()) continue;  // it strikes a moving platform
+          Freeze();
+          servo_ = false;
+          error_ = gcs::kMotionError;
+          break;
+      }
+      f.at_s = -1.0;  // once
+    }
+  }
+
+  mutable std::mutex mutex_;
+  HexapodEmulatorOptions options_;
+  const double dt_;
+  SimulatedStewartRig twin_;
+  double t_ = 0.0;
+  int error_ = gcs::kNoError;
+  int pending_error_ = 0;
+  bool referenced_ = false;
+  bool servo_ = false;
+  bool unreachable_ = false;
+  bool stalled_ = false;
+  bool disconnected_ = false;
+  double busy_until_ = 0.0;
+  double velocity_;
+  Eigen::Vector3d pivot_mm_ = Eigen::Vector3d::Zero();
+  gcs::GcsPose commanded_{}, target_{}, move_start_{};
+  double move_start_t_ = 0.0, move_duration_s_ = 0.0;
+  Pose actual_;
+  LegVector last_setpoint_ = LegVector::Zero();
+};
+
+HexapodEmulator::HexapodEmulator(HexapodEmulatorOptions options)
+    : state_(std::make_unique<State>(std::move(options))) {}
+HexapodEmulator::~HexapodEmulator() = default;
+std::string HexapodEmulator::Execute(std::string_view line) { return state_->Execute(line); }
+std::string HexapodEmulator::ExecuteByte(char command) { return state_->ExecuteByte(command); }
+void HexapodEmulator::Tick() { state_->Tick(); }
+double HexapodEmulator::time_s() const { return state_->time_s(); }
+bool HexapodEmulator::stalled() const { return state_->stalled(); }
+bool HexapodEmulator::disconnected() const { return state_->disconnected(); }
+
+}  // namespace conelab::rig
