@@ -41,6 +41,9 @@ std::string_view ErrorMeaning(int code) {
     case kMissingParameter: return "parameter missing";
     case kNotAllowedWhileMoving: return "not allowed while the platform moves";
     case kUnknownTable: return "unknown table";
+    case kRecordTableMissing: return "record table does not exist";
+    case kBadRecordOption: return "bad record option";
+    case kNotEnoughRecordedData: return "not enough recorded data";
     case kWaveGeneratorActive: return "motion commands not allowed while the wave generator runs";
     case 91: return "move not possible: it would cause a collision";
     case kPositionUnknown: return "position calculations failed";
@@ -68,6 +71,9 @@ Status ControllerError(std::string_view command, int code) {
     case kWaveGeneratorActive:
       status = StatusCode::kFailedPrecondition;
       break;
+    case kNotEnoughRecordedData:
+      status = StatusCode::kOutOfRange;
+      break;
     case kStopped:
     case kPositionUnknown:
     case kFollowingError:
@@ -82,6 +88,8 @@ Status ControllerError(std::string_view command, int code) {
     case kInvalidNumber:
     case kMissingParameter:
     case kUnknownTable:
+    case kRecordTableMissing:
+    case kBadRecordOption:
       status = StatusCode::kInvalidArgument;
       break;
     case kControllerBusy:
@@ -168,6 +176,61 @@ StatusOr<int64_t> ParseInteger(std::string_view text, std::string_view what) {
                                              QuoteForMessage(std::string(t)) + " is not a whole number");
   }
   return v;
+}
+
+StatusOr<GcsArray> ParseGcsArray(std::string_view answer) {
+  GcsArray out;
+  bool in_header = true;
+  size_t width = 0;
+  for (const std::string& line : AnswerLines(answer)) {
+    if (in_header) {
+      if (line.empty() || line[0] != '#') {
+        return Status(StatusCode::kDataLoss, "hexapod controller: data recorder header line " + QuoteForMessage(line) +
+                                                 " does not start with '#'");
+      }
+      const std::string_view body = Trim(std::string_view(line).substr(1));
+      if (body == "END_HEADER") {
+        in_header = false;
+        continue;
+      }
+      const size_t eq = body.find('=');
+      if (eq != std::string_view::npos) out.header[std::string(Trim(body.substr(0, eq)))] = std::string(Trim(body.substr(eq + 1)));
+      continue;
+    }
+    std::vector<double> row;
+    size_t start = 0;
+    while (start < line.size()) {
+      size_t end = line.find(' ', start);
+      if (end == std::string::npos) end = line.size();
+      if (end > start) {
+        StatusOr<double> v = ParseNumber(std::string_view(line).substr(start, end - start), "data recorder value");
+        if (!v.ok()) return v.status();
+        row.push_back(*v);
+      }
+      start = end + 1;
+    }
+    if (out.rows.empty()) width = row.size();
+    if (row.size() != width || width == 0) {
+      return Status(StatusCode::kDataLoss, "hexapod controller: data recorder row " + std::to_string(out.rows.size() + 1) +
+                                               " has " + std::to_string(row.size()) + " values, the first had " +
+                                               std::to_string(width));
+    }
+    out.rows.push_back(std::move(row));
+  }
+  if (in_header) return Status(StatusCode::kDataLoss, "hexapod controller: data recorder answer without # END_HEADER");
+  return out;
+}
+
+std::string FormatGcsArray(const std::vector<std::pair<std::string, std::string>>& header,
+                           const std::vector<std::vector<double>>& rows, int decimals) {
+  std::string out;
+  for (const auto& [key, value] : header) out += "# " + key + " = " + value + " \n";
+  out += rows.empty() ? "# END_HEADER\n" : "# END_HEADER \n";
+  for (size_t r = 0; r < rows.size(); ++r) {
+    for (size_t c = 0; c < rows[r].size(); ++c) out += (c ? " " : "") + FormatFixed(rows[r][c], decimals);
+    out += r + 1 < rows.size() ? " \n" : "\n";
+  }
+  return out;
 }
 
 Pose PoseOfGcs(const StewartGeometry& geometry, const GcsPose& gcs, const Eigen::Vector3d& pivot_mm) {

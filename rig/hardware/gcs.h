@@ -59,6 +59,9 @@ enum ErrorCode : int {
   kNotAllowedWhileMoving = 53,
   kWaveGeneratorActive = 73,
   kUnknownTable = 56,
+  kRecordTableMissing = 57,
+  kBadRecordOption = 58,
+  kNotEnoughRecordedData = 77,
   kPositionUnknown = 214,
   kFollowingError = 504,
   kControllerBusy = 1005,
@@ -99,6 +102,18 @@ StatusOr<int64_t> ParseInteger(std::string_view text, std::string_view what);
 using GcsPose = std::array<double, 6>;
 Pose PoseOfGcs(const StewartGeometry& geometry, const GcsPose& gcs, const Eigen::Vector3d& pivot_mm);
 GcsPose GcsOfPose(const StewartGeometry& geometry, const Pose& pose, const Eigen::Vector3d& pivot_mm);
+
+// A GCS array (DRR? answers): "# KEY = VALUE" header lines up to "# END_HEADER", then rows of
+// space-separated numbers.
+struct GcsArray {
+  std::map<std::string, std::string> header;
+  std::vector<std::vector<double>> rows;
+};
+// DATA_LOSS naming the line for a malformed one, or rows of unequal width.
+StatusOr<GcsArray> ParseGcsArray(std::string_view answer);
+// The same written (the emulator's DRR? answer): header in the given order, rows with `decimals`.
+std::string FormatGcsArray(const std::vector<std::pair<std::string, std::string>>& header,
+                           const std::vector<std::vector<double>>& rows, int decimals);
 
 // One line of a command as received: its mnemonic ("MOV", "POS?", "*IDN?") and its arguments
 // split at spaces.

@@ -1,5 +1,6 @@
 #include "rig/hardware/pi_hexapod.h"
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -204,6 +205,103 @@ Status PiHexapod::StopWith(const std::string& line) {
   if (!code.ok()) return code.status();
   if (*code != gcs::kNoError && *code != gcs::kStopped) return gcs::ControllerError(line, *code);
   return Status::Ok();
+}
+
+Status PiHexapod::UploadWave(int axis, const std::vector<double>& points) {
+  if (axis < 0 || axis >= 6 || points.empty()) return InvalidArgument("UploadWave: axis 0..5 and at least one point");
+  const std::string table = std::to_string(axis + 1);
+  for (size_t start = 0; start < points.size(); start += kWaveChunk) {
+    const size_t n = std::min(kWaveChunk, points.size() - start);
+    std::string line = "WAV " + table + (start == 0 ? " X" : " &") + " PNT " + std::to_string(start + 1) + " " +
+                       std::to_string(n);
+    for (size_t k = 0; k < n; ++k) line += " " + gcs::Number(points[start + k]);
+    CONELAB_RETURN_IF_ERROR(Command(line));
+  }
+  return Status::Ok();
+}
+
+StatusOr<long> PiHexapod::WaveCapacity() {
+  StatusOr<std::map<std::string, double>> v = AxisValues("WMS?");
+  if (!v.ok()) return v.status();
+  long least = -1;
+  for (int t = 1; t <= 6; ++t) {
+    const auto it = v->find(std::to_string(t));
+    if (it == v->end()) return Status(StatusCode::kDataLoss, "hexapod controller: WMS? did not name table " + std::to_string(t));
+    least = least < 0 ? static_cast<long>(it->second) : std::min(least, static_cast<long>(it->second));
+  }
+  return least;
+}
+
+Status PiHexapod::StartWaves(int cycles) {
+  std::string wsl = "WSL", wgc = "WGC", wgo = "WGO";
+  for (int g = 1; g <= 6; ++g) {
+    const std::string id = " " + std::to_string(g);
+    wsl += id + id;
+    wgc += id + " " + std::to_string(cycles);
+    wgo += id + " 1";
+  }
+  CONELAB_RETURN_IF_ERROR(Command(wsl));
+  CONELAB_RETURN_IF_ERROR(Command(wgc));
+  return Command(wgo);
+}
+
+Status PiHexapod::StopWaves() {
+  std::string wgo = "WGO";
+  for (int g = 1; g <= 6; ++g) wgo += " " + std::to_string(g) + " 0";
+  return Command(wgo);
+}
+
+Status PiHexapod::ConfigureRecorder(int rate_cycles) {
+  for (int axis = 0; axis < 6; ++axis) {
+    CONELAB_RETURN_IF_ERROR(Command("DRC " + std::to_string(axis + 1) + " " + gcs::kAxes[static_cast<size_t>(axis)] + " 2"));
+    CONELAB_RETURN_IF_ERROR(Command("DRC " + std::to_string(axis + 7) + " " + gcs::kAxes[static_cast<size_t>(axis)] + " 1"));
+  }
+  CONELAB_RETURN_IF_ERROR(Command("RTR " + std::to_string(rate_cycles)));
+  return Command("DRT 0 9 0");
+}
+
+StatusOr<long> PiHexapod::RecordedPoints() {
+  StatusOr<std::map<std::string, double>> v = AxisValues("DRL? 1");
+  if (!v.ok()) return v.status();
+  const auto it = v->find("1");
+  if (it == v->end()) return Status(StatusCode::kDataLoss, "hexapod controller: DRL? 1 did not name table 1");
+  return static_cast<long>(it->second);
+}
+
+StatusOr<PiHexapod::Recording> PiHexapod::ReadRecording(long offset, long n) {
+  // A DRR? the controller refuses gets no answer (the link would time out): ask what it holds.
+  StatusOr<long> held = RecordedPoints();
+  if (!held.ok()) return held.status();
+  if (offset < 1 || n < 1 || offset - 1 + n > *held) {
+    return OutOfRange("hexapod controller: the data recorder holds " + std::to_string(*held) + " points, asked for " +
+                      std::to_string(n) + " from point " + std::to_string(offset));
+  }
+  const std::string line = "DRR? " + std::to_string(offset) + " " + std::to_string(n) + " 1 2 3 4 5 6 7 8 9 10 11 12";
+  StatusOr<std::string> answer = Query(line);
+  if (!answer.ok()) return answer.status();
+  StatusOr<gcs::GcsArray> array = gcs::ParseGcsArray(*answer);
+  if (!array.ok()) return array.status();
+  if (static_cast<long>(array->rows.size()) != n || array->rows[0].size() != 12) {
+    return Status(StatusCode::kDataLoss, "hexapod controller: " + line + " answered " + std::to_string(array->rows.size()) +
+                                             " rows of " + std::to_string(array->rows.empty() ? 0 : array->rows[0].size()) +
+                                             " values, not " + std::to_string(n) + " of 12");
+  }
+  Recording out;
+  const auto t = array->header.find("SAMPLE_TIME");
+  if (t == array->header.end()) return Status(StatusCode::kDataLoss, "hexapod controller: DRR? header without SAMPLE_TIME");
+  StatusOr<double> sample = gcs::ParseNumber(t->second, "DRR? SAMPLE_TIME");
+  if (!sample.ok()) return sample.status();
+  out.sample_time_s = *sample;
+  for (const std::vector<double>& row : array->rows) {
+    gcs::GcsPose measured{}, commanded{};
+    for (size_t i = 0; i < 6; ++i) {
+      measured[i] = row[i];
+      commanded[i] = row[i + 6];
+    }
+    out.measured.push_back(measured);
+    out.commanded.push_back(commanded);
+  }
+  return out;
 }
 
 Status PiHexapod::Halt() { return StopWith("HLT"); }

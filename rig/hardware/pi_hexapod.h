@@ -62,6 +62,29 @@ class PiHexapod {
   // ERR?: the last error code (0: none); reading it clears it.
   StatusOr<int> LastError();
 
+  // The trajectory at the servo rate (docs/hardware.md): wave table g (1..6) holds axis g's
+  // absolute positions, one a servo cycle; generator g plays table g.
+  // WAV in chunks of `kWaveChunk` points (X for the first, & for the rest); WMS? its capacity.
+  static constexpr size_t kWaveChunk = 50;
+  Status UploadWave(int axis, const std::vector<double>& points);
+  StatusOr<long> WaveCapacity();
+  // WSL g g, WGC g cycles, WGO g 1 for the six axes together; WGO g 0 stops them (the platform
+  // holds where they were).
+  Status StartWaves(int cycles);
+  Status StopWaves();
+  // The data recorder: tables 1..6 record axes X..W measured (option 2), tables 7..12 commanded
+  // (option 1), every `rate_cycles` servo cycles from the next wave start (DRT 0 9 0).
+  Status ConfigureRecorder(int rate_cycles);
+  // DRL?: points recorded so far (table 1).
+  StatusOr<long> RecordedPoints();
+  // DRR? of `n` points from `offset` (1-based) of tables 1..12: measured and commanded poses,
+  // and the sample time [s] the controller states.
+  struct Recording {
+    std::vector<gcs::GcsPose> measured, commanded;
+    double sample_time_s = 0.0;
+  };
+  StatusOr<Recording> ReadRecording(long offset, long n);
+
   // The controller's answer to one query line ("POS?", "WMS?"): its text, for commands this
   // class does not wrap.
   StatusOr<std::string> Query(const std::string& line);

@@ -1,6 +1,7 @@
 #include "rig/hardware/emu/hexapod_emulator.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -13,6 +14,9 @@ namespace conelab::rig {
 namespace {
 
 constexpr double kOnTargetMm = 1e-3;  // ONT? tolerance: 1 um, and 1e-3 deg for U V W
+constexpr int kWaveTables = 6;        // wave tables and generators 1..6, generator g drives axis g
+constexpr int kRecordTables = 16;
+constexpr size_t kTablePoints = 262144;  // each wave and record table
 
 int AxisIndex(std::string_view name) {
   for (size_t i = 0; i < gcs::kAxes.size(); ++i) {
@@ -95,6 +99,21 @@ class HexapodEmulator::State {
       if (const int e = ParsePose(c.args, &pose); e != gcs::kNoError) return Refuse(e);
       return Reachable(pose) ? "1\n" : "0\n";
     }
+    if (m == "WMS?") {
+      std::string out;
+      for (int t = 1; t <= kWaveTables; ++t) out += std::to_string(t) + "=" + std::to_string(kTablePoints) + (t < kWaveTables ? " \n" : "\n");
+      return out;
+    }
+    if (m == "TNR?") return std::to_string(kRecordTables) + "\n";
+    if (m == "RTR?") return std::to_string(record_rate_) + "\n";
+    if (m == "DRL?") {
+      std::string out;
+      for (int t = 1; t <= kRecordTables; ++t) {
+        out += std::to_string(t) + "=" + std::to_string(records_[static_cast<size_t>(t)].data.size()) + (t < kRecordTables ? " \n" : "\n");
+      }
+      return out;
+    }
+    if (m == "DRR?") return ReadRecord(c.args);
     if (!m.empty() && m.back() == '?') return Refuse(gcs::kUnknownCommand);
     // Set commands: never answered.
     if (pending_error_ != 0) {
@@ -128,6 +147,8 @@ class HexapodEmulator::State {
       busy_until_ = 0.0;
       referenced_ = true;
     }
+    // The wave generators: each running one sets its axis to its table's next point.
+    if (waves_running_) StepWaves();
     // The commanded pose: along the straight line of the move at the system velocity.
     if (move_duration_s_ > 0.0) {
       const double s = std::min(1.0, (t_ - move_start_t_) / move_duration_s_);
@@ -147,6 +168,7 @@ class HexapodEmulator::State {
         if (fk.ok()) actual_ = fk.pose;
       }
     }
+    if (recording_ && record_cycle_++ % record_rate_ == 0) Record();
   }
 
   double time_s() const {
@@ -173,7 +195,7 @@ class HexapodEmulator::State {
 
   bool busy() const { return busy_until_ > 0.0; }
   bool moving() const {
-    if (move_duration_s_ > 0.0) return true;
+    if (move_duration_s_ > 0.0 || waves_running_) return true;
     for (int i = 0; i < 6; ++i) {
       if (!OnTarget(i)) return true;
     }
@@ -230,7 +252,9 @@ class HexapodEmulator::State {
       gcs::GcsPose pose{};
       if (const int e = ParsePose(c.args, &pose); e != gcs::kNoError) return e;
       if (!referenced_ || !servo_) return gcs::kMoveWithoutReferenceOrServo;
+      if (waves_running_) return gcs::kWaveGeneratorActive;
       if (!Reachable(pose)) return gcs::kPositionOutOfLimits;
+      if (trigger_ == 1) StartRecording();
       move_start_ = commanded_;
       target_ = pose;
       move_start_t_ = t_;
@@ -291,6 +315,36 @@ class HexapodEmulator::State {
       Stop();
       return gcs::kStopped;
     }
+    if (m == "WAV") return SetWave(c.args);
+    if (m == "WSL" || m == "WGC" || m == "WGO") return SetGenerators(m, c.args);
+    if (m == "DRC") {
+      if (c.args.size() != 3) return gcs::kWrongParameterCount;
+      const int t = std::atoi(c.args[0].c_str());
+      if (t < 1 || t > kRecordTables) return gcs::kRecordTableMissing;
+      const int axis = AxisIndex(c.args[1]);
+      const int option = std::atoi(c.args[2].c_str());
+      if (option != 0 && (axis < 0 || (option != 1 && option != 2))) return gcs::kBadRecordOption;
+      records_[static_cast<size_t>(t)] = {option == 0 ? -1 : axis, option, {}};
+      return gcs::kNoError;
+    }
+    if (m == "RTR") {
+      if (c.args.size() != 1) return gcs::kWrongParameterCount;
+      const int n = std::atoi(c.args[0].c_str());
+      if (n < 1 || n > 10000) return gcs::kParameterOutOfRange;
+      record_rate_ = n;
+      return gcs::kNoError;
+    }
+    if (m == "DRT") {
+      // DRT <table> <trigger> <value>: the same trigger for every table (table 0: all). Triggers:
+      // 1 the next position-changing command (MOV, WGO), 4 now, 9 a wave generator's start.
+      if (c.args.size() != 3) return gcs::kWrongParameterCount;
+      const int t = std::atoi(c.args[0].c_str()), trigger = std::atoi(c.args[1].c_str());
+      if (t < 0 || t > kRecordTables) return gcs::kRecordTableMissing;
+      if (trigger != 1 && trigger != 4 && trigger != 9) return gcs::kParameterOutOfRange;
+      trigger_ = trigger;
+      if (trigger == 4) StartRecording();
+      return gcs::kNoError;
+    }
     return gcs::kUnknownCommand;
   }
 
@@ -301,7 +355,127 @@ class HexapodEmulator::State {
   }
   void Stop() {
     Freeze();
+    waves_running_ = false;
     error_ = gcs::kStopped;
+  }
+
+  // WAV <table> X|& PNT <start> <n> <values...>: X starts the table anew, & appends.
+  int SetWave(const std::vector<std::string>& a) {
+    if (a.size() < 5) return gcs::kWrongParameterCount;
+    const int t = std::atoi(a[0].c_str());
+    if (t < 1 || t > kWaveTables) return gcs::kParameterOutOfRange;
+    if ((a[1] != "X" && a[1] != "&") || a[2] != "PNT") return gcs::kParameterSyntax;
+    const long n = std::atol(a[4].c_str());
+    if (n < 1 || static_cast<size_t>(n) != a.size() - 5) return gcs::kWrongParameterCount;
+    if (waves_running_) return gcs::kWaveGeneratorActive;
+    std::vector<double>& table = waves_[static_cast<size_t>(t)];
+    if (a[1] == "X") table.clear();
+    if (table.size() + static_cast<size_t>(n) > kTablePoints) return gcs::kParameterOutOfRange;
+    for (size_t k = 5; k < a.size(); ++k) {
+      StatusOr<double> v = gcs::ParseNumber(a[k], "WAV");
+      if (!v.ok()) return gcs::kInvalidNumber;
+      table.push_back(*v);
+    }
+    return gcs::kNoError;
+  }
+
+  // WSL <gen> <table>, WGC <gen> <cycles>, WGO <gen> <0|1>: pairs for generators 1..6.
+  int SetGenerators(const std::string& m, const std::vector<std::string>& a) {
+    if (a.empty() || a.size() % 2 != 0) return gcs::kWrongParameterCount;
+    for (size_t k = 0; k < a.size(); k += 2) {
+      const int g = std::atoi(a[k].c_str()), v = std::atoi(a[k + 1].c_str());
+      if (g < 1 || g > kWaveTables) return gcs::kParameterOutOfRange;
+      const size_t gi = static_cast<size_t>(g);
+      if (m == "WSL") {
+        if (v < 0 || v > kWaveTables) return gcs::kParameterOutOfRange;
+        table_of_[gi] = v;
+      } else if (m == "WGC") {
+        if (v < 0) return gcs::kParameterOutOfRange;
+        cycles_[gi] = v;
+      } else if (v == 1) {
+        if (!referenced_ || !servo_) return gcs::kMoveWithoutReferenceOrServo;
+        if (table_of_[gi] == 0 || waves_[static_cast<size_t>(table_of_[gi])].empty()) return gcs::kParameterOutOfRange;
+        running_[gi] = true;
+      } else if (v == 0) {
+        running_[gi] = false;
+      } else {
+        return gcs::kParameterOutOfRange;
+      }
+    }
+    if (m == "WGO") {
+      const bool any = std::any_of(running_.begin(), running_.end(), [](bool r) { return r; });
+      if (any && !waves_running_) {
+        // All started generators begin together, on the next servo cycle.
+        Freeze();
+        wave_index_ = 0;
+        if (trigger_ == 9 || trigger_ == 1) StartRecording();
+      }
+      waves_running_ = any;
+    }
+    return gcs::kNoError;
+  }
+
+  void StepWaves() {
+    bool any = false;
+    for (int g = 1; g <= kWaveTables; ++g) {
+      const size_t gi = static_cast<size_t>(g);
+      if (!running_[gi]) continue;
+      const std::vector<double>& table = waves_[static_cast<size_t>(table_of_[gi])];
+      if (cycles_[gi] > 0 && wave_index_ >= table.size() * static_cast<size_t>(cycles_[gi])) {
+        running_[gi] = false;  // done: the axis holds its last point
+        continue;
+      }
+      commanded_[gi - 1] = target_[gi - 1] = table[wave_index_ % table.size()];
+      any = true;
+    }
+    ++wave_index_;
+    waves_running_ = any;
+  }
+
+  void StartRecording() {
+    for (RecordTable& r : records_) r.data.clear();
+    recording_ = true;
+    record_cycle_ = 0;
+  }
+
+  void Record() {
+    const gcs::GcsPose measured = MeasuredGcs();
+    bool full = false;
+    for (RecordTable& r : records_) {
+      if (r.option == 0 || r.axis < 0) continue;
+      if (r.data.size() >= kTablePoints) {
+        full = true;
+        continue;
+      }
+      r.data.push_back(r.option == 2 ? measured[static_cast<size_t>(r.axis)] : commanded_[static_cast<size_t>(r.axis)]);
+    }
+    if (full) recording_ = false;
+  }
+
+  // DRR? <offset> <n> <tables...>: offset 1-based.
+  std::string ReadRecord(const std::vector<std::string>& a) {
+    if (a.size() < 3) return Refuse(gcs::kWrongParameterCount);
+    const long offset = std::atol(a[0].c_str()), n = std::atol(a[1].c_str());
+    if (offset < 1 || n < 1) return Refuse(gcs::kParameterOutOfRange);
+    std::vector<size_t> tables;
+    std::vector<std::pair<std::string, std::string>> header = {
+        {"REM", "conelab-emu-hexapod data recorder"}, {"VERSION", "1"}, {"TYPE", "1"}, {"SEPARATOR", "32"},
+        {"DIM", std::to_string(a.size() - 2)},
+        {"SAMPLE_TIME", FormatNumber(dt_ * record_rate_)}, {"NDATA", std::to_string(n)}};
+    for (size_t k = 2; k < a.size(); ++k) {
+      const int t = std::atoi(a[k].c_str());
+      if (t < 1 || t > kRecordTables || records_[static_cast<size_t>(t)].option == 0) return Refuse(gcs::kRecordTableMissing);
+      const RecordTable& r = records_[static_cast<size_t>(t)];
+      if (r.data.size() < static_cast<size_t>(offset - 1 + n)) return Refuse(gcs::kNotEnoughRecordedData);
+      header.emplace_back("NAME" + std::to_string(k - 2), std::string(gcs::kAxes[static_cast<size_t>(r.axis)]) +
+                                                              (r.option == 2 ? " actual position" : " commanded position"));
+      tables.push_back(static_cast<size_t>(t));
+    }
+    std::vector<std::vector<double>> rows(static_cast<size_t>(n));
+    for (long i = 0; i < n; ++i) {
+      for (const size_t t : tables) rows[static_cast<size_t>(i)].push_back(records_[t].data[static_cast<size_t>(offset - 1 + i)]);
+    }
+    return gcs::FormatGcsArray(header, rows, 6);
   }
 
   void ApplyFaults() {
@@ -340,6 +514,24 @@ class HexapodEmulator::State {
   Eigen::Vector3d pivot_mm_ = Eigen::Vector3d::Zero();
   gcs::GcsPose commanded_{}, target_{}, move_start_{};
   double move_start_t_ = 0.0, move_duration_s_ = 0.0;
+  // Wave generators (index 1..6; generator g drives axis g) and their tables.
+  std::array<std::vector<double>, kWaveTables + 1> waves_;
+  std::array<int, kWaveTables + 1> table_of_{};
+  std::array<int, kWaveTables + 1> cycles_ = {1, 1, 1, 1, 1, 1, 1};
+  std::array<bool, kWaveTables + 1> running_{};
+  bool waves_running_ = false;
+  size_t wave_index_ = 0;
+  // The data recorder: tables 1..16, each an axis and an option (1 commanded, 2 measured).
+  struct RecordTable {
+    int axis = -1;
+    int option = 0;
+    std::vector<double> data;
+  };
+  std::array<RecordTable, kRecordTables + 1> records_;
+  int record_rate_ = 1;
+  int trigger_ = 9;
+  bool recording_ = false;
+  long record_cycle_ = 0;
   Pose actual_;
   LegVector last_setpoint_ = LegVector::Zero();
 };

@@ -26,6 +26,21 @@ TEST(Gcs, AnAnswerEndsAtTheFirstLineWithoutASpaceBeforeItsLf) {
   EXPECT_EQ(gcs::ParseInteger("7x", "x").status().code(), StatusCode::kDataLoss);
 }
 
+TEST(Gcs, DataRecorderArraysRoundTripAndRefuseRaggedRows) {
+  const std::string text = gcs::FormatGcsArray({{"DIM", "2"}, {"SAMPLE_TIME", "0.001"}, {"NAME0", "X actual position"}},
+                                               {{1.5, -2}, {0.25, 3}}, 6);
+  EXPECT_EQ(text, "# DIM = 2 \n# SAMPLE_TIME = 0.001 \n# NAME0 = X actual position \n# END_HEADER \n"
+                  "1.500000 -2.000000 \n0.250000 3.000000\n");
+  EXPECT_EQ(*gcs::CompleteAnswerLength(text), text.size());
+  StatusOr<gcs::GcsArray> a = gcs::ParseGcsArray(text);
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  EXPECT_EQ(a->header.at("NAME0"), "X actual position");
+  EXPECT_EQ(a->rows, (std::vector<std::vector<double>>{{1.5, -2}, {0.25, 3}}));
+  EXPECT_EQ(gcs::ParseGcsArray("# END_HEADER \n1 2 \n3\n").status().code(), StatusCode::kDataLoss);
+  EXPECT_EQ(gcs::ParseGcsArray("1 2\n").status().code(), StatusCode::kDataLoss);
+  EXPECT_EQ(gcs::ParseGcsArray("# DIM = 1 \n2\n").status().code(), StatusCode::kDataLoss);  // no END_HEADER
+}
+
 TEST(Gcs, NumbersRoundTripWithoutExponents) {
   for (const double v : {0.0, 1.5, -2.25, 1e-5, 123.456789012345, -0.0}) {
     const std::string text = gcs::Number(v);

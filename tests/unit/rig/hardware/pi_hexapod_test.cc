@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 #include "rig/hardware/emu/gcs_server.h"
@@ -83,6 +84,51 @@ TEST(PiHexapod, IdentifiesReferencesMovesAndReadsBack) {
   EXPECT_TRUE(h->Stop().ok());
   EXPECT_GT(h->last_round_trip_s(), 0.0);
   EXPECT_LT(h->last_round_trip_s(), 0.1);
+}
+
+TEST(PiHexapod, PlaysATrajectoryAtTheServoRateAndRecordsTheMeasuredPose) {
+  std::unique_ptr<GcsServer> emu = StartEmulator();
+  std::unique_ptr<PiHexapod> h = ConnectTo(*emu);
+  ASSERT_NE(h, nullptr);
+  ASSERT_TRUE(h->SetServo(true).ok());
+  ASSERT_TRUE(h->Reference().ok());
+  EXPECT_GE(*h->WaveCapacity(), 100000);
+  // GIVEN a 1 Hz roll swing of 1 deg, its amplitude ramped in over the first second: 2 s of
+  // points, one a servo cycle (1 kHz), the other axes at rest
+  constexpr int kPoints = 2000;
+  constexpr double kAmplitudeDeg = 1.0;
+  std::vector<double> u(kPoints), zero(kPoints, 0.0);
+  for (int k = 0; k < kPoints; ++k) {
+    const double t = k * 1e-3;
+    u[static_cast<size_t>(k)] = kAmplitudeDeg * std::min(1.0, t) * std::sin(2 * M_PI * 1.0 * t);
+  }
+  for (int axis = 0; axis < 6; ++axis) ASSERT_TRUE(h->UploadWave(axis, axis == 3 ? u : zero).ok()) << axis;
+  ASSERT_TRUE(h->ConfigureRecorder(1).ok());
+  // WHEN it plays once
+  ASSERT_TRUE(h->StartWaves(1).ok());
+  // a MOV meanwhile is refused by the controller (73: the wave generator runs)
+  EXPECT_EQ(h->Move({1, 0, 0, 0, 0, 0}).code(), StatusCode::kFailedPrecondition);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (*h->RecordedPoints() < kPoints + 200 && std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  StatusOr<PiHexapod::Recording> r = h->ReadRecording(1, kPoints);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  // THEN the recorder's commanded U is the table, point for point (at the 6 decimals DRR? gives),
+  EXPECT_DOUBLE_EQ(r->sample_time_s, 1e-3);
+  for (int k = 0; k < kPoints; ++k) EXPECT_NEAR(r->commanded[static_cast<size_t>(k)][3], u[static_cast<size_t>(k)], 1e-6) << k;
+  // and the measured U (the twin's encoders through forward kinematics) follows it: in the
+  // second second the 1 Hz swing's peak within 2 % of 1 deg, and the other axes still.
+  double peak = 0.0, other = 0.0;
+  for (int k = 1000; k < kPoints; ++k) {
+    peak = std::max(peak, std::abs(r->measured[static_cast<size_t>(k)][3]));
+    for (const size_t i : {0u, 1u, 2u, 5u}) other = std::max(other, std::abs(r->measured[static_cast<size_t>(k)][i]));
+  }
+  EXPECT_NEAR(peak, kAmplitudeDeg, 0.02);
+  EXPECT_LT(other, 0.05);  // the legs' tracking errors couple a little into the other axes
+  // More than was recorded is refused before it is asked (the controller would not answer).
+  EXPECT_EQ(h->ReadRecording(1, 100000000).status().code(), StatusCode::kOutOfRange);
+  EXPECT_TRUE(h->StopWaves().ok());
 }
 
 TEST(PiHexapod, AStalledControllerIsATimeoutAndTheLinkStaysFailed) {
