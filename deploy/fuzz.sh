@@ -16,5 +16,5 @@ timeout="${CONELAB_FUZZ_TIMEOUT:-10}"
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCONELAB_FUZZ=ON -DCONELAB_FUZZ_SECONDS="$seconds" -DCONELAB_FUZZ_RUNS="$runs" \
   -DCONELAB_FUZZ_TIMEOUT="$timeout" >/dev/null
-cmake --build "$dir" -j "$(nproc)" --target campaign_json campaign_proto config_json trace_blob
+cmake --build "$dir" -j "$(nproc)" --target campaign_json campaign_proto config_json trace_blob bwvg_stream
 ctest --test-dir "$dir" --output-on-failure -j "$(nproc)"

@@ -1,5 +1,5 @@
 # libFuzzer targets (clang, CONELAB_FUZZ=ON; see deploy/fuzz.sh): campaign validation from JSON
-# and from protobuf bytes, the server's config file, trace BLOB decoding. The seed corpus is in
+# and from protobuf bytes, the server's config file, trace BLOB decoding, the BW-VG serial stream. The seed corpus is in
 # corpus/<target>/; CTest runs each target for CONELAB_FUZZ_SECONDS on a copy of it.
 set(CONELAB_FUZZ_SECONDS 10 CACHE STRING "Seconds each fuzz target runs under CTest")
 set(CONELAB_FUZZ_RUNS -1 CACHE STRING "Executions each fuzz target runs (-1: until the time is up)")
@@ -24,6 +24,7 @@ conelab_fuzz_target(campaign_json conelab::plan)
 conelab_fuzz_target(campaign_proto conelab::plan)
 conelab_fuzz_target(config_json conelab::convert conelab::server_config conelab::lab_config)
 conelab_fuzz_target(trace_blob conelab::storage)
+conelab_fuzz_target(bwvg_stream conelab::hardware)
 
 add_executable(fuzz_seed_writer seed_writer.cc)
 target_link_libraries(fuzz_seed_writer PRIVATE conelab::plan conelab::storage)
