@@ -47,7 +47,8 @@ conelab_unit_test(rig_test unit/rig/simulated_rig_test.cc unit/rig/point_runner_
 target_link_libraries(rig_test PRIVATE conelab::rig)
 # The hardware drivers against their emulators (loopback TCP).
 conelab_unit_test(hardware_test unit/rig/hardware/gcs_test.cc unit/rig/hardware/pi_hexapod_test.cc
-  unit/rig/hardware/bwvg_test.cc unit/rig/hardware/serial_port_test.cc)
+  unit/rig/hardware/bwvg_test.cc unit/rig/hardware/serial_port_test.cc
+  unit/rig/hardware/bwvg_inclinometer_test.cc)
 target_link_libraries(hardware_test PRIVATE conelab::emulators)
 
 conelab_unit_test(storage_test unit/storage/fault_vfs_test.cc unit/storage/trace_codec_test.cc
