@@ -6,12 +6,11 @@
 //
 // Prints "listening on 127.0.0.1:PORT" once it serves; SIGTERM or SIGINT stop it. Exit status:
 // 0 after a stop, 2 bad arguments, 1 a failure to start.
-#include <signal.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
+#include "rig/hardware/emu/emulator_support.h"
 #include "rig/hardware/emu/gcs_server.h"
 
 #ifndef CONELAB_VERSION
@@ -38,11 +37,7 @@ int Fail(int code, const std::string& message) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  const sigset_t signals = conelab::rig::BlockStopSignals();
   std::string listen;
   conelab::rig::HexapodEmulatorOptions options;
   for (int i = 1; i < argc; ++i) {
@@ -85,7 +80,6 @@ int main(int argc, char** argv) {
                                 server.status().message());
   std::printf("listening on %s:%d\n", listen.substr(0, listen.rfind(':')).c_str(), (*server)->port());
   std::fflush(stdout);
-  int signal_number = 0;
-  sigwait(&signals, &signal_number);
+  conelab::rig::WaitForStopSignal(signals);
   return 0;
 }

@@ -8,6 +8,7 @@
 
 #include "core/common/format.h"
 #include "core/kinematics/stewart_kinematics.h"
+#include "rig/hardware/emu/emulator_support.h"
 #include "rig/twin/simulated_rig.h"
 
 namespace conelab::rig {
@@ -30,19 +31,12 @@ std::string Fixed(double v) { return FormatFixed(v, 6); }
 }  // namespace
 
 StatusOr<EmulatorFault> ParseEmulatorFault(std::string_view text) {
-  const size_t at = text.rfind('@');
   const std::string kinds = "error:CODE, unreachable, following-error, stall, disconnect";
-  if (at == std::string_view::npos) {
-    return InvalidArgument("--fault must be KIND@SECONDS (" + kinds + "), got " + QuoteForMessage(std::string(text)));
-  }
+  StatusOr<FaultSpec> spec = SplitFault(text, kinds);
+  if (!spec.ok()) return spec.status();
   EmulatorFault f;
-  const std::string when(text.substr(at + 1));
-  char* end = nullptr;
-  f.at_s = std::strtod(when.c_str(), &end);
-  if (when.empty() || *end != '\0' || !std::isfinite(f.at_s) || f.at_s < 0) {
-    return InvalidArgument("--fault: the time after @ must be seconds >= 0, got " + QuoteForMessage(when));
-  }
-  const std::string kind(text.substr(0, at));
+  f.at_s = spec->at_s;
+  const std::string& kind = spec->kind;
   if (kind.rfind("error:", 0) == 0) {
     f.kind = EmulatorFaultKind::kError;
     f.code = std::atoi(kind.c_str() + 6);
