@@ -2,7 +2,8 @@
 // them, fed to the BW-VG stream parser in random-sized pieces. Every frame it yields has a
 // matching checksum and a length its format allows; an angle it decodes is within +-999.999 deg;
 // every byte is either in a yielded frame, counted as skipped, or still pending; and the same
-// bytes fed at once yield the same frames.
+// bytes fed at once yield the same frames. The same bytes also go to the ASCII line parser:
+// every reading it gives is finite, counted, and the same however the bytes were split.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -10,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "rig/hardware/ascii_lines.h"
 #include "rig/hardware/bwvg.h"
 
 namespace {
@@ -56,5 +58,23 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (a != b) std::abort();
   const auto& c = pieces.counters();
   if (frame_bytes + static_cast<size_t>(c.bytes_skipped) + pieces.pending() != bytes.size()) std::abort();
+
+  // The pattern is compiled once (std::regex construction dominates otherwise); each input gets
+  // fresh copies.
+  static const conelab::rig::AsciiLineParser prototype([] {
+    conelab::rig::AsciiLineFormat ascii;
+    ascii.max_line = 64;
+    return ascii;
+  }());
+  conelab::rig::AsciiLineParser lines_whole = prototype, lines_pieces = prototype;
+  std::vector<std::array<double, 2>> x, y;
+  // std::regex is slow: the first KiB is enough to exercise the line assembly.
+  const std::string_view text = std::string_view(bytes).substr(0, 1024);
+  lines_whole.Feed(text, &x);
+  for (size_t k = 0; k < text.size(); k += 5) lines_pieces.Feed(text.substr(k, 5), &y);
+  if (x != y || static_cast<int64_t>(x.size()) != lines_whole.counters().records) std::abort();
+  for (const auto& v : x) {
+    if (!std::isfinite(v[0]) || !std::isfinite(v[1])) std::abort();
+  }
   return 0;
 }
