@@ -49,7 +49,7 @@ target_link_libraries(rig_test PRIVATE conelab::rig)
 conelab_unit_test(hardware_test unit/rig/hardware/gcs_test.cc unit/rig/hardware/pi_hexapod_test.cc
   unit/rig/hardware/bwvg_test.cc unit/rig/hardware/serial_port_test.cc
   unit/rig/hardware/bwvg_inclinometer_test.cc unit/rig/hardware/inclinometer_emulator_test.cc
-  unit/rig/hardware/ascii_lines_test.cc)
+  unit/rig/hardware/ascii_lines_test.cc unit/rig/hardware/ascii_inclinometer_test.cc)
 target_link_libraries(hardware_test PRIVATE conelab::emulators)
 
 conelab_unit_test(storage_test unit/storage/fault_vfs_test.cc unit/storage/trace_codec_test.cc

@@ -2,7 +2,8 @@
 # rig/rig.h): a PI hexapod controller over TCP in GCS 2.0 (gcs.h, pi_hexapod.h), the BW-VG
 # inclinometers' binary protocol (bwvg.h). POSIX I/O, no
 # gRPC. docs/hardware.md.
-add_library(conelab_hardware STATIC gcs.cc tcp_link.cc pi_hexapod.cc bwvg.cc serial_port.cc bwvg_inclinometer.cc ascii_lines.cc)
+add_library(conelab_hardware STATIC gcs.cc tcp_link.cc pi_hexapod.cc bwvg.cc serial_port.cc serial_inclinometer.cc bwvg_inclinometer.cc
+  ascii_lines.cc ascii_inclinometer.cc)
 add_library(conelab::hardware ALIAS conelab_hardware)
 target_link_libraries(conelab_hardware PUBLIC conelab::rig PRIVATE conelab::warnings)
 

@@ -1,97 +1,73 @@
 #include "rig/hardware/bwvg_inclinometer.h"
 
 #include <chrono>
-#include <cmath>
 
 #include "core/common/format.h"
-#include "core/math/units.h"
 
 namespace conelab::rig {
+namespace {
+
+SerialInclinometerOptions Common(const BwvgInclinometerOptions& o) {
+  return {o.port, o.serial, o.latency_s, o.silence_s, o.roll_sign, o.pitch_sign, o.device, o.clock};
+}
+
+}  // namespace
 
 BwvgInclinometer::BwvgInclinometer(BwvgInclinometerOptions options)
-    : options_(std::move(options)), parser_(options_.format) {}
+    : SerialInclinometer(Common(options)), bwvg_(std::move(options)), parser_(bwvg_.format) {}
 
-Status BwvgInclinometer::OnConfigure() {
-  CONELAB_RETURN_IF_ERROR(bwvg::ValidateFormat(options_.format));
-  if (!options_.clock) return InvalidArgument("inclinometer: a clock is required");
-  if (!bwvg::RateCode(options_.rate_hz) || options_.rate_hz <= 0.0) {
+Status BwvgInclinometer::ValidateProtocol() const {
+  CONELAB_RETURN_IF_ERROR(bwvg::ValidateFormat(bwvg_.format));
+  if (!bwvg::RateCode(bwvg_.rate_hz) || bwvg_.rate_hz <= 0.0) {
     return InvalidArgument("inclinometer rate_hz must be one the device offers (5, 10, 20, 25, 50, 100, 200, 500), got " +
-                           FormatNumber(options_.rate_hz));
+                           FormatNumber(bwvg_.rate_hz));
   }
-  StatusOr<SerialPort> port = SerialPort::Open(options_.port, options_.serial);
-  if (!port.ok()) return port.status();
-  port_.emplace(*std::move(port));
   return Status::Ok();
 }
 
-Status BwvgInclinometer::SetRate(double rate_hz) {
-  const std::string code(1, static_cast<char>(*bwvg::RateCode(rate_hz)));
-  CONELAB_RETURN_IF_ERROR(port_->Write(bwvg::EncodeFrame(options_.format, options_.address, bwvg::kSetOutputRate, code)));
+Status BwvgInclinometer::StartOutput(SerialPort& port) {
+  const std::string code(1, static_cast<char>(*bwvg::RateCode(bwvg_.rate_hz)));
+  CONELAB_RETURN_IF_ERROR(port.Write(bwvg::EncodeFrame(bwvg_.format, bwvg_.address, bwvg::kSetOutputRate, code)));
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(1);
   while (std::chrono::steady_clock::now() < deadline) {
-    StatusOr<std::string> bytes = port_->Read(0.05);
+    StatusOr<std::string> bytes = port.Read(0.05);
     if (!bytes.ok()) return bytes.status();
     parser_.Feed(*bytes);
     while (std::optional<bwvg::Frame> f = parser_.Next()) {
-      if (f->command != bwvg::kSetOutputRateReply) continue;
+      if (f->command != bwvg::kSetOutputRateReply) continue;  // angle frames from before: dropped
       if (f->data.size() == 1 && f->data[0] == 0) return Status::Ok();
-      return Status(StatusCode::kFailedPrecondition, "inclinometer on " + options_.port + " refused output rate " +
-                                                         FormatNumber(rate_hz) + " Hz");
+      return Status(StatusCode::kFailedPrecondition, "inclinometer on " + bwvg_.port + " refused output rate " +
+                                                         FormatNumber(bwvg_.rate_hz) + " Hz");
     }
   }
-  return Status(StatusCode::kUnavailable, "inclinometer on " + options_.port + ": no answer to the output-rate command within 1 s");
+  return Status(StatusCode::kUnavailable, "inclinometer on " + bwvg_.port + ": no answer to the output-rate command within 1 s");
 }
 
-Status BwvgInclinometer::OnActivate() {
-  CONELAB_RETURN_IF_ERROR(SetRate(options_.rate_hz));
-  last_frame_t_ = options_.clock();
-  return Status::Ok();
-}
-
-Status BwvgInclinometer::OnDeactivate() {
+Status BwvgInclinometer::StopOutput(SerialPort& port) {
   // Back to answer-only: the device stops streaming at the rig.
-  const std::string zero(1, '\0');
-  return port_->Write(bwvg::EncodeFrame(options_.format, options_.address, bwvg::kSetOutputRate, zero));
+  return port.Write(bwvg::EncodeFrame(bwvg_.format, bwvg_.address, bwvg::kSetOutputRate, std::string(1, '\0')));
 }
 
-Status BwvgInclinometer::Read(std::vector<TiltReading>* out) {
-  CONELAB_RETURN_IF_ERROR(RequireActive("inclinometer read"));
-  StatusOr<std::string> bytes = port_->Read(0.0);
-  if (!bytes.ok()) {
-    EnterFault();
-    return bytes.status();
-  }
-  const double now = options_.clock();
-  parser_.Feed(*bytes);
+void BwvgInclinometer::Decode(std::string_view bytes, std::vector<std::array<double, 2>>* pitch_roll_deg) {
+  parser_.Feed(bytes);
   while (std::optional<bwvg::Frame> f = parser_.Next()) {
     if (f->command != bwvg::kAnglesReply) continue;
-    StatusOr<std::array<double, 3>> angles = bwvg::AnglesOf(*f, options_.format);
+    StatusOr<std::array<double, 3>> angles = bwvg::AnglesOf(*f, bwvg_.format);
     if (!angles.ok()) {
       ++bad_angles_;  // a frame whose checksum passed but whose digits are no angle
       continue;
     }
-    TiltReading r;
-    r.t_s = now - options_.latency_s;
-    r.roll_rad = options_.roll_sign * DegToRad((*angles)[1]);
-    r.pitch_rad = options_.pitch_sign * DegToRad((*angles)[0]);
-    out->push_back(r);
-    last_frame_t_ = now;
+    pitch_roll_deg->push_back({(*angles)[0], (*angles)[1]});
   }
-  if (now - last_frame_t_ > options_.silence_s) {
-    EnterFault();
-    return Status(StatusCode::kUnavailable, "inclinometer on " + options_.port + ": no angle frame for " +
-                                                FormatNumber(now - last_frame_t_) + " s (" +
-                                                std::to_string(counters().bad_checksum) + " bad checksums, " +
-                                                std::to_string(counters().bytes_skipped) + " bytes skipped)");
-  }
-  return Status::Ok();
 }
 
-double BwvgInclinometer::stamp_u_s() const {
-  // A frame of ~14 bytes at the line rate (10 bits a byte), and the wait for the next Read
-  // (the servo cycle, 1 ms): rectangular, u = width / sqrt(12).
-  const double frame_s = 14.0 * 10.0 / options_.serial.baud;
-  return std::max(frame_s, 1e-3) / std::sqrt(12.0);
+std::string BwvgInclinometer::Unreadable() const {
+  return std::to_string(counters().bad_checksum) + " bad checksums, " + std::to_string(counters().bytes_skipped) +
+         " bytes skipped";
+}
+
+double BwvgInclinometer::ReadingBytes() const {
+  return 1.0 + 1 + bwvg_.format.address_bytes + 1 + 3.0 * bwvg_.format.angle_bytes + 1;
 }
 
 }  // namespace conelab::rig
