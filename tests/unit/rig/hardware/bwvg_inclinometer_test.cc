@@ -3,86 +3,53 @@
 // noise and broken frames between them counted, and a device that falls silent.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
-#include <poll.h>
-#include <stdlib.h>
-#include <unistd.h>
-
-#include <atomic>
-#include <chrono>
-#include <cmath>
-#include <thread>
+#include <memory>
 
 #include "core/math/units.h"
 #include "rig/hardware/bwvg_inclinometer.h"
+#include "tests/unit/rig/hardware/pty_device.h"
 
 namespace conelab::rig {
 namespace {
 
-double Now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+using testing::Now;
+using testing::PtyDevice;
+using testing::ReadFor;
 
-// A device on the master side of a pty: acknowledges the rate command, then sends `frames`
-// angle frames at 100 Hz (X = -2.5, Y = 1.25 deg), a burst of noise and a corrupted frame after
-// every tenth, and then nothing.
-class ScriptedDevice {
- public:
-  explicit ScriptedDevice(int frames) {
-    master_ = posix_openpt(O_RDWR | O_NOCTTY);
-    grantpt(master_);
-    unlockpt(master_);
-    path_ = ptsname(master_);
-    thread_ = std::thread([this, frames] { Run(frames); });
-  }
-  ~ScriptedDevice() {
-    stop_ = true;
-    thread_.join();
-    close(master_);
-  }
-  const std::string& path() const { return path_; }
-  int sent() const { return sent_; }
-
- private:
-  void Run(int frames) {
-    const bwvg::FrameFormat f;
-    bwvg::StreamParser commands(f);
+// A device that acknowledges the rate command, then sends `frames` angle frames at ~100 Hz
+// (X = -2.5, Y = 1.25 deg), a burst of noise and a corrupted frame after every tenth, and then
+// nothing.
+std::function<std::string(const std::string&)> ScriptedDevice(int frames) {
+  struct State {
+    bwvg::StreamParser commands{bwvg::FrameFormat{}};
     bool streaming = false;
-    while (!stop_) {
-      pollfd p{master_, POLLIN, 0};
-      if (poll(&p, 1, 10) == 1) {
-        char buf[64];
-        const ssize_t n = read(master_, buf, sizeof buf);
-        if (n > 0) commands.Feed(std::string_view(buf, static_cast<size_t>(n)));
-        while (std::optional<bwvg::Frame> c = commands.Next()) {
-          if (c->command == bwvg::kSetOutputRate) {
-            const std::string ack = bwvg::EncodeFrame(f, 0, bwvg::kSetOutputRateReply, std::string(1, '\0'));
-            (void)!write(master_, ack.data(), ack.size());
-            streaming = c->data == std::string(1, '\x06');  // 100 Hz
-          }
-        }
-      }
-      if (streaming && sent_ < frames) {
-        std::string out = bwvg::EncodeFrame(f, 0, bwvg::kAnglesReply,
+    int sent = 0;
+  };
+  auto state = std::make_shared<State>();
+  return [state, frames](const std::string& received) {
+    const bwvg::FrameFormat f;
+    std::string out;
+    state->commands.Feed(received);
+    while (std::optional<bwvg::Frame> c = state->commands.Next()) {
+      if (c->command != bwvg::kSetOutputRate) continue;
+      out += bwvg::EncodeFrame(f, 0, bwvg::kSetOutputRateReply, std::string(1, '\0'));
+      state->streaming = c->data == std::string(1, '\x06');  // 100 Hz
+    }
+    if (state->streaming && state->sent < frames) {
+      std::string frame = bwvg::EncodeFrame(f, 0, bwvg::kAnglesReply,
                                             *bwvg::EncodeAngle(-2.5, 3) + *bwvg::EncodeAngle(1.25, 3) + *bwvg::EncodeAngle(0, 3));
-        if (++sent_ % 10 == 0) {
-          std::string broken = out;
-          broken[5] ^= 0x10;
-          out += std::string("\x00\x77\xff\x12", 4) + broken;
-        }
-        (void)!write(master_, out.data(), out.size());
+      out += frame;
+      if (++state->sent % 10 == 0) {
+        frame[5] ^= 0x10;
+        out += std::string("\x00\x77\xff\x12", 4) + frame;
       }
     }
-  }
-  int master_ = -1;
-  std::string path_;
-  std::thread thread_;
-  std::atomic<bool> stop_{false};
-  std::atomic<int> sent_{0};
-};
+    return out;
+  };
+}
 
 TEST(BwvgInclinometer, ReadsTiltAndCountsWhatItCannotRead) {
-  ScriptedDevice device(50);
+  PtyDevice device(ScriptedDevice(50));
   BwvgInclinometerOptions o;
   o.port = device.path();
   o.clock = Now;
@@ -91,11 +58,7 @@ TEST(BwvgInclinometer, ReadsTiltAndCountsWhatItCannotRead) {
   BwvgInclinometer inclinometer(o);
   ASSERT_TRUE(inclinometer.BringUp().ok());
   std::vector<TiltReading> readings;
-  Status s;
-  const double start = Now();
-  while (Now() - start < 5.0 && (s = inclinometer.Read(&readings)).ok()) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
+  const Status s = ReadFor(inclinometer, 5.0, &readings);
   // THEN every frame the device sent came through as its tilt, and nothing else did
   EXPECT_EQ(static_cast<int>(readings.size()), 50);
   for (const TiltReading& r : readings) {

@@ -10,13 +10,13 @@
 #include "core/math/units.h"
 #include "rig/hardware/bwvg_inclinometer.h"
 #include "rig/hardware/emu/inclinometer_emulator.h"
+#include "tests/unit/rig/hardware/pty_device.h"
 
 namespace conelab::rig {
 namespace {
 
-double Now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+using testing::Now;
+using testing::ReadFor;
 
 std::unique_ptr<InclinometerEmulator> Emulate(std::optional<MotionSpec> motion, std::vector<std::string> faults = {}) {
   InclinometerEmulatorOptions o;
@@ -26,16 +26,6 @@ std::unique_ptr<InclinometerEmulator> Emulate(std::optional<MotionSpec> motion, 
   StatusOr<std::unique_ptr<InclinometerEmulator>> e = InclinometerEmulator::Start(o);
   EXPECT_TRUE(e.ok()) << e.status().ToString();
   return e.ok() ? *std::move(e) : nullptr;
-}
-
-// Reads for `seconds` (or until the driver fails); the status it ended with.
-Status ReadFor(BwvgInclinometer& inclinometer, double seconds, std::vector<TiltReading>* readings) {
-  const double start = Now();
-  while (Now() - start < seconds) {
-    CONELAB_RETURN_IF_ERROR(inclinometer.Read(readings));
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  return Status::Ok();
 }
 
 BwvgInclinometerOptions DriverFor(const InclinometerEmulator& e) {
