@@ -1,6 +1,7 @@
 #include "proto/dds/dds_streams.h"
 
 #include <cstdlib>
+#include <iterator>
 
 #include "dds_loopback_config.h"
 
@@ -71,15 +72,20 @@ std::string_view TopicName(Topic t, Naming naming) {
   return "";
 }
 
-StatusOr<Topic> TopicFromShortName(std::string_view name) {
-  if (name == "pose") return Topic::kPose;
-  if (name == "legs") return Topic::kLegs;
-  if (name == "tilt") return Topic::kTilt;
-  if (name == "events") return Topic::kEvents;
-  if (name == "status") return Topic::kStatus;
-  if (name == "imu") return Topic::kImu;
+StatusOr<Topic> TopicFromName(std::string_view name, Naming* naming) {
+  constexpr Topic kAll[] = {Topic::kPose, Topic::kLegs, Topic::kTilt, Topic::kEvents, Topic::kStatus, Topic::kImu};
+  constexpr std::string_view kShort[] = {"pose", "legs", "tilt", "events", "status", "imu"};
+  for (size_t i = 0; i < std::size(kAll); ++i) {
+    const std::string_view ros2 = TopicName(kAll[i], Naming::kRos2);  // "rt/conelab/tilt"
+    if (name == kShort[i] || name == TopicName(kAll[i], Naming::kConelab)) return kAll[i];
+    if (name == ros2 || name == ros2.substr(2)) {  // ROS 2 writes it "/conelab/tilt"
+      if (naming != nullptr) *naming = Naming::kRos2;
+      return kAll[i];
+    }
+  }
   return NotFound("unknown topic '" + std::string(name) +
-                  "' (topics: pose, legs, tilt, events, status, imu)");
+                  "' (topics: pose, legs, tilt, events, status, imu; also as conelab_tilt, /conelab/tilt, "
+                  "rt/conelab/tilt)");
 }
 
 const dds_topic_descriptor_t* TopicDescriptor(Topic t, Naming naming) {

@@ -40,8 +40,10 @@ enum class Topic { kPose, kLegs, kTilt, kEvents, kStatus, kImu };
 enum class Naming { kConelab, kRos2 };
 
 std::string_view TopicName(Topic topic, Naming naming = Naming::kConelab);
-// "pose" | "legs" | "tilt" | "events" | "status" | "imu" -> Topic; NOT_FOUND otherwise.
-StatusOr<Topic> TopicFromShortName(std::string_view name);
+// "pose" | "legs" | "tilt" | "events" | "status" | "imu", or a topic's DDS name in either naming
+// ("conelab_tilt", "rt/conelab/tilt") or ROS 2's ("/conelab/tilt") -> Topic; a ROS 2 form sets
+// *naming to kRos2 (when given). NOT_FOUND otherwise.
+StatusOr<Topic> TopicFromName(std::string_view name, Naming* naming = nullptr);
 const dds_topic_descriptor_t* TopicDescriptor(Topic topic, Naming naming = Naming::kConelab);
 
 // An owned DDS entity handle.

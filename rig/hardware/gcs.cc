@@ -106,11 +106,9 @@ Status ControllerError(std::string_view command, int code) {
 
 std::string Number(double value) {
   if (value == 0.0) return "0";
-  char buffer[64];
+  char buffer[400];  // the longest fixed form of a finite double fits
   const auto shortest = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed);
-  if (shortest.ec == std::errc()) return std::string(buffer, shortest.ptr);
-  std::snprintf(buffer, sizeof buffer, "%.9f", value);
-  return buffer;
+  return std::string(buffer, shortest.ptr);
 }
 
 std::string AxisArguments(const std::array<double, 6>& values) {

@@ -57,10 +57,9 @@ Status PiHexapod::Command(const std::string& line) {
 
 StatusOr<std::string> PiHexapod::Query(const std::string& line) {
   const std::string text = WithoutLineEnd(line);
-  // A refused query gets no answer: the timeout is then explained by ERR?.
-  StatusOr<std::string> answer = Ask(text + "\n", text, options_.timeout_s);
-  if (answer.ok()) return answer;
-  return answer.status();
+  // A refused query gets no answer (its error goes to ERR?): the link then times out and stays
+  // failed, so the driver only sends queries it formed itself.
+  return Ask(text + "\n", text, options_.timeout_s);
 }
 
 StatusOr<std::map<std::string, double>> PiHexapod::AxisValues(const std::string& line) {

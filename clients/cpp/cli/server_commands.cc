@@ -1067,7 +1067,7 @@ const char* NamingHint(dds::Naming naming) {
 }
 
 // A survey printed as JSON (--json) or as its table; the command prints nothing more.
-JsonValue PrintSurvey(const ParsedArgs& args, const JsonValue& survey) {
+JsonValue PrintSurvey(const ParsedArgs& args, const JsonValue& survey, dds::Naming naming) {
   std::string line, error;
   if (args.Flag("json")) {
     if (!ToJson(survey, &line, &error)) throw std::runtime_error(error);
@@ -1076,10 +1076,7 @@ JsonValue PrintSurvey(const ParsedArgs& args, const JsonValue& survey) {
     line = StreamSurveyText(survey);
     bool any = false;
     for (const JsonValue& t : survey.at("topics")) any = any || t.at("live").get<bool>();
-    if (!any) {
-      const bool ros2 = survey.at("topics")[0].at("topic").get<std::string>().rfind("rt/", 0) == 0;
-      std::fputs(NamingHint(ros2 ? dds::Naming::kRos2 : dds::Naming::kConelab), stderr);
-    }
+    if (!any) std::fputs(NamingHint(naming), stderr);
   }
   std::fputs(line.c_str(), stdout);
   return JsonValue();
@@ -1089,32 +1086,23 @@ JsonValue Stream(const ParsedArgs& args) {
   const auto domain = static_cast<uint32_t>(args.NumberOr("dds-domain", Range{0, 232, false, false, ""}, 0));
   std::string config;
   if (args.Has("dds-config")) config = "file://" + *args.Optional("dds-config");
-  // A topic named as ROS 2 names it (/conelab/tilt, rt/conelab/tilt) implies --ros2-names; as
-  // DDS names it in conelab's naming (conelab_tilt), the short name.
-  std::string topic_name = args.Optional("topic").value_or("");
-  bool ros2 = args.Flag("ros2-names");
-  for (const char* prefix : {"/conelab/", "rt/conelab/"}) {
-    if (topic_name.rfind(prefix, 0) == 0) {
-      topic_name = topic_name.substr(std::string_view(prefix).size());
-      ros2 = true;
-    }
-  }
-  if (topic_name.rfind("conelab_", 0) == 0) topic_name = topic_name.substr(8);
-  const dds::Naming naming = ros2 ? dds::Naming::kRos2 : dds::Naming::kConelab;
+  // A topic named as ROS 2 names it (/conelab/tilt, rt/conelab/tilt) implies --ros2-names.
+  dds::Naming naming = args.Flag("ros2-names") ? dds::Naming::kRos2 : dds::Naming::kConelab;
+  StatusOr<dds::Topic> topic = NotFound("");
+  if (args.Has("topic")) topic = dds::TopicFromName(*args.Optional("topic"), &naming);
   if (args.Flag("list")) {
     args.Forbid("topic", "--list surveys every topic");
     args.Forbid("rate", "--list gives every topic's rate");
     args.Forbid("count", "--list counts for --timeout seconds");
     std::vector<dds::Topic> all = {dds::Topic::kPose, dds::Topic::kLegs, dds::Topic::kTilt,
                                    dds::Topic::kEvents, dds::Topic::kStatus, dds::Topic::kImu};
-    return PrintSurvey(args, StreamSurvey(args, all, domain, config, naming));
+    return PrintSurvey(args, StreamSurvey(args, all, domain, config, naming), naming);
   }
   (void)args.Required("topic", "pose|legs|tilt|events|status|imu");
-  StatusOr<dds::Topic> topic = dds::TopicFromShortName(topic_name);
   if (!topic.ok()) throw UsageError("--topic: " + topic.status().message());
   if (args.Flag("rate")) {
     args.Forbid("count", "--rate counts for --timeout seconds");
-    return PrintSurvey(args, StreamSurvey(args, {*topic}, domain, config, naming));
+    return PrintSurvey(args, StreamSurvey(args, {*topic}, domain, config, naming), naming);
   }
   const long count = args.Has("count")
                          ? std::lround(args.Number("count", Range{1, 1e9, false, false, ""}, "samples"))
